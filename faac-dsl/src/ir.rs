@@ -1,0 +1,251 @@
+//! The checked intermediate representation of a `.fz` program.
+//!
+//! Lowering (`crate::lower`) produces a [`Program`] only when every check passed, so every
+//! consumer (the reference evaluator, the code generator, the exporters, the runtime's tooling)
+//! may rely on the invariants stated on each type without checking them again. All numbers are
+//! in SI units; indices are positions in the owning vectors.
+//!
+//! Architecture Invariant: the IR holds no source spans and no `String` errors; it is plain data
+//! that compares with `==` and prints deterministically (`Debug` is snapshot-tested).
+
+/// Index of a variable in [`Program::variables`].
+pub type VarId = usize;
+/// Index of a term in [`Program::scale`] (and in [`Variable::terms`]).
+pub type TermId = usize;
+/// Index of a map in [`Program::maps`].
+pub type MapId = usize;
+
+/// A whole checked program.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Program {
+    /// The linguistic scale, in declaration order (for the shipped rules: NB NS ZE PS PB).
+    pub scale: Vec<String>,
+    /// Inputs and outputs, in declaration order.
+    pub variables: Vec<Variable>,
+    /// Maps, in declaration order (derived maps are stored fully expanded).
+    pub maps: Vec<Map>,
+    /// Parameter blocks as written, values converted to SI.
+    pub param_blocks: Vec<ParamBlock>,
+    /// Variants, in declaration order, each fully resolved (inheritance flattened).
+    pub variants: Vec<Variant>,
+}
+
+/// Whether a variable is read by maps or produced by them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// An input variable (antecedent).
+    Input,
+    /// An output variable (consequent).
+    Output,
+}
+
+/// A linguistic variable.
+///
+/// Invariants: `lo < hi`, both finite; `terms.len() == scale.len()`; every term is a valid
+/// [`Triangle`] whose support `(a, c)` meets `(lo, hi)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// Name as written (`fe`, `d_lambda_m3`, ...).
+    pub name: String,
+    /// Input or output.
+    pub role: Role,
+    /// Lower end of the universe of discourse (SI).
+    pub lo: f64,
+    /// Upper end of the universe of discourse (SI).
+    pub hi: f64,
+    /// The unit as written in the source (`"N/s"`), for display only; `None` if dimensionless.
+    pub unit: Option<String>,
+    /// One triangle per scale term, indexed by [`TermId`].
+    pub terms: Vec<Triangle>,
+    /// True if the terms were declared with the `uniform` shorthand.
+    pub uniform: bool,
+}
+
+/// A triangular membership function with feet `a`, `c` and peak `b`.
+///
+/// Invariant: `a < b < c`, all finite. μ(x) = max(0, min((x − a)/(b − a), (c − x)/(c − b))).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Triangle {
+    /// Left foot (μ = 0).
+    pub a: f64,
+    /// Peak (μ = 1).
+    pub b: f64,
+    /// Right foot (μ = 0).
+    pub c: f64,
+}
+
+/// How a crisp output is obtained from the aggregated output set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Defuzz {
+    /// Exact centre of gravity of the piecewise-linear aggregate over the output universe.
+    Exact,
+    /// MATLAB-style: Σμ(x)x / Σμ(x) over `n` equally spaced points including both ends (n ≥ 2).
+    Samples(u32),
+    /// fuzzylite-style midpoint rule: points lo + (i + ½)·(hi − lo)/n, i = 0..n (n ≥ 1).
+    Midpoint(u32),
+}
+
+/// What happens to an input outside its universe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutOfRange {
+    /// Clamp the input to `[lo, hi]` before fuzzification (the default).
+    Clamp,
+    /// Fuzzify the raw value; triangles extend beyond the universe and may all be zero there.
+    /// Lowering requires a `default` for maps with this policy.
+    Extend,
+}
+
+/// The inference operators. Only the Mamdani min/min/max triple is supported today; the field
+/// exists so that the IR records what the file declared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Operators {
+    /// AND of the two antecedents: min.
+    pub and: Op,
+    /// Implication (clipping of the consequent): min.
+    pub implication: Op,
+    /// Aggregation of the clipped consequents: max.
+    pub aggregation: Op,
+}
+
+/// A binary operator on membership degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Op {
+    /// Minimum (t-norm).
+    Min,
+    /// Maximum (s-norm).
+    Max,
+}
+
+/// A two-input, one-output Mamdani map.
+///
+/// Invariants: `inputs` name two distinct input variables and `output` an output variable;
+/// `rules.len() == n * n` with `n = scale.len()`; when `default` is `None`, at least one rule
+/// fires at every point of the (clamped) input domain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Map {
+    /// Name as written (`mafm`).
+    pub name: String,
+    /// The inputs in the order of the map's signature: `mafm(fe, dfe)` gives `[fe, dfe]`.
+    pub inputs: [VarId; 2],
+    /// The output variable.
+    pub output: VarId,
+    /// Consequent of each rule, row-major over the *signature* order:
+    /// `rules[i0 * n + i1]` is the output term when `inputs[0]` is term `i0` and `inputs[1]` is
+    /// term `i1`; `None` where the table has no rule (`-`).
+    pub rules: Vec<Option<TermId>>,
+    /// Which signature input labels the rows of the table as written (0 or 1). Only used to
+    /// print the table the way the author wrote it.
+    pub rows_input: usize,
+    /// The inference operators.
+    pub ops: Operators,
+    /// The defuzzifier.
+    pub defuzz: Defuzz,
+    /// The out-of-range policy for both inputs.
+    pub out_of_range: OutOfRange,
+    /// Output where no rule fires (SI), if declared.
+    pub default: Option<f64>,
+    /// The map this one was derived from (`map b : a { ... }`), if any.
+    pub base: Option<String>,
+}
+
+impl Map {
+    /// The consequent of the rule for input terms `(i0, i1)` in signature order.
+    pub fn rule(&self, i0: TermId, i1: TermId, n_terms: usize) -> Option<TermId> {
+        self.rules[i0 * n_terms + i1]
+    }
+}
+
+/// A parameter block as written (`params table7 { ... }`), values in SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamBlock {
+    /// Block name.
+    pub name: String,
+    /// Entries in source order.
+    pub entries: Vec<Param>,
+}
+
+/// One parameter entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    /// Schema name (`lambda_m3`, `tau_base`, ...); see [`crate::schema`].
+    pub name: String,
+    /// The value in SI.
+    pub value: ParamValue,
+}
+
+/// A scalar or a closed range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamValue {
+    /// A single number.
+    Scalar(f64),
+    /// A closed interval `[lo, hi]` with `lo <= hi`.
+    Range(f64, f64),
+}
+
+/// The switchable mechanisms of a controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Mechanisms {
+    /// Energy tank and admissibility filter (Eqs. 35–46, Algorithm 1).
+    pub tank: bool,
+    /// Contact-transition parameter recovery (Algorithm 2, Eqs. 48–53).
+    pub recovery: bool,
+    /// Online stiffness adaptation of the AAC baseline.
+    pub stiffness_adaptation: bool,
+}
+
+/// A fully resolved controller variant.
+///
+/// Invariants: every map slot names a map whose signature fits the slot (`mafm` and `dmrfm`
+/// take `(fe, dfe)`-like inputs and produce mass / ratio increments, `rqsfm` takes
+/// `(eps, std_pos_err)`-like inputs); `values` holds every schema parameter exactly once, in
+/// schema order, ranges flattened to `<name>_min` / `<name>_max`; the cross-parameter checks of
+/// [`crate::schema`] hold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variant {
+    /// Name as written.
+    pub name: String,
+    /// The variant this one derives from, if any.
+    pub parent: Option<String>,
+    /// Active MAFM, if any.
+    pub mafm: Option<MapId>,
+    /// Active DMRFM, if any.
+    pub dmrfm: Option<MapId>,
+    /// Active RQ-SFM, if any.
+    pub rqsfm: Option<MapId>,
+    /// Active mechanisms.
+    pub mechanisms: Mechanisms,
+    /// Fixed values that replace adapted ones (`fixed lambda_m3 = 0.5 kg`), SI, in schema order
+    /// of [`crate::schema::FIXABLE`].
+    pub fixed: Vec<(String, f64)>,
+    /// Every parameter of the schema, flattened, SI, in schema order.
+    pub values: Vec<(String, f64)>,
+}
+
+impl Variant {
+    /// The resolved value of a flattened parameter name (`lambda_m3_max`, `tau_base`, ...).
+    pub fn value(&self, name: &str) -> Option<f64> {
+        self.values.iter().find(|(n, _)| n == name).map(|&(_, v)| v)
+    }
+
+    /// The fixed value of a parameter, if the variant fixes it.
+    pub fn fixed(&self, name: &str) -> Option<f64> {
+        self.fixed.iter().find(|(n, _)| n == name).map(|&(_, v)| v)
+    }
+}
+
+impl Program {
+    /// Looks a variable up by name.
+    pub fn variable(&self, name: &str) -> Option<VarId> {
+        self.variables.iter().position(|v| v.name == name)
+    }
+
+    /// Looks a map up by name.
+    pub fn map(&self, name: &str) -> Option<MapId> {
+        self.maps.iter().position(|m| m.name == name)
+    }
+
+    /// Looks a variant up by name.
+    pub fn variant(&self, name: &str) -> Option<&Variant> {
+        self.variants.iter().find(|v| v.name == name)
+    }
+}

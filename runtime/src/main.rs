@@ -1,0 +1,5 @@
+//! The `faac` command line.
+
+fn main() {
+    println!("faac: under construction");
+}

@@ -1,0 +1,1 @@
+//! `faac-tests`: end-to-end tests (`tests/tests/*.rs`) and benchmarks (`tests/benches`).
