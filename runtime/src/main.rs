@@ -1,5 +1,57 @@
 //! The `faac` command line.
+//!
+//! Every subcommand lives in its own module under `cli/`, with its clap arguments and its `run`
+//! function; this file only dispatches. With no subcommand, `faac` runs the main job.
 
-fn main() {
-    println!("faac: under construction");
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// Fuzzy adaptive admittance control: rules compiler, simulator, study and UR driver.
+#[derive(Debug, Parser)]
+#[command(name = "faac", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Check a .fz file: print every diagnostic (exit 1 on error) or a summary of maps and variants.
+    Check(cli::check::Args),
+    /// Print a map's output over an N×N grid of its inputs as CSV.
+    Surface(cli::surface::Args),
+    /// Print the Rust code that `include_fz!` generates for a .fz file.
+    Emit(cli::emit::Args),
+    /// Export the maps of a .fz file to another tool's format (fuzzylite FLL, MATLAB FIS).
+    Export(cli::export::Args),
+    /// Run the comparative simulation study and write the report.
+    Study(cli::study::Args),
+    /// Serve a simulated UR robot (RTDE, script port, dashboard) on loopback.
+    VirtualRobot(cli::virtual_robot::Args),
+    /// Run the controller on a UR robot (or a virtual one) from a TOML config.
+    Run(cli::run::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => cli::study::run_default(),
+        Some(Command::Check(args)) => cli::check::run(args),
+        Some(Command::Surface(args)) => cli::surface::run(args),
+        Some(Command::Emit(args)) => cli::emit::run(args),
+        Some(Command::Export(args)) => cli::export::run(args),
+        Some(Command::Study(args)) => cli::study::run(args),
+        Some(Command::VirtualRobot(args)) => cli::virtual_robot::run(args),
+        Some(Command::Run(args)) => cli::run::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
 }
