@@ -2,3 +2,23 @@
 //!
 //! The controller library (everything but `main.rs` and the `tooling` feature) is pure and
 //! deterministic, links no compiler, and allocates nothing per control step.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`config`] | variant → validated [`config::ControllerConfig`] |
+//! | [`eigenbasis`] | task-aligned basis Q, Eqs. (3)–(6) |
+//! | [`window`] | sliding-window STD(x_c − x) |
+//! | [`tank`] | energy-tank gates and update, Eqs. (37), (42)–(46) |
+//! | [`controller`] | the step: Eqs. (16), (23)–(53) |
+//! | [`plant`] | inner loop (Eqs. 17–22, Table 2), contact plane, sensing Cases A–C |
+//! | [`sim`] | closed-loop simulation with traces |
+//! | [`audit`] | passivity audit, Eqs. (54)–(56) |
+
+pub mod audit;
+pub mod config;
+pub mod controller;
+pub mod eigenbasis;
+pub mod plant;
+pub mod sim;
+pub mod tank;
+pub mod window;
