@@ -20,6 +20,8 @@ pub struct Audit {
     pub tank_change: f64,
     /// min over steps of `ΔE_port − ΔV − ΔT + tol` (J); negative means a violation.
     pub worst_step_margin: f64,
+    /// min over steps of the raw `ΔE_port − ΔV − ΔT` (J), without tolerance.
+    pub worst_step_raw: f64,
     /// min over k of the cumulative `Σ(ΔE_port − ΔV − ΔT) + Σ tol` (J).
     pub worst_cumulative_margin: f64,
     cumulative: f64,
@@ -55,6 +57,7 @@ impl Audit {
         self.cumulative += margin;
         self.cumulative_tol += tol;
         self.worst_step_margin = self.worst_step_margin.min(margin + tol);
+        self.worst_step_raw = self.worst_step_raw.min(margin);
         self.worst_cumulative_margin =
             self.worst_cumulative_margin.min(self.cumulative + self.cumulative_tol);
     }

@@ -22,3 +22,6 @@ pub mod plant;
 pub mod sim;
 pub mod tank;
 pub mod window;
+
+#[cfg(test)]
+mod property_tests;
