@@ -117,6 +117,7 @@ pub struct Controller {
     cfg: ControllerConfig,
     limits: TankLimits,
     r_imd: f64,
+    inv_ts: f64,
     x_c: Vector3<f64>,
     v: Vector3<f64>,
     q: Matrix3<f64>,
@@ -171,6 +172,7 @@ impl Controller {
         Controller {
             limits: TankLimits { min: p.tank_min, max: p.tank_max },
             r_imd,
+            inv_ts: 1.0 / p.sample_time,
             x_c: x_c0,
             v: Vector3::zeros(),
             q: r_ee,
@@ -252,7 +254,7 @@ impl Controller {
 
         // Eqs. (23)–(24), (16), and the vibration metric of §4.4 along Q_3.
         let fe = fd - f3;
-        let dfe = if self.started { (fe - self.fe_prev) / ts } else { 0.0 };
+        let dfe = if self.started { (fe - self.fe_prev) * self.inv_ts } else { 0.0 };
         let eps = f3 - fd - (self.lambda_m3 * self.a3_prev + self.lambda_d3 * self.v3_prev);
         let std = self.window.push(q.column(2).dot(&(self.x_c - input.x)));
 
@@ -313,7 +315,7 @@ impl Controller {
         let mut eta = 1.0;
         if mech.tank && de_candidate > 0.0 {
             if !recovering {
-                eta = self.limits.eta_t(self.tank, de_candidate / ts);
+                eta = self.limits.eta_t(self.tank, de_candidate * self.inv_ts);
             }
             eta = eta.min(((self.tank - p.tank_min) / de_candidate).max(0.0));
         }
@@ -400,7 +402,7 @@ impl Controller {
 
         self.x_c += q * (ts * w);
         self.v = q * v_next;
-        self.a3_prev = (v_next[2] - vb[2]) / ts;
+        self.a3_prev = (v_next[2] - vb[2]) * self.inv_ts;
         self.v3_prev = v_next[2];
         self.fe_prev = fe;
         self.started = true;

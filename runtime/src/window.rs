@@ -1,7 +1,8 @@
 //! Sliding-window standard deviation in O(1) per sample, for `STD(x_c − x)` (paper §4.4).
 //!
-//! Two Welford accumulators: `sliding` is updated by replace-oldest (add new, remove old) every
-//! sample; `fresh` is restarted every `N_w` samples and only ever adds. After `N_w` additions
+//! Two accumulators: `sliding` (Welford mean and M2) is updated by replace-oldest (add new,
+//! remove old) every sample; `fresh` (sums shifted by the block's first sample) is restarted
+//! every `N_w` samples and only ever adds. After `N_w` additions
 //! `fresh` holds exactly the current window, computed without any removal, and replaces
 //! `sliding`. Rounding drift from removals therefore lives at most `N_w` samples, every step costs
 //! the same constant work (no periodic O(N_w) recomputation), and the ring is allocated once.
@@ -27,16 +28,36 @@ impl Welford {
         self.mean += d / n;
         self.m2 += d * (x - self.mean);
     }
+}
 
-    /// Replaces sample `old` by `new`, count unchanged.
+/// Shifted sums of an add-only block: `s1 = Σ(x − c)`, `s2 = Σ(x − c)²` about the block's first
+/// sample `c`; no division per sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Shifted {
+    n: usize,
+    c: f64,
+    s1: f64,
+    s2: f64,
+}
+
+impl Shifted {
     #[inline]
-    fn replace(&mut self, old: f64, new: f64) {
+    fn add(&mut self, x: f64) {
+        if self.n == 0 {
+            self.c = x;
+        }
+        let d = x - self.c;
+        self.n += 1;
+        self.s1 += d;
+        self.s2 += d * d;
+    }
+
+    /// Mean and M2 of the block (one division per block).
+    fn welford(&self) -> Welford {
         #[allow(clippy::cast_precision_loss, reason = "window lengths are far below 2^52")]
         let n = self.n as f64;
-        let mean_old = self.mean;
-        self.mean += (new - old) / n;
-        self.m2 += (new - old) * (new - self.mean + old - mean_old);
-        self.m2 = self.m2.max(0.0);
+        let mean_shift = self.s1 / n;
+        Welford { n: self.n, mean: self.c + mean_shift, m2: (self.s2 - self.s1 * mean_shift).max(0.0) }
     }
 }
 
@@ -45,18 +66,23 @@ impl Welford {
 pub struct SlidingStd {
     ring: Vec<f64>,
     head: usize,
+    inv_n: f64,
     sliding: Welford,
-    fresh: Welford,
+    fresh: Shifted,
 }
 
 impl SlidingStd {
     /// A window of `n_w ≥ 1` samples; the ring is allocated here, once.
     pub fn new(n_w: usize) -> Self {
+        let n_w = n_w.max(1);
+        #[allow(clippy::cast_precision_loss, reason = "window lengths are far below 2^52")]
+        let inv_n = 1.0 / n_w as f64;
         SlidingStd {
-            ring: vec![0.0; n_w.max(1)],
+            ring: vec![0.0; n_w],
             head: 0,
+            inv_n,
             sliding: Welford::default(),
-            fresh: Welford::default(),
+            fresh: Shifted::default(),
         }
     }
 
@@ -74,18 +100,22 @@ impl SlidingStd {
     pub fn reset(&mut self) {
         self.head = 0;
         self.sliding = Welford::default();
-        self.fresh = Welford::default();
+        self.fresh = Shifted::default();
     }
 
-    /// Adds a sample (a non-finite sample is stored as is and poisons the window until it leaves
-    /// it and the next exact refresh) and returns the standard deviation.
+    /// Adds a sample (a non-finite sample poisons the window until the next exact refresh after
+    /// it has left) and returns the standard deviation.
     #[inline]
     pub fn push(&mut self, x: f64) -> f64 {
         let n_w = self.ring.len();
         if self.sliding.n < n_w {
             self.sliding.add(x);
         } else {
-            self.sliding.replace(self.ring[self.head], x);
+            let old = self.ring[self.head];
+            let mean_old = self.sliding.mean;
+            self.sliding.mean += (x - old) * self.inv_n;
+            self.sliding.m2 =
+                (self.sliding.m2 + (x - old) * (x - self.sliding.mean + old - mean_old)).max(0.0);
         }
         self.ring[self.head] = x;
         self.head += 1;
@@ -94,8 +124,8 @@ impl SlidingStd {
         }
         self.fresh.add(x);
         if self.fresh.n == n_w {
-            self.sliding = self.fresh;
-            self.fresh = Welford::default();
+            self.sliding = self.fresh.welford();
+            self.fresh = Shifted::default();
         }
         self.std()
     }
@@ -106,12 +136,16 @@ impl SlidingStd {
         if self.sliding.n < 2 {
             return 0.0;
         }
-        #[allow(clippy::cast_precision_loss, reason = "window lengths are far below 2^52")]
-        let n = self.sliding.n as f64;
-        (self.sliding.m2 / n).max(0.0).sqrt()
+        let m2_over_n = if self.sliding.n == self.ring.len() {
+            self.sliding.m2 * self.inv_n
+        } else {
+            #[allow(clippy::cast_precision_loss, reason = "window lengths are far below 2^52")]
+            let n = self.sliding.n as f64;
+            self.sliding.m2 / n
+        };
+        m2_over_n.max(0.0).sqrt()
     }
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
