@@ -319,4 +319,26 @@ mod tests {
         let y = c.measure(&f);
         assert!((y - c.filter_coefficient() * f).norm() < 1e-12);
     }
+
+    /// §3.1 with the paper's own discretisation (Eq. 22): the steady-state force error of the
+    /// Tustin admittance filter against a linear spring is −A k_d/(k_d + k_e), Eq. (13).
+    #[test]
+    fn tustin_admittance_steady_state_eq_13() {
+        for (k_d, k_e) in [(5000.0, 10000.0), (1000.0, 1e5)] {
+            let c = admittance_coefficients(1.0, 1000.0, k_d, 0.002);
+            let (f_d, mut xc, mut a) = (20.0, [0.0f64; 3], [0.0f64; 3]);
+            for _ in 0..20000 {
+                // Eq. (20) with x_d = 0 and Eq. (7), the force of the previous command.
+                let a_t = -k_e * xc[0] - f_d;
+                a = [a_t, a[0], a[1]];
+                let x = c.gamma[0] * a[0] + c.gamma[1] * a[1] + c.gamma[2] * a[2]
+                    - c.delta[0] * xc[0]
+                    - c.delta[1] * xc[1];
+                xc = [x, xc[0], xc[1]];
+            }
+            let err = -k_e * xc[0] - f_d; // f_ext,ss − A, Eqs. (7), (12)
+            let want = -f_d * k_d / (k_d + k_e);
+            assert!((err - want).abs() < 1e-9, "{err} vs {want}");
+        }
+    }
 }

@@ -212,4 +212,24 @@ mod tests {
             assert!((err - want).abs() < 1e-3, "k_d {k_d} k_e {k_e}: {err} vs {want}");
         }
     }
+
+    #[test]
+    fn aac_adapts_stiffness_to_the_force_and_release_lifts_off() {
+        let sc = Scenario::flat(1900, 1e4, 1e-3, vec![(0.0, 20.0), (4.0, 0.0)], SensingCase::Ideal, 0);
+        let tr = simulate(&config("aac1"), &sc);
+        let f = mean_tail(&tr.f_true, 100);
+        assert!((f - 20.0).abs() < 0.5, "{f}");
+        // K* = F_d k_e/(k_e Δ_r − F_d) = 20·1e4/(500 − 20) on a flat surface (control notes §2),
+        // with Δ_r measured from x_r, 1 mm above the surface.
+        let k_star = 20.0 * 1e4 / (1e4 * (0.05 - 1e-3) - 20.0);
+        let k = tr.out.last().unwrap().lambda_k3;
+        assert!((k - k_star).abs() / k_star < 0.02, "{k} vs {k_star}");
+        assert_eq!(tr.contact_losses, 0);
+
+        let sc = Scenario::flat(3000, 1e5, 1e-3, vec![(0.0, 20.0), (3.0, 0.0)], SensingCase::Ideal, 0);
+        assert_eq!(sc.steps as f64 * 0.002, 6.0);
+        let tr = simulate(&config("faac"), &sc);
+        assert_eq!(tr.contact_losses, 1, "the release at 3 s (of 6) lifts the tool off once");
+        assert!(tr.f_true.last().unwrap().abs() < 1e-12, "unilateral contact: no force after lift-off");
+    }
 }
