@@ -266,6 +266,9 @@ impl ControllerConfig {
         if !(p.lambda_s.min..=p.lambda_s.max).contains(&p.lambda_s_init) {
             return Err(r.invalid("lambda_s_init", "must lie in the lambda_s range"));
         }
+        if !(p.lambda_s_init..=p.lambda_m3.max).contains(&p.lambda_m3_init) {
+            return Err(r.invalid("lambda_m3_init", "must lie in [lambda_s_init, lambda_m3_max] (Eq. 26)"));
+        }
         if !(p.r_md.min..=p.r_md.max).contains(&p.r_md_init) {
             return Err(r.invalid("r_md_init", "must lie in the r_md range"));
         }
@@ -294,6 +297,34 @@ impl ControllerConfig {
             lambda_k3: fixed_value("lambda_k3", true)?,
         };
         Ok(ControllerConfig { name: name.to_string(), mafm, dmrfm, rqsfm, mechanisms, fixed, params })
+    }
+
+    /// Builds a configuration from a variant given as tables, the shape of the generated
+    /// `Variant` (`fixed` and `values` are `(name, value)` lists in SI).
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the fields of a generated Variant, passed through one by one"
+    )]
+    pub fn from_tables(
+        name: &str,
+        mafm: Option<fn(f64, f64) -> f64>,
+        dmrfm: Option<fn(f64, f64) -> f64>,
+        rqsfm: Option<fn(f64, f64) -> f64>,
+        mechanisms: Mechanisms,
+        fixed: &[(&str, f64)],
+        values: &[(&str, f64)],
+    ) -> Result<Self, ConfigError> {
+        let wrap = |f: Option<fn(f64, f64) -> f64>| f.map(|f| Arc::new(f) as MapFn);
+        let find = |table: &[(&str, f64)], n: &str| table.iter().find(|(k, _)| *k == n).map(|(_, v)| *v);
+        ControllerConfig::new(
+            name,
+            wrap(mafm),
+            wrap(dmrfm),
+            wrap(rqsfm),
+            mechanisms,
+            &|n| find(fixed, n),
+            &|n| find(values, n),
+        )
     }
 
     /// `r_IMD = λ_D,3(0)/λ_M,3(0)`, the initial damping-to-mass ratio. Paper Eq. (27).
@@ -448,6 +479,20 @@ mod tests {
         let aac = config("aac1");
         assert_eq!(aac.fixed.lambda_m3, Some(0.5));
         assert_eq!(aac.fixed.lambda_d3, Some(1000.0));
+    }
+
+    #[test]
+    fn from_tables_wraps_function_pointers() {
+        fn half(a: f64, _: f64) -> f64 {
+            a / 2.0
+        }
+        let mech = Mechanisms { tank: true, recovery: false, stiffness_adaptation: false };
+        let c =
+            ControllerConfig::from_tables("t", Some(half), None, None, mech, &[("r_md", 2.0)], FAAC).unwrap();
+        assert_eq!(c.mafm.as_ref().map(|f| f(3.0, 0.0)), Some(1.5));
+        assert!(c.dmrfm.is_none());
+        assert_eq!(c.fixed.r_md, Some(2.0));
+        assert_eq!(c.params.tau_max, 5.0);
     }
 
     #[test]
