@@ -7,5 +7,8 @@
 //! What it is not: it does no I/O and knows nothing of `proc_macro`; the runtime controller
 //! never links it.
 
+pub mod eval;
 pub mod ir;
 pub mod schema;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;

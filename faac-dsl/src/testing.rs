@@ -1,0 +1,128 @@
+//! Test support: the IR of the shipped maps of `rules/faac.fz`, built by hand from the paper's
+//! tables, independently of the parser.
+//!
+//! Tests of the evaluator and the exporters use it as a fixture, and it doubles as a cross-check
+//! of the front end: compiling `rules/faac.fz` must give the same variables and maps.
+
+use crate::ir::{Defuzz, Map, Op, Operators, OutOfRange, Program, Role, Triangle, Variable};
+
+/// The shipped scale.
+pub const SCALE: [&str; 5] = ["NB", "NS", "ZE", "PS", "PB"];
+
+/// The five-term uniform partition of `[lo, hi]`: peaks at `lo + k·(hi − lo)/4`, feet at the
+/// neighbouring peaks (the outer feet one step outside the universe).
+pub fn uniform_terms(lo: f64, hi: f64) -> Vec<Triangle> {
+    let h = (hi - lo) / 4.0;
+    (0..5)
+        .map(|k| {
+            let b = lo + f64::from(k) * h;
+            Triangle { a: b - h, b, c: b + h }
+        })
+        .collect()
+}
+
+fn variable(name: &str, role: Role, lo: f64, hi: f64, unit: Option<&str>) -> Variable {
+    Variable {
+        name: name.to_owned(),
+        role,
+        lo,
+        hi,
+        unit: unit.map(str::to_owned),
+        terms: uniform_terms(lo, hi),
+        uniform: true,
+    }
+}
+
+/// A map from a table written as in the paper: `table[row][column]` with the *second* signature
+/// input down the side and the *first* across the top (`rules dfe \ fe` for `mafm(fe, dfe)`),
+/// entries as term indices into [`SCALE`].
+fn map_from_table(name: &str, inputs: [usize; 2], output: usize, table: [[usize; 5]; 5]) -> Map {
+    let n = SCALE.len();
+    let mut rules = vec![None; n * n];
+    for (row, cells) in table.iter().enumerate() {
+        for (col, &k) in cells.iter().enumerate() {
+            // Signature order: i0 = column term (first input), i1 = row term (second input).
+            rules[col * n + row] = Some(k);
+        }
+    }
+    Map {
+        name: name.to_owned(),
+        inputs,
+        output,
+        rules,
+        rows_input: 1,
+        ops: Operators { and: Op::Min, implication: Op::Min, aggregation: Op::Max },
+        defuzz: Defuzz::Exact,
+        out_of_range: OutOfRange::Clamp,
+        default: None,
+        base: None,
+    }
+}
+
+/// The variables and the three maps of `rules/faac.fz` (no parameter blocks, no variants).
+pub fn shipped_maps() -> Program {
+    const NB: usize = 0;
+    const NS: usize = 1;
+    const ZE: usize = 2;
+    const PS: usize = 3;
+    const PB: usize = 4;
+    let variables = vec![
+        variable("fe", Role::Input, -5.5, 5.5, Some("N")),
+        variable("dfe", Role::Input, -1000.0, 1000.0, Some("N/s")),
+        variable("eps", Role::Input, -5e6, 5e6, Some("N")),
+        variable("std_pos_err", Role::Input, 0.0, 2e-3, Some("m")),
+        variable("d_lambda_m3", Role::Output, -0.5, 0.5, Some("kg")),
+        variable("d_r_md", Role::Output, -2.5, 2.5, None),
+        variable("d_lambda_s", Role::Output, -0.05, 0.05, Some("kg")),
+    ];
+    // Table 4 (rows Δf_e, columns f_e).
+    let mafm = map_from_table(
+        "mafm",
+        [0, 1],
+        4,
+        [
+            [PB, PB, PB, PB, ZE],
+            [PS, PS, PS, ZE, NB],
+            [NB, NS, ZE, NS, NB],
+            [NB, ZE, PS, PS, PS],
+            [ZE, PB, PB, PB, PB],
+        ],
+    );
+    // Table 5 (rows Δf_e, columns f_e).
+    let dmrfm = map_from_table(
+        "dmrfm",
+        [0, 1],
+        5,
+        [
+            [PB, PB, PB, PB, PB],
+            [PS, ZE, PS, ZE, PS],
+            [NB, NS, ZE, NS, NB],
+            [PS, ZE, PS, ZE, PS],
+            [PB, PB, PB, PB, PB],
+        ],
+    );
+    // Table 6 (rows ε, columns STD): the signature is (eps, std_pos_err), so the rows are the
+    // FIRST input here; transpose to reuse `map_from_table`.
+    let table6 = [
+        [ZE, ZE, ZE, ZE, ZE],
+        [ZE, ZE, ZE, ZE, ZE],
+        [ZE, ZE, NB, ZE, ZE],
+        [ZE, ZE, PS, PS, PS],
+        [ZE, ZE, PB, PB, PB],
+    ];
+    let mut transposed = [[0; 5]; 5];
+    for (r, row) in table6.iter().enumerate() {
+        for (c, &k) in row.iter().enumerate() {
+            transposed[c][r] = k;
+        }
+    }
+    let mut rqsfm = map_from_table("rqsfm", [2, 3], 6, transposed);
+    rqsfm.rows_input = 0;
+    Program {
+        scale: SCALE.iter().map(|s| (*s).to_owned()).collect(),
+        variables,
+        maps: vec![mafm, dmrfm, rqsfm],
+        param_blocks: Vec::new(),
+        variants: Vec::new(),
+    }
+}
