@@ -6,6 +6,44 @@
 //!
 //! What it is not: it does no I/O and knows nothing of `proc_macro`; the runtime controller
 //! never links it.
+//!
+//! Pipeline: [`parse`] (pest grammar `faac.pest`) → [`ast`] with byte spans → [`lower`] (every
+//! check, every diagnostic collected) → [`ir::Program`].
 
+pub mod ast;
+pub mod diag;
 pub mod ir;
+pub mod lower;
+pub mod parse;
+pub mod pretty;
 pub mod schema;
+pub mod units;
+
+/// The result of compiling a `.fz` source.
+#[derive(Debug, Clone)]
+pub struct Compiled {
+    /// The checked program; `Some` iff no diagnostic is an error.
+    pub program: Option<ir::Program>,
+    /// Every error and warning, in the order found.
+    pub diagnostics: Vec<diag::Diagnostic>,
+}
+
+impl Compiled {
+    /// True if any diagnostic is an error.
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics.iter().any(diag::Diagnostic::is_error)
+    }
+}
+
+/// Compiles a `.fz` source: parse, lower, check. `file_name` is only used by callers to render
+/// diagnostics; it is accepted here so that every entry point reads the same.
+pub fn compile(file_name: &str, source: &str) -> Compiled {
+    let _ = file_name;
+    match parse::parse(source) {
+        Err(d) => Compiled { program: None, diagnostics: vec![*d] },
+        Ok(file) => {
+            let (program, diagnostics) = lower::lower(&file);
+            Compiled { program, diagnostics }
+        }
+    }
+}

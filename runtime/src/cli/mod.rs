@@ -9,8 +9,6 @@ pub mod surface;
 pub mod virtual_robot;
 
 /// The shipped rules file, as compiled into the binary.
-#[allow(dead_code, reason = "read by `check` and the main job once they land")]
 pub const SHIPPED_RULES: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../rules/faac.fz"));
 /// Display name of the shipped rules file.
-#[allow(dead_code, reason = "read by `check` and the main job once they land")]
 pub const SHIPPED_RULES_NAME: &str = "rules/faac.fz";

@@ -1,0 +1,466 @@
+//! Parsing: source text to [`crate::ast::File`] with the pest grammar `faac.pest`, and pest
+//! errors to friendly [`Diagnostic`]s.
+
+use pest::iterators::Pair;
+use pest::Parser as _;
+
+use crate::ast::*;
+use crate::diag::Diagnostic;
+
+/// The pest parser generated from `faac.pest`.
+#[derive(pest_derive::Parser)]
+#[grammar = "faac.pest"]
+struct FzParser;
+
+/// Deepest parenthesis nesting accepted (guards the recursive unit grammar against stack
+/// exhaustion on hostile input).
+const MAX_NESTING: usize = 32;
+
+/// Parses a whole file.
+pub fn parse(source: &str) -> Result<File, Box<Diagnostic>> {
+    check_nesting(source)?;
+    let mut pairs = FzParser::parse(Rule::file, source).map_err(|e| syntax_error(source, e))?;
+    let file = pairs.next().ok_or_else(|| internal(0..0))?;
+    let mut items = Vec::new();
+    for pair in file.into_inner() {
+        let span = span_of(&pair);
+        let item = match pair.as_rule() {
+            Rule::scale_decl => Item::Scale(scale(pair)),
+            Rule::var_decl => Item::Var(var_decl(pair).ok_or_else(|| internal(span))?),
+            Rule::map_decl => Item::Map(map_decl(pair).ok_or_else(|| internal(span))?),
+            Rule::params_decl => Item::Params(params_decl(pair).ok_or_else(|| internal(span))?),
+            Rule::variant_decl => Item::Variant(variant_decl(pair).ok_or_else(|| internal(span))?),
+            _ => continue,
+        };
+        items.push(item);
+    }
+    Ok(File { items })
+}
+
+fn internal(span: Span) -> Box<Diagnostic> {
+    Box::new(
+        Diagnostic::error("internal", "the parser produced an unexpected tree", span, "here")
+            .with_hint("this is a bug in faac-dsl; please report it with this file"),
+    )
+}
+
+fn check_nesting(source: &str) -> Result<(), Box<Diagnostic>> {
+    let mut depth = 0usize;
+    for (i, ch) in source.char_indices() {
+        match ch {
+            '(' | '[' | '{' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(Box::new(Diagnostic::error(
+                        "nesting-too-deep",
+                        format!("brackets nested more than {MAX_NESTING} deep"),
+                        i..i + 1,
+                        "too deep",
+                    )
+                    .with_hint(
+                        "no construct of the language needs this much nesting; check for unclosed brackets",
+                    )));
+                }
+            }
+            ')' | ']' | '}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+fn span_of(pair: &Pair<'_, Rule>) -> Span {
+    let s = pair.as_span();
+    s.start()..s.end()
+}
+
+fn ident(pair: Pair<'_, Rule>) -> Ident {
+    Ident { name: pair.as_str().to_string(), span: span_of(&pair) }
+}
+
+fn number(pair: Pair<'_, Rule>) -> Number {
+    let text = pair.as_str().to_string();
+    let lower = text.to_ascii_lowercase();
+    let unsigned = lower.trim_start_matches(['+', '-']);
+    let negative = lower.starts_with('-');
+    let value = if unsigned.starts_with("nan") {
+        f64::NAN
+    } else if unsigned.starts_with("inf") {
+        if negative {
+            f64::NEG_INFINITY
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        // The grammar only admits Rust-parsable decimal forms; a failure is still not a panic.
+        text.parse::<f64>().unwrap_or(f64::NAN)
+    };
+    Number { value, text, span: span_of(&pair) }
+}
+
+fn unit(pair: Pair<'_, Rule>) -> Option<Unit> {
+    let expr_pair = pair.into_inner().next()?;
+    let span = span_of(&expr_pair);
+    let text = expr_pair.as_str().to_string();
+    Some(Unit { expr: unit_expr(expr_pair)?, text, span })
+}
+
+fn unit_expr(pair: Pair<'_, Rule>) -> Option<UnitExpr> {
+    let mut inner = pair.into_inner();
+    let mut acc = unit_factor(inner.next()?)?;
+    while let Some(op) = inner.next() {
+        let rhs = unit_factor(inner.next()?)?;
+        acc = if op.as_str() == "/" {
+            UnitExpr::Div(Box::new(acc), Box::new(rhs))
+        } else {
+            UnitExpr::Mul(Box::new(acc), Box::new(rhs))
+        };
+    }
+    Some(acc)
+}
+
+fn unit_factor(pair: Pair<'_, Rule>) -> Option<UnitExpr> {
+    let mut inner = pair.into_inner();
+    let atom = inner.next()?;
+    let base = unit_atom(atom)?;
+    match inner.next() {
+        Some(power) => Some(UnitExpr::Pow(Box::new(base), number(power))),
+        None => Some(base),
+    }
+}
+
+fn unit_atom(pair: Pair<'_, Rule>) -> Option<UnitExpr> {
+    let inner = pair.into_inner().next()?;
+    match inner.as_rule() {
+        Rule::unit_name => Some(UnitExpr::Name(ident(inner))),
+        Rule::unit_one => Some(UnitExpr::One(span_of(&inner))),
+        Rule::unit_expr => unit_expr(inner),
+        _ => None,
+    }
+}
+
+fn quantity(pair: Pair<'_, Rule>) -> Option<Quantity> {
+    let span = span_of(&pair);
+    let mut inner = pair.into_inner();
+    let number = number(inner.next()?);
+    let unit = match inner.next() {
+        Some(u) => Some(unit(u)?),
+        None => None,
+    };
+    Some(Quantity { number, unit, span })
+}
+
+fn range(pair: Pair<'_, Rule>) -> Option<RangeLit> {
+    let span = span_of(&pair);
+    let mut inner = pair.into_inner();
+    let lo = number(inner.next()?);
+    let hi = number(inner.next()?);
+    let unit = match inner.next() {
+        Some(u) => Some(unit(u)?),
+        None => None,
+    };
+    Some(RangeLit { lo, hi, unit, span })
+}
+
+fn scale(pair: Pair<'_, Rule>) -> ScaleDecl {
+    let span = span_of(&pair);
+    let terms = pair.into_inner().filter(|p| p.as_rule() == Rule::ident).map(ident).collect();
+    ScaleDecl { terms, span }
+}
+
+fn var_decl(pair: Pair<'_, Rule>) -> Option<VarDecl> {
+    let span = span_of(&pair);
+    let mut inner = pair.into_inner();
+    let role_pair = inner.next()?;
+    let role = if role_pair.as_str() == "input" { RoleAst::Input } else { RoleAst::Output };
+    let name = ident(inner.next()?);
+    let _kw_in = inner.next()?;
+    let universe = range(inner.next()?)?;
+    let terms_pair = inner.next()?;
+    let terms = match terms_pair.as_rule() {
+        Rule::kw_uniform => TermsDecl::Uniform(span_of(&terms_pair)),
+        _ => {
+            let tspan = span_of(&terms_pair);
+            let mut defs = Vec::new();
+            for def in terms_pair.into_inner() {
+                let dspan = span_of(&def);
+                let mut d = def.into_inner();
+                let name = ident(d.next()?);
+                let a = number(d.next()?);
+                let b = number(d.next()?);
+                let c = number(d.next()?);
+                defs.push(TermDef { name, abc: [a, b, c], span: dspan });
+            }
+            TermsDecl::Explicit(defs, tspan)
+        }
+    };
+    Some(VarDecl { role, name, universe, terms, span })
+}
+
+fn cell(pair: Pair<'_, Rule>) -> Option<Cell> {
+    let inner = pair.into_inner().next()?;
+    match inner.as_rule() {
+        Rule::no_rule => Some(Cell::Empty(span_of(&inner))),
+        _ => Some(Cell::Term(ident(inner))),
+    }
+}
+
+fn map_decl(pair: Pair<'_, Rule>) -> Option<MapDecl> {
+    let span = span_of(&pair);
+    let mut inner = pair.into_inner();
+    let _kw = inner.next()?;
+    let name = ident(inner.next()?);
+    let head_pair = inner.next()?;
+    let head = match head_pair.as_rule() {
+        Rule::map_sig => {
+            let mut h = head_pair.into_inner();
+            let a = ident(h.next()?);
+            let b = ident(h.next()?);
+            let output = ident(h.next()?);
+            MapHead::Sig { inputs: [a, b], output }
+        }
+        _ => MapHead::Base(ident(head_pair.into_inner().next()?)),
+    };
+    let mut items = Vec::new();
+    for item in inner {
+        let ispan = span_of(&item);
+        let parsed = match item.as_rule() {
+            Rule::op_setting => {
+                let mut i = item.into_inner();
+                let kind = match i.next()?.as_str() {
+                    "and" => OpKind::And,
+                    "implication" => OpKind::Implication,
+                    _ => OpKind::Aggregation,
+                };
+                MapItem::Op { kind, value: ident(i.next()?), span: ispan }
+            }
+            Rule::defuzz_setting => {
+                let d = item.into_inner().next()?;
+                let defuzz = match d.as_rule() {
+                    Rule::defuzz_exact => DefuzzAst::Exact,
+                    Rule::defuzz_samples => DefuzzAst::Samples(number(d.into_inner().next()?)),
+                    _ => DefuzzAst::Midpoint(number(d.into_inner().next()?)),
+                };
+                MapItem::Defuzz(defuzz, ispan)
+            }
+            Rule::outside_setting => MapItem::Outside(ident(item.into_inner().next()?), ispan),
+            Rule::default_setting => MapItem::Default(quantity(item.into_inner().next()?)?, ispan),
+            Rule::rules_table => {
+                let mut t = item.into_inner();
+                let _kw = t.next()?;
+                let rows_var = ident(t.next()?);
+                let cols_var = ident(t.next()?);
+                let header_pair = t.next()?;
+                let header_span = span_of(&header_pair);
+                let header = header_pair.into_inner().map(ident).collect();
+                let mut rows = Vec::new();
+                for row in t {
+                    let rspan = span_of(&row);
+                    let mut r = row.into_inner();
+                    let label = ident(r.next()?);
+                    let cells = r.map(cell).collect::<Option<Vec<_>>>()?;
+                    rows.push(TableRow { label, cells, span: rspan });
+                }
+                MapItem::Rules(RuleTable { rows_var, cols_var, header, header_span, rows, span: ispan })
+            }
+            Rule::rule_override => {
+                let mut r = item
+                    .into_inner()
+                    .filter(|p| !matches!(p.as_rule(), Rule::kw_rule | Rule::kw_is | Rule::kw_and));
+                let v0 = ident(r.next()?);
+                let t0 = ident(r.next()?);
+                let v1 = ident(r.next()?);
+                let t1 = ident(r.next()?);
+                let out = cell(r.next()?)?;
+                MapItem::Rule(RuleOverride { ante: [(v0, t0), (v1, t1)], out, span: ispan })
+            }
+            _ => continue,
+        };
+        items.push(parsed);
+    }
+    Some(MapDecl { name, head, items, span })
+}
+
+fn param_lit(pair: Pair<'_, Rule>) -> Option<ParamLit> {
+    let inner = pair.into_inner().next()?;
+    match inner.as_rule() {
+        Rule::range => Some(ParamLit::Range(range(inner)?)),
+        _ => Some(ParamLit::Scalar(quantity(inner)?)),
+    }
+}
+
+fn params_decl(pair: Pair<'_, Rule>) -> Option<ParamsDecl> {
+    let span = span_of(&pair);
+    let mut inner = pair.into_inner();
+    let _kw = inner.next()?;
+    let name = ident(inner.next()?);
+    let mut entries = Vec::new();
+    for e in inner {
+        let espan = span_of(&e);
+        let mut i = e.into_inner();
+        let key = ident(i.next()?);
+        let value = param_lit(i.next()?)?;
+        entries.push(ParamEntry { key, value, span: espan });
+    }
+    Some(ParamsDecl { name, entries, span })
+}
+
+fn variant_decl(pair: Pair<'_, Rule>) -> Option<VariantDecl> {
+    let span = span_of(&pair);
+    let mut inner = pair.into_inner().peekable();
+    let _kw = inner.next()?;
+    let name = ident(inner.next()?);
+    let mut parent = None;
+    if inner.peek().map(|p| p.as_rule()) == Some(Rule::variant_parent) {
+        parent = Some(ident(inner.next()?.into_inner().next()?));
+    }
+    let mut stmts = Vec::new();
+    for s in inner {
+        let sspan = span_of(&s);
+        let stmt = match s.as_rule() {
+            Rule::use_stmt => VariantStmt::Use(
+                s.into_inner().filter(|p| p.as_rule() == Rule::ident).map(ident).collect(),
+                sspan,
+            ),
+            Rule::slot_stmt => {
+                let mut i = s.into_inner();
+                let slot = match i.next()?.as_str() {
+                    "mafm" => Slot::Mafm,
+                    "dmrfm" => Slot::Dmrfm,
+                    _ => Slot::Rqsfm,
+                };
+                let target = i.next()?;
+                let map = if target.as_rule() == Rule::ident { Some(ident(target)) } else { None };
+                VariantStmt::Slot(slot, map, sspan)
+            }
+            Rule::switch_stmt => {
+                let mut i = s.into_inner();
+                let sw = match i.next()?.as_str() {
+                    "tank" => Switch::Tank,
+                    "recovery" => Switch::Recovery,
+                    _ => Switch::StiffnessAdaptation,
+                };
+                let on = i.next()?.as_rule() == Rule::on;
+                VariantStmt::Switch(sw, on, sspan)
+            }
+            Rule::fixed_stmt => {
+                let mut i = s.into_inner().filter(|p| p.as_rule() != Rule::kw_fixed);
+                let key = ident(i.next()?);
+                VariantStmt::Fixed(key, quantity(i.next()?)?, sspan)
+            }
+            Rule::set_stmt => {
+                let mut i = s.into_inner().filter(|p| p.as_rule() != Rule::kw_set);
+                let key = ident(i.next()?);
+                VariantStmt::Set(key, param_lit(i.next()?)?, sspan)
+            }
+            _ => continue,
+        };
+        stmts.push(stmt);
+    }
+    Some(VariantDecl { name, parent, stmts, span })
+}
+
+/// A human description of what a grammar rule stands for, used in "expected ..." messages.
+fn describe(rule: Rule) -> &'static str {
+    match rule {
+        Rule::EOI => "end of file",
+        Rule::ident | Rule::variant_parent => "a name",
+        Rule::keyword => "a keyword",
+        Rule::number | Rule::unit_power => "a number",
+        Rule::unit
+        | Rule::unit_expr
+        | Rule::unit_factor
+        | Rule::unit_atom
+        | Rule::unit_name
+        | Rule::unit_one => "a unit",
+        Rule::unit_op => "`*`, `·` or `/`",
+        Rule::quantity | Rule::param_value => "a value",
+        Rule::range => "a range `[lo, hi]`",
+        Rule::scale_decl | Rule::kw_scale => "`scale`",
+        Rule::var_decl | Rule::var_role | Rule::kw_input | Rule::kw_output => "`input` or `output`",
+        Rule::kw_in => "`in`",
+        Rule::kw_uniform => "`uniform`",
+        Rule::term_defs => "`{` and term definitions",
+        Rule::term_def => "a term definition `TERM = (a, b, c)`",
+        Rule::map_decl | Rule::kw_map => "`map`",
+        Rule::map_sig => "a signature `(in0, in1) -> out`",
+        Rule::map_base => "`: BASE`",
+        Rule::op_setting | Rule::op_kind | Rule::kw_and => "`and`, `implication` or `aggregation`",
+        Rule::defuzz_setting => "`defuzzify`",
+        Rule::defuzz_exact | Rule::defuzz_samples | Rule::defuzz_midpoint => {
+            "`exact`, `samples N` or `midpoint N`"
+        }
+        Rule::outside_setting => "`outside`",
+        Rule::default_setting => "`default`",
+        Rule::rules_table | Rule::kw_rules => "`rules`",
+        Rule::table_header => "the header row of column terms",
+        Rule::table_row => "a table row `TERM | cells`",
+        Rule::table_cell | Rule::no_rule => "a term or `-`",
+        Rule::rule_override | Rule::kw_rule => "`rule`",
+        Rule::kw_is => "`is`",
+        Rule::params_decl | Rule::kw_params => "`params`",
+        Rule::param_entry => "a parameter `key = value`",
+        Rule::variant_decl | Rule::kw_variant => "`variant`",
+        Rule::use_stmt | Rule::kw_use => "`use`",
+        Rule::slot_stmt | Rule::slot_name => "`mafm`, `dmrfm` or `rqsfm`",
+        Rule::switch_stmt | Rule::switch_name => "`tank`, `recovery` or `stiffness_adaptation`",
+        Rule::on | Rule::off => "`on` or `off`",
+        Rule::fixed_stmt | Rule::kw_fixed => "`fixed`",
+        Rule::set_stmt | Rule::kw_set => "`set`",
+        Rule::file => "a declaration",
+        _ => "something else",
+    }
+}
+
+/// Converts a pest error into a diagnostic with a friendly "expected ..." message.
+fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> {
+    let pos = match err.location {
+        pest::error::InputLocation::Pos(p) => p,
+        pest::error::InputLocation::Span((s, _)) => s,
+    };
+    let pos = pos.min(source.len());
+    let end = source
+        .get(pos..)
+        .and_then(|rest| {
+            rest.char_indices().find(|(_, c)| c.is_whitespace()).map(|(i, _)| pos + i).or(Some(source.len()))
+        })
+        .unwrap_or(pos);
+    let end = if end == pos {
+        source.get(pos..).and_then(|r| r.chars().next()).map_or(pos, |c| pos + c.len_utf8())
+    } else {
+        end
+    };
+    let found = source.get(pos..end).unwrap_or("");
+    let mut expected: Vec<&'static str> = Vec::new();
+    if let pest::error::ErrorVariant::ParsingError { positives, .. } = &err.variant {
+        for r in positives {
+            let d = describe(*r);
+            if !expected.contains(&d) {
+                expected.push(d);
+            }
+        }
+    }
+    let what = match expected.len() {
+        0 => "something else".to_string(),
+        1 => expected.concat(),
+        _ => {
+            let (last, first) = expected.split_last().map_or((&"", &[][..]), |(l, f)| (l, f));
+            format!("{} or {}", first.join(", "), last)
+        }
+    };
+    let found_desc = if found.is_empty() { "end of file".to_string() } else { format!("`{found}`") };
+    let hint = if found == "\\" || found.contains('\\') {
+        "a rule table is written `rules ROWS \\ COLUMNS { ... }`".to_string()
+    } else if expected.contains(&"a unit") && expected.len() <= 2 {
+        "units follow their number on the same line: `2 N`, `1000 N/s`, `6000 N*s/m`".to_string()
+    } else {
+        "see rules/faac.fz for the language by example".to_string()
+    };
+    let d = Diagnostic::error(
+        "syntax",
+        format!("expected {what}, found {found_desc}"),
+        pos..end,
+        format!("expected {what}"),
+    );
+    Box::new(d.with_hint(hint))
+}
