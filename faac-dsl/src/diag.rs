@@ -111,7 +111,7 @@ fn safe_range(source: &str, span: &Range<usize>) -> Range<usize> {
 /// the offending text underlined, and `= help: ...`.
 pub fn render(file_name: &str, source: &str, diags: &[Diagnostic]) -> String {
     let file = SimpleFile::new(file_name, source);
-    let config = term::Config::default();
+    let config = term::Config { chars: term::Chars::ascii(), ..term::Config::default() };
     let mut out = String::new();
     for d in diags {
         let base = match d.severity {

@@ -80,6 +80,8 @@ struct BlockInfo {
     /// Entry spans, parallel to `block.entries`.
     spans: Vec<Span>,
     name_span: Span,
+    /// Names of entries that failed their checks (already reported).
+    failed: Vec<String>,
 }
 
 /// Resolved state of a variant (inheritance applied).
@@ -612,16 +614,20 @@ impl Lowerer {
                     self.err(d);
                     ok = false;
                 }
+                let sig_ok = ok;
                 let vars_ok = ok
                     && self.vars.get(map.inputs[0]).is_some_and(|v| v.ok)
                     && self.vars.get(map.inputs[1]).is_some_and(|v| v.ok);
-                ok &= self.table(&mut map, &mut spans, t, inputs, vars_ok);
+                ok &= self.table(&mut map, &mut spans, t, inputs, sig_ok, vars_ok);
             }
         }
         if let Some(info) = self.maps.get_mut(i) {
             info.cell_spans = spans;
         }
-        let ok = ok && settings_ok && self.scale_ok;
+        let vars_ok = [map.inputs[0], map.inputs[1], map.output]
+            .iter()
+            .all(|&v| self.vars.get(v).is_some_and(|x| x.ok));
+        let ok = ok && settings_ok && self.scale_ok && vars_ok;
         if ok {
             self.maps[i].lowered = Some(map);
         }
@@ -883,14 +889,15 @@ impl Lowerer {
         spans: &mut [Option<Span>],
         t: &ast::RuleTable,
         inputs: &[Ident; 2],
+        sig_ok: bool,
         vars_ok: bool,
     ) -> bool {
-        let mut ok = true;
+        let mut ok = sig_ok;
         // Labels.
         let pos = |id: &Ident| inputs.iter().position(|x| x.name == id.name);
         let (rp, cp) = (pos(&t.rows_var), pos(&t.cols_var));
         for (label, p) in [(&t.rows_var, rp), (&t.cols_var, cp)] {
-            if p.is_none() {
+            if p.is_none() && sig_ok {
                 let d = Diagnostic::error(
                     "table-label-not-input",
                     format!(
@@ -908,7 +915,7 @@ impl Lowerer {
                 ok = false;
             }
         }
-        if rp.is_some() && rp == cp {
+        if rp.is_some() && rp == cp && sig_ok {
             let d = Diagnostic::error(
                 "table-same-labels",
                 format!("rows and columns are both labelled `{}`", t.rows_var.name),
@@ -1190,6 +1197,7 @@ impl Lowerer {
                 block: ir::ParamBlock { name: b.name.name.clone(), entries: Vec::new() },
                 spans: Vec::new(),
                 name_span: b.name.span.clone(),
+                failed: Vec::new(),
             };
             let mut seen: Vec<&Ident> = Vec::new();
             for e in &b.entries {
@@ -1206,9 +1214,12 @@ impl Lowerer {
                     continue;
                 }
                 seen.push(&e.key);
-                if let Some(v) = self.param_value(&e.key, &e.value) {
-                    info.block.entries.push(ir::Param { name: e.key.name.clone(), value: v });
-                    info.spans.push(e.span.clone());
+                match self.param_value(&e.key, &e.value) {
+                    Some(v) => {
+                        info.block.entries.push(ir::Param { name: e.key.name.clone(), value: v });
+                        info.spans.push(e.span.clone());
+                    }
+                    None => info.failed.push(e.key.name.clone()),
                 }
             }
             self.blocks.push(info);
@@ -1660,7 +1671,15 @@ impl Lowerer {
                     }
                 }
             }
+            let poisoned = st
+                .uses
+                .iter()
+                .any(|(b, _)| self.blocks.get(*b).is_some_and(|x| x.failed.iter().any(|f| f == spec.name)));
             match defs.as_slice() {
+                [] if poisoned => {
+                    ok = false;
+                    resolved.push(None);
+                }
                 [] => {
                     let d = Diagnostic::error(
                         "missing-parameter",
@@ -1771,7 +1790,7 @@ impl Lowerer {
             (
                 "tank_init",
                 match (scalar("tank_min"), scalar("tank_max")) {
-                    (Some((lo, s)), Some((hi, _))) => Some((lo, hi, s)),
+                    (Some((lo, s)), Some((hi, _))) if lo < hi => Some((lo, hi, s)),
                     _ => None,
                 },
             ),
@@ -1783,7 +1802,7 @@ impl Lowerer {
                     cross.push(
                         Diagnostic::error(
                             "init-outside-range",
-                            format!("`{name}` = {v} is outside its range [{lo}, {hi}]"),
+                            format!("`{name}` = {v} is outside its range [{lo}, {hi}] (SI units)"),
                             vs,
                             "initial value",
                         )

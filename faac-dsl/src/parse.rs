@@ -19,6 +19,8 @@ const MAX_NESTING: usize = 32;
 /// Parses a whole file.
 pub fn parse(source: &str) -> Result<File, Box<Diagnostic>> {
     check_nesting(source)?;
+    // Collect the tokens tried at the furthest position, for "expected ..." messages.
+    pest::set_error_detail(true);
     let mut pairs = FzParser::parse(Rule::file, source).map_err(|e| syntax_error(source, e))?;
     let file = pairs.next().ok_or_else(|| internal(0..0))?;
     let mut items = Vec::new();
@@ -377,7 +379,9 @@ fn describe(rule: Rule) -> &'static str {
         Rule::quantity | Rule::param_value => "a value",
         Rule::range => "a range `[lo, hi]`",
         Rule::scale_decl | Rule::kw_scale => "`scale`",
-        Rule::var_decl | Rule::var_role | Rule::kw_input | Rule::kw_output => "`input` or `output`",
+        Rule::var_decl | Rule::var_role => "a variable (`input`, `output`)",
+        Rule::kw_input => "`input`",
+        Rule::kw_output => "`output`",
         Rule::kw_in => "`in`",
         Rule::kw_uniform => "`uniform`",
         Rule::term_defs => "`{` and term definitions",
@@ -385,11 +389,12 @@ fn describe(rule: Rule) -> &'static str {
         Rule::map_decl | Rule::kw_map => "`map`",
         Rule::map_sig => "a signature `(in0, in1) -> out`",
         Rule::map_base => "`: BASE`",
-        Rule::op_setting | Rule::op_kind | Rule::kw_and => "`and`, `implication` or `aggregation`",
+        Rule::op_setting | Rule::op_kind => "an operator setting (`and`, `implication`, `aggregation`)",
+        Rule::kw_and => "`and`",
         Rule::defuzz_setting => "`defuzzify`",
-        Rule::defuzz_exact | Rule::defuzz_samples | Rule::defuzz_midpoint => {
-            "`exact`, `samples N` or `midpoint N`"
-        }
+        Rule::defuzz_exact => "`exact`",
+        Rule::defuzz_samples => "`samples N`",
+        Rule::defuzz_midpoint => "`midpoint N`",
         Rule::outside_setting => "`outside`",
         Rule::default_setting => "`default`",
         Rule::rules_table | Rule::kw_rules => "`rules`",
@@ -402,9 +407,10 @@ fn describe(rule: Rule) -> &'static str {
         Rule::param_entry => "a parameter `key = value`",
         Rule::variant_decl | Rule::kw_variant => "`variant`",
         Rule::use_stmt | Rule::kw_use => "`use`",
-        Rule::slot_stmt | Rule::slot_name => "`mafm`, `dmrfm` or `rqsfm`",
-        Rule::switch_stmt | Rule::switch_name => "`tank`, `recovery` or `stiffness_adaptation`",
-        Rule::on | Rule::off => "`on` or `off`",
+        Rule::slot_stmt | Rule::slot_name => "a map slot (`mafm`, `dmrfm`, `rqsfm`)",
+        Rule::switch_stmt | Rule::switch_name => "a mechanism (`tank`, `recovery`, `stiffness_adaptation`)",
+        Rule::on => "`on`",
+        Rule::off => "`off`",
         Rule::fixed_stmt | Rule::kw_fixed => "`fixed`",
         Rule::set_stmt | Rule::kw_set => "`set`",
         Rule::file => "a declaration",
@@ -414,45 +420,73 @@ fn describe(rule: Rule) -> &'static str {
 
 /// Converts a pest error into a diagnostic with a friendly "expected ..." message.
 fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> {
-    let pos = match err.location {
+    let mut pos = match err.location {
         pest::error::InputLocation::Pos(p) => p,
         pest::error::InputLocation::Span((s, _)) => s,
     };
-    let pos = pos.min(source.len());
-    let end = source
-        .get(pos..)
-        .and_then(|rest| {
-            rest.char_indices().find(|(_, c)| c.is_whitespace()).map(|(i, _)| pos + i).or(Some(source.len()))
-        })
-        .unwrap_or(pos);
-    let end = if end == pos {
-        source.get(pos..).and_then(|r| r.chars().next()).map_or(pos, |c| pos + c.len_utf8())
-    } else {
-        end
+    let mut expected: Vec<String> = Vec::new();
+    let mut push = |d: String| {
+        if !expected.contains(&d) {
+            expected.push(d);
+        }
     };
-    let found = source.get(pos..end).unwrap_or("");
-    let mut expected: Vec<&'static str> = Vec::new();
-    if let pest::error::ErrorVariant::ParsingError { positives, .. } = &err.variant {
-        for r in positives {
-            let d = describe(*r);
-            if !expected.contains(&d) {
-                expected.push(d);
+    let attempts = err.parse_attempts();
+    match &attempts {
+        Some(a) if a.max_position >= pos => {
+            pos = a.max_position;
+            for stack in a.call_stacks() {
+                if let Some(r) = stack.deepest.get_rule() {
+                    if !matches!(r, Rule::keyword) {
+                        push(describe(*r).to_string());
+                    }
+                }
+            }
+            for t in a.expected_tokens() {
+                let token = t.to_string();
+                let blank = token.chars().all(char::is_whitespace);
+                if !blank && token != "//" && !token.contains("..") && token != "BUILTIN_RULE" {
+                    push(format!("`{token}`"));
+                }
+            }
+        }
+        _ => {
+            if let pest::error::ErrorVariant::ParsingError { positives, .. } = &err.variant {
+                for r in positives {
+                    push(describe(*r).to_string());
+                }
             }
         }
     }
-    let what = match expected.len() {
-        0 => "something else".to_string(),
-        1 => expected.concat(),
-        _ => {
-            let (last, first) = expected.split_last().map_or((&"", &[][..]), |(l, f)| (l, f));
-            format!("{} or {}", first.join(", "), last)
+    let pos = pos.min(source.len());
+    let pos = (0..=pos).rev().find(|&p| source.is_char_boundary(p)).unwrap_or(0);
+    let rest = source.get(pos..).unwrap_or("");
+    let word_len = rest.char_indices().find(|(_, c)| c.is_whitespace()).map_or(rest.len(), |(i, _)| i);
+    let word_len = if word_len == 0 { rest.chars().next().map_or(0, char::len_utf8) } else { word_len };
+    let end = pos + word_len;
+    let found = source.get(pos..end).unwrap_or("");
+    // Tokens tried inside a negative lookahead (`!keyword`) show up too; drop the word that was
+    // found, and describe the name rule's `_` alternative as what it stands for.
+    let found_tok = format!("`{found}`");
+    let mut cleaned: Vec<String> = Vec::new();
+    for e in expected {
+        let e = if e == "`_`" { "a name".to_string() } else { e };
+        if e != found_tok && !cleaned.contains(&e) {
+            cleaned.push(e);
         }
+    }
+    let expected = cleaned;
+    let what = match expected.split_last() {
+        None => "something else".to_string(),
+        Some((last, [])) => last.clone(),
+        Some((last, first)) => format!("{} or {}", first.join(", "), last),
     };
-    let found_desc = if found.is_empty() { "end of file".to_string() } else { format!("`{found}`") };
-    let hint = if found == "\\" || found.contains('\\') {
+    let found_desc = if found.trim().is_empty() { "end of file".to_string() } else { format!("`{found}`") };
+    let hint = if expected.iter().any(|e| e == "`->`") {
+        "a map's signature is written `map NAME(in0, in1) -> out`".to_string()
+    } else if expected.iter().any(|e| e == "`}`") {
+        "every `{` needs a matching `}`".to_string()
+    } else if found.contains('\\') {
         "a rule table is written `rules ROWS \\ COLUMNS { ... }`".to_string()
-    } else if expected.contains(&"a unit") && expected.len() <= 2 {
-        "units follow their number on the same line: `2 N`, `1000 N/s`, `6000 N*s/m`".to_string()
     } else {
         "see rules/faac.fz for the language by example".to_string()
     };

@@ -1,4 +1,7 @@
-//! The shipped rules compile (warnings only); snapshots of the lowered program and warnings.
+//! The shipped rules compile with warnings only; snapshots of the lowered program and of the
+//! rendered warnings.
+
+use faac_dsl::diag::{render, Severity};
 
 const SOURCE: &str = include_str!("../../rules/faac.fz");
 const NAME: &str = "rules/faac.fz";
@@ -6,12 +9,44 @@ const NAME: &str = "rules/faac.fz";
 #[test]
 fn shipped_rules_compile_with_warnings_only() {
     let c = faac_dsl::compile(NAME, SOURCE);
-    let rendered = faac_dsl::diag::render(NAME, SOURCE, &c.diagnostics);
-    assert!(!c.has_errors(), "{rendered}");
+    let rendered = render(NAME, SOURCE, &c.diagnostics);
+    assert!(c.diagnostics.iter().all(|d| d.severity == Severity::Warning), "{rendered}");
+    // Table 4 has jumps of three terms between neighbouring cells.
+    assert!(c.diagnostics.iter().any(|d| d.code == "rule-jump"));
     let p = c.program.expect("program");
     assert_eq!(p.scale, ["NB", "NS", "ZE", "PS", "PB"]);
     assert_eq!(p.maps.len(), 3);
     assert_eq!(p.variants.len(), 8);
-    println!("{rendered}");
-    println!("{}", faac_dsl::pretty::program(&p));
+    // Units are converted to SI.
+    let op = p.variant("faac").expect("faac");
+    assert_eq!(op.value("sample_time"), Some(0.002));
+    assert_eq!(op.value("aac_ref_offset"), Some(0.05));
+    assert_eq!(op.value("lambda_m3_min"), Some(2.0));
+    assert_eq!(op.value("lambda_m3_max"), Some(10.0));
+    assert_eq!(op.values.len(), faac_dsl::schema::flattened_names().len());
+    // Inheritance: aac2 starts from aac1 and overrides the fixed values.
+    let aac2 = p.variant("aac2").expect("aac2");
+    assert_eq!(aac2.fixed("lambda_m3"), Some(3.0));
+    assert_eq!(aac2.fixed("lambda_d3"), Some(6000.0));
+    assert!(aac2.mechanisms.stiffness_adaptation && !aac2.mechanisms.tank);
+    assert_eq!(aac2.mafm, None);
+    // Table 4, row Δf_e = NB, column f_e = PB is ZE: signature order is (fe, dfe).
+    let mafm = &p.maps[p.map("mafm").expect("mafm")];
+    assert_eq!(mafm.rows_input, 1);
+    assert_eq!(mafm.rule(4, 0, 5), Some(2));
+    assert_eq!(mafm.rule(0, 4, 5), Some(2));
+    assert_eq!(mafm.rule(0, 1, 5), Some(3));
+}
+
+#[test]
+fn snapshot_of_the_lowered_program() {
+    let c = faac_dsl::compile(NAME, SOURCE);
+    let p = c.program.expect("program");
+    insta::assert_snapshot!(faac_dsl::pretty::program(&p));
+}
+
+#[test]
+fn snapshot_of_the_warnings() {
+    let c = faac_dsl::compile(NAME, SOURCE);
+    insta::assert_snapshot!(render(NAME, SOURCE, &c.diagnostics));
 }
