@@ -1,0 +1,1 @@
+//! The robot behind a trait: state, target pose, stop.

@@ -1,0 +1,7 @@
+//! Universal Robots RTDE: the sans-IO codec, a blocking client, and a virtual robot server.
+//!
+//! `codec` turns bytes into typed packages and back (no I/O); `client` drives it over a
+//! `std::net::TcpStream`; `server` is the virtual robot used by tests and `faac virtual-robot`,
+//! with its motion behind the `plant::VirtualPlant` trait.
+
+pub mod codec;
