@@ -4,4 +4,7 @@
 //! `std::net::TcpStream`; `server` is the virtual robot used by tests and `faac virtual-robot`,
 //! with its motion behind the `plant::VirtualPlant` trait.
 
+pub mod client;
 pub mod codec;
+pub mod plant;
+pub mod server;

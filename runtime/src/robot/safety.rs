@@ -1,0 +1,412 @@
+//! The safety layer: a [`Robot`] decorator that knows nothing of the controller.
+//!
+//! Every state read and every target sent is checked against [`Limits`]: workspace box,
+//! maximum TCP speed, maximum per-cycle step of the commanded position, maximum force
+//! (abort), NaN/∞ in any reading, stale data (no package for longer than `stale_after`, or a
+//! timestamp that has not advanced for `frozen_cycles` packages), robot or safety mode not
+//! normal, program not running, and an external stop flag (Ctrl+C).
+//!
+//! Each violation ends in the same controlled stop: the commanded velocity is ramped to
+//! zero over `ramp_cycles` cycles (when the link and the robot still allow motion), the
+//! program is stopped and the link closed, and a [`StopReport`] naming the limit and the
+//! values is written to the log, which is flushed. The violation is returned as
+//! [`RobotError::SafetyStop`]; afterwards every call returns [`RobotError::Stopped`].
+//!
+//! Architecture Invariant: a violation never reaches the robot as a command; the offending
+//! target is not sent.
+
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use super::{Pose, Robot, RobotError, RobotState, ROBOT_MODE_RUNNING, RUNTIME_PLAYING, SAFETY_MODE_NORMAL};
+use crate::rtde::client::ClientError;
+
+/// Safety limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limits {
+    /// Lower corner of the workspace box (x, y, z), m.
+    pub workspace_min: [f64; 3],
+    /// Upper corner of the workspace box (x, y, z), m.
+    pub workspace_max: [f64; 3],
+    /// Maximum linear TCP speed, m/s.
+    pub max_tcp_speed: f64,
+    /// Maximum change of the commanded position per cycle, m.
+    pub max_step: f64,
+    /// Maximum force magnitude (x, y, z), N.
+    pub max_force: f64,
+    /// Packages with a timestamp that has not advanced, tolerated before stopping minus one:
+    /// the stop happens at the `frozen_cycles`-th such package.
+    pub frozen_cycles: u32,
+    /// Cycles over which the commanded velocity is ramped to zero.
+    pub ramp_cycles: u32,
+    /// Require `runtime_state == PLAYING` (false for a dry run).
+    pub require_program: bool,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            workspace_min: [-1.3, -1.3, -0.1],
+            workspace_max: [1.3, 1.3, 1.3],
+            max_tcp_speed: 0.25,
+            max_step: 0.002,
+            max_force: 150.0,
+            frozen_cycles: 2,
+            ramp_cycles: 5,
+            require_program: true,
+        }
+    }
+}
+
+/// Which limit stopped the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Limit {
+    /// The external stop flag (Ctrl+C).
+    ExternalStop,
+    /// The link broke or no package came in time.
+    Stale,
+    /// The timestamp stopped advancing.
+    FrozenTimestamp,
+    /// NaN or ∞ in a reading.
+    NonFinite,
+    /// robot_mode not RUNNING.
+    RobotMode,
+    /// safety_mode not NORMAL or a stop bit set.
+    SafetyMode,
+    /// The program is not running.
+    ProgramNotRunning,
+    /// Force magnitude above the maximum.
+    Force,
+    /// TCP speed above the maximum.
+    Speed,
+    /// Actual or commanded position outside the workspace box.
+    Workspace,
+    /// Commanded step above the maximum.
+    Step,
+}
+
+/// Why and when the safety layer stopped the robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StopReport {
+    /// The limit.
+    pub limit: Limit,
+    /// A message naming the limit and the values.
+    pub message: String,
+    /// Index of the offending cycle (0 = the first state read through the layer).
+    pub cycle: u64,
+    /// Estimated controller time of the offending cycle: the last advancing timestamp plus
+    /// one period per cycle since.
+    pub time: f64,
+}
+
+impl std::fmt::Display for StopReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "safety stop at cycle {} (t = {:.4} s): {}", self.cycle, self.time, self.message)
+    }
+}
+
+/// The safety decorator.
+pub struct SafeRobot<R: Robot> {
+    inner: R,
+    limits: Limits,
+    stop_flag: Arc<AtomicBool>,
+    log: Box<dyn Write + Send>,
+    cycle: u64,
+    last_time: Option<f64>,
+    cycles_since_advance: u32,
+    last_state: Option<RobotState>,
+    commanded: Option<Pose>,
+    previous: Option<Pose>,
+    stopped: Option<StopReport>,
+}
+
+fn fmt3(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+fn norm3(v: &[f64]) -> f64 {
+    v.iter().take(3).map(|x| x * x).sum::<f64>().sqrt()
+}
+
+impl<R: Robot> SafeRobot<R> {
+    /// Wraps `inner`. `stop_flag` set to true requests a stop (install it in a Ctrl+C
+    /// handler); the report goes to `log`.
+    pub fn new(inner: R, limits: Limits, stop_flag: Arc<AtomicBool>, log: Box<dyn Write + Send>) -> Self {
+        Self {
+            inner,
+            limits,
+            stop_flag,
+            log,
+            cycle: 0,
+            last_time: None,
+            cycles_since_advance: 0,
+            last_state: None,
+            commanded: None,
+            previous: None,
+            stopped: None,
+        }
+    }
+
+    /// The report of the stop, once stopped.
+    pub fn stop_report(&self) -> Option<&StopReport> {
+        self.stopped.as_ref()
+    }
+
+    /// The wrapped robot.
+    pub fn inner(&self) -> &R {
+        &self.inner
+    }
+
+    fn time_estimate(&self) -> f64 {
+        self.last_time.unwrap_or(0.0) + f64::from(self.cycles_since_advance) * self.inner.period()
+    }
+
+    fn check_state(&mut self, s: &RobotState) -> Option<(Limit, String)> {
+        let l = &self.limits;
+        let readings: [(&str, &[f64]); 4] = [
+            ("timestamp", std::slice::from_ref(&s.timestamp)),
+            ("actual_TCP_pose", &s.tcp_pose),
+            ("actual_TCP_speed", &s.tcp_speed),
+            ("actual_TCP_force", &s.tcp_force),
+        ];
+        let raw = s.ft_raw_wrench.unwrap_or([0.0; 6]);
+        for (name, v) in readings.into_iter().chain([("ft_raw_wrench", &raw[..])]) {
+            if v.iter().any(|x| !x.is_finite()) {
+                return Some((Limit::NonFinite, format!("non-finite reading {name} = {v:?}")));
+            }
+        }
+        if self.cycles_since_advance >= l.frozen_cycles {
+            return Some((
+                Limit::FrozenTimestamp,
+                format!(
+                    "timestamp frozen at {} s for {} packages (limit {})",
+                    s.timestamp, self.cycles_since_advance, l.frozen_cycles
+                ),
+            ));
+        }
+        if s.robot_mode != ROBOT_MODE_RUNNING {
+            return Some((
+                Limit::RobotMode,
+                format!("robot_mode is {} (expected {ROBOT_MODE_RUNNING}, RUNNING)", s.robot_mode),
+            ));
+        }
+        const STOP_BITS: u32 = (1 << 2) | (1 << 7);
+        if s.safety_mode != SAFETY_MODE_NORMAL || s.safety_status_bits & STOP_BITS != 0 {
+            let what = if s.safety_status_bits & (1 << 7) != 0 {
+                "emergency stop"
+            } else if s.safety_status_bits & (1 << 2) != 0 || s.safety_mode == 3 {
+                "protective stop"
+            } else {
+                "not normal"
+            };
+            return Some((
+                Limit::SafetyMode,
+                format!(
+                    "{what}: safety_mode {} (expected {SAFETY_MODE_NORMAL}), safety_status_bits 0x{:x}",
+                    s.safety_mode, s.safety_status_bits
+                ),
+            ));
+        }
+        if l.require_program && s.runtime_state != RUNTIME_PLAYING {
+            return Some((
+                Limit::ProgramNotRunning,
+                format!(
+                    "robot program not running: runtime_state {} (expected {RUNTIME_PLAYING}, PLAYING)",
+                    s.runtime_state
+                ),
+            ));
+        }
+        let force = norm3(&s.tcp_force);
+        if force > l.max_force {
+            return Some((
+                Limit::Force,
+                format!(
+                    "force {force:.1} N exceeds the limit {} N (actual_TCP_force {})",
+                    l.max_force,
+                    fmt3(&s.tcp_force[..3])
+                ),
+            ));
+        }
+        let speed = norm3(&s.tcp_speed);
+        if speed > l.max_tcp_speed {
+            return Some((
+                Limit::Speed,
+                format!("tcp speed {speed:.4} m/s exceeds the limit {} m/s", l.max_tcp_speed),
+            ));
+        }
+        self.check_workspace("actual position", &s.tcp_pose)
+    }
+
+    fn check_workspace(&self, what: &str, p: &Pose) -> Option<(Limit, String)> {
+        let l = &self.limits;
+        let outside = (0..3).any(|i| !(p[i] >= l.workspace_min[i] && p[i] <= l.workspace_max[i]));
+        outside.then(|| {
+            (
+                Limit::Workspace,
+                format!(
+                    "{what} {} outside the workspace box {} .. {}",
+                    fmt3(&p[..3]),
+                    fmt3(&l.workspace_min),
+                    fmt3(&l.workspace_max)
+                ),
+            )
+        })
+    }
+
+    fn check_target(&self, target: &Pose) -> Option<(Limit, String)> {
+        if target.iter().any(|x| !x.is_finite()) {
+            return Some((Limit::NonFinite, format!("non-finite target pose {target:?}")));
+        }
+        if let Some(v) = self.check_workspace("commanded position", target) {
+            return Some(v);
+        }
+        let from = self.commanded.or(self.last_state.map(|s| s.tcp_pose))?;
+        let d: Vec<f64> = (0..3).map(|i| target[i] - from[i]).collect();
+        let step = norm3(&d);
+        (step > self.limits.max_step).then(|| {
+            (
+                Limit::Step,
+                format!(
+                    "commanded step {step:.5} m exceeds the per-cycle limit {} m (from {} to {})",
+                    self.limits.max_step,
+                    fmt3(&from[..3]),
+                    fmt3(&target[..3])
+                ),
+            )
+        })
+    }
+
+    /// The controlled stop: ramp, stop, close, log, flush.
+    ///
+    /// `cycle` is the offending cycle; `state` the offending state, if one arrived.
+    fn controlled_stop(
+        &mut self,
+        limit: Limit,
+        message: String,
+        cycle: u64,
+        state: Option<RobotState>,
+        link_usable: bool,
+    ) -> RobotError {
+        let report = StopReport { limit, message, cycle, time: self.time_estimate() };
+        let motion_allowed = state.or(self.last_state).is_some_and(|s| {
+            s.robot_mode == ROBOT_MODE_RUNNING
+                && s.safety_mode == SAFETY_MODE_NORMAL
+                && s.runtime_state == RUNTIME_PLAYING
+        });
+        if link_usable && motion_allowed {
+            if let (Some(mut p), Some(prev)) = (self.commanded, self.previous) {
+                let v: Vec<f64> = (0..6).map(|i| p[i] - prev[i]).collect();
+                let n = self.limits.ramp_cycles;
+                for k in 1..=n {
+                    let scale = 1.0 - f64::from(k) / f64::from(n + 1);
+                    for (x, v) in p.iter_mut().zip(&v) {
+                        *x += v * scale;
+                    }
+                    // The ramp never leaves the workspace box.
+                    let (lo, hi) = (self.limits.workspace_min, self.limits.workspace_max);
+                    for ((x, lo), hi) in p.iter_mut().zip(lo).zip(hi) {
+                        *x = x.max(lo).min(hi);
+                    }
+                    if self.inner.send_target(&p).is_err() || self.inner.read_state().is_err() {
+                        break;
+                    }
+                }
+            }
+        }
+        let stop = self.inner.stop();
+        let _ = writeln!(self.log, "{report}");
+        if let Err(e) = stop {
+            let _ = writeln!(self.log, "while stopping: {e}");
+        }
+        let _ = self.log.flush();
+        self.stopped = Some(report.clone());
+        RobotError::SafetyStop(report)
+    }
+
+    fn external_stop(&self) -> Option<(Limit, String)> {
+        self.stop_flag
+            .load(Ordering::SeqCst)
+            .then(|| (Limit::ExternalStop, "external stop requested (ctrl+c)".to_owned()))
+    }
+}
+
+impl<R: Robot> Robot for SafeRobot<R> {
+    fn read_state(&mut self) -> Result<RobotState, RobotError> {
+        if self.stopped.is_some() {
+            return Err(RobotError::Stopped);
+        }
+        if let Some((limit, message)) = self.external_stop() {
+            let cycle = self.cycle;
+            return Err(self.controlled_stop(limit, message, cycle, None, true));
+        }
+        let state = match self.inner.read_state() {
+            Ok(s) => s,
+            Err(e) => {
+                self.cycles_since_advance += 1;
+                let link = !matches!(
+                    &e,
+                    RobotError::Rtde(
+                        ClientError::Closed { .. } | ClientError::Io { .. } | ClientError::Timeout { .. }
+                    )
+                );
+                let cycle = self.cycle;
+                return Err(self.controlled_stop(
+                    Limit::Stale,
+                    format!("no data from the robot: {e}"),
+                    cycle,
+                    None,
+                    link,
+                ));
+            }
+        };
+        match self.last_time {
+            Some(t) if state.timestamp.partial_cmp(&t) != Some(std::cmp::Ordering::Greater) => {
+                self.cycles_since_advance += 1
+            }
+            _ if state.timestamp.is_finite() => {
+                self.last_time = Some(state.timestamp);
+                self.cycles_since_advance = 0;
+            }
+            _ => self.cycles_since_advance += 1,
+        }
+        if let Some((limit, message)) = self.check_state(&state) {
+            let cycle = self.cycle;
+            return Err(self.controlled_stop(limit, message, cycle, Some(state), true));
+        }
+        self.last_state = Some(state);
+        self.cycle += 1;
+        Ok(state)
+    }
+
+    fn send_target(&mut self, pose: &Pose) -> Result<(), RobotError> {
+        if self.stopped.is_some() {
+            return Err(RobotError::Stopped);
+        }
+        if let Some((limit, message)) = self.check_target(pose).or_else(|| self.external_stop()) {
+            // The state this target answers has already been counted.
+            let cycle = self.cycle.saturating_sub(1);
+            return Err(self.controlled_stop(limit, message, cycle, None, true));
+        }
+        self.inner.send_target(pose)?;
+        self.previous = self.commanded.or(self.last_state.map(|s| s.tcp_pose));
+        self.commanded = Some(*pose);
+        Ok(())
+    }
+
+    fn send_hold(&mut self) -> Result<(), RobotError> {
+        if self.stopped.is_some() {
+            return Err(RobotError::Stopped);
+        }
+        self.inner.send_hold()
+    }
+
+    fn stop(&mut self) -> Result<(), RobotError> {
+        self.inner.stop()
+    }
+
+    fn period(&self) -> f64 {
+        self.inner.period()
+    }
+}
