@@ -1,12 +1,448 @@
-//! `faac run`.
+//! `faac run`: drive a UR (or the virtual robot) from a TOML config.
+//!
+//! The config ([`RunConfig`], example `runtime/examples/polishing.toml`) names the robot
+//! model, rate, registers, servo parameters, limits, F_d, teaching points, phases and the
+//! controller variant. `--dry-run` connects, checks modes and limits over a few cycles and
+//! moves nothing. Otherwise the servo program is uploaded and [`control`] runs a control law
+//! `FnMut(&RobotState) -> Option<Pose>` inside the safety layer; the controller is plugged in
+//! there (for now only the `hold` variant exists on this side).
 
+use std::io::Write;
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{bail, Context};
+use serde::Deserialize;
+
+use faac_runtime::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
+use faac_runtime::robot::safety::{Limits, SafeRobot};
+use faac_runtime::robot::script::ServoParams;
+use faac_runtime::robot::{run_loop, LoopReport, Pose, Registers, Robot, RobotState};
 
 /// Arguments of `faac run`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Robot host name or IP address.
+    #[arg(long)]
+    robot: String,
+    /// The run configuration (TOML).
+    #[arg(long)]
+    config: PathBuf,
+    /// Connect, check modes and limits, move nothing.
+    #[arg(long)]
+    dry_run: bool,
+}
+
+/// The whole configuration file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// Controller variant name (from the rules file), or `hold`.
+    pub controller: String,
+    /// Robot and link.
+    pub robot: RobotSection,
+    /// Register map.
+    #[serde(default)]
+    pub registers: RegisterSection,
+    /// servoj parameters.
+    #[serde(default)]
+    pub servo: ServoSection,
+    /// Safety limits.
+    pub limits: LimitSection,
+    /// The task.
+    pub task: TaskSection,
+    /// Taught poses.
+    #[serde(default)]
+    pub teaching_points: Vec<TeachingPoint>,
+    /// Task phases, in order.
+    #[serde(default)]
+    pub phases: Vec<Phase>,
+}
+
+/// `[robot]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// `ur10` or `ur10e`.
+    pub model: String,
+    /// RTDE port.
+    #[serde(default = "default_rtde_port")]
+    pub rtde_port: u16,
+    /// Script port.
+    #[serde(default = "default_script_port")]
+    pub script_port: u16,
+    /// Output frequency, Hz.
+    pub frequency: Option<f64>,
+    /// Stale-data threshold, ms (default two periods).
+    pub stale_after_ms: Option<f64>,
+}
+
+fn default_rtde_port() -> u16 {
+    30004
+}
+
+fn default_script_port() -> u16 {
+    30002
+}
+
+/// `[registers]`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegisterSection {
+    /// First target double register.
+    pub target: u8,
+    /// Command int register.
+    pub command: u8,
+    /// Heartbeat int register.
+    pub heartbeat: u8,
+    /// Handshake output int register.
+    pub handshake: u8,
+}
+
+impl Default for RegisterSection {
+    fn default() -> Self {
+        let r = Registers::default();
+        Self { target: r.target, command: r.command, heartbeat: r.heartbeat, handshake: r.handshake }
+    }
+}
+
+/// `[servo]`; missing values take ur_rtde's defaults.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoSection {
+    /// servoj lookahead_time, s.
+    pub lookahead: Option<f64>,
+    /// servoj gain.
+    pub gain: Option<f64>,
+    /// Watchdog frequency, Hz.
+    pub watchdog_hz: Option<f64>,
+    /// stopj deceleration, rad/s².
+    pub stop_decel: Option<f64>,
+}
+
+/// `[limits]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitSection {
+    /// Lower corner of the workspace box, m.
+    pub workspace_min: [f64; 3],
+    /// Upper corner of the workspace box, m.
+    pub workspace_max: [f64; 3],
+    /// m/s.
+    pub max_tcp_speed: f64,
+    /// m per cycle.
+    pub max_step: f64,
+    /// N.
+    pub max_force: f64,
+    /// Packages with a frozen timestamp before stopping.
+    #[serde(default = "default_frozen")]
+    pub frozen_cycles: u32,
+    /// Cycles of the stop ramp.
+    #[serde(default = "default_ramp")]
+    pub ramp_cycles: u32,
+}
+
+fn default_frozen() -> u32 {
+    2
+}
+
+fn default_ramp() -> u32 {
+    5
+}
+
+/// `[task]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSection {
+    /// Desired contact force F_d, N (what the surface exerts on the tool).
+    pub f_d: [f64; 3],
+}
+
+/// `[[teaching_points]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TeachingPoint {
+    /// Name.
+    pub name: String,
+    /// Pose (x, y, z, rx, ry, rz).
+    pub pose: Pose,
+}
+
+/// `[[phases]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase {
+    /// Name.
+    pub name: String,
+    /// Duration, s.
+    pub duration: f64,
+}
+
+impl RunConfig {
+    /// Parses and validates a config file's text.
+    pub fn parse(text: &str) -> anyhow::Result<Self> {
+        let c: Self = toml::from_str(text).context("invalid run config")?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    fn validate(&self) -> anyhow::Result<()> {
+        if faac_runtime::rtde::server::Model::from_name(&self.robot.model).is_none() {
+            bail!("robot.model `{}` is not ur10 or ur10e", self.robot.model);
+        }
+        let l = &self.limits;
+        for i in 0..3 {
+            if !(l.workspace_min[i].is_finite()
+                && l.workspace_max[i].is_finite()
+                && l.workspace_min[i] < l.workspace_max[i])
+            {
+                bail!(
+                    "limits: workspace_min[{i}] = {} must be below workspace_max[{i}] = {}",
+                    l.workspace_min[i],
+                    l.workspace_max[i]
+                );
+            }
+        }
+        for (name, v) in
+            [("max_tcp_speed", l.max_tcp_speed), ("max_step", l.max_step), ("max_force", l.max_force)]
+        {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("limits: {name} = {v} must be a finite number > 0");
+            }
+        }
+        if l.frozen_cycles == 0 {
+            bail!("limits: frozen_cycles must be at least 1");
+        }
+        if let Some(f) = self.robot.frequency {
+            if !(f.is_finite() && f > 0.0) {
+                bail!("robot.frequency = {f} must be a finite number > 0");
+            }
+        }
+        if let Some(ms) = self.robot.stale_after_ms {
+            if !(ms.is_finite() && ms > 0.0) {
+                bail!("robot.stale_after_ms = {ms} must be a finite number > 0");
+            }
+        }
+        if !self.task.f_d.iter().all(|f| f.is_finite()) {
+            bail!("task.f_d must be finite");
+        }
+        for p in &self.teaching_points {
+            let inside = (0..3).all(|i| p.pose[i] >= l.workspace_min[i] && p.pose[i] <= l.workspace_max[i]);
+            if !p.pose.iter().all(|x| x.is_finite()) || !inside {
+                bail!("teaching point `{}` {:?} is not inside the workspace box", p.name, p.pose);
+            }
+        }
+        for p in &self.phases {
+            if !(p.duration.is_finite() && p.duration > 0.0) {
+                bail!("phase `{}`: duration {} must be > 0", p.name, p.duration);
+            }
+        }
+        Ok(())
+    }
+
+    /// The safety limits.
+    pub fn limits(&self, dry_run: bool) -> Limits {
+        let l = &self.limits;
+        Limits {
+            workspace_min: l.workspace_min,
+            workspace_max: l.workspace_max,
+            max_tcp_speed: l.max_tcp_speed,
+            max_step: l.max_step,
+            max_force: l.max_force,
+            frozen_cycles: l.frozen_cycles,
+            ramp_cycles: l.ramp_cycles,
+            require_program: !dry_run,
+        }
+    }
+
+    /// The robot connection settings for `host`.
+    pub fn robot_config(&self, host: &str, dry_run: bool) -> anyhow::Result<RtdeRobotConfig> {
+        let resolve = |port: u16| -> anyhow::Result<SocketAddr> {
+            (host, port)
+                .to_socket_addrs()
+                .with_context(|| format!("cannot resolve {host}"))?
+                .next()
+                .with_context(|| format!("{host} resolves to no address"))
+        };
+        let mut c = RtdeRobotConfig::new(resolve(self.robot.rtde_port)?, None);
+        if !dry_run {
+            c.script = Some(resolve(self.robot.script_port)?);
+        }
+        c.frequency = self.robot.frequency;
+        c.stale_after = self.robot.stale_after_ms.map(|ms| Duration::from_secs_f64(ms / 1000.0));
+        let r = self.registers;
+        c.registers = Registers {
+            target: r.target,
+            command: r.command,
+            heartbeat: r.heartbeat,
+            handshake: r.handshake,
+        };
+        let period =
+            1.0 / self.robot.frequency.unwrap_or(if self.robot.model == "ur10" { 125.0 } else { 500.0 });
+        let d = ServoParams::for_period(period);
+        let s = self.servo;
+        c.servo = Some(ServoParams {
+            t: period,
+            lookahead: s.lookahead.unwrap_or(d.lookahead),
+            gain: s.gain.unwrap_or(d.gain),
+            watchdog_hz: s.watchdog_hz.unwrap_or(d.watchdog_hz),
+            stop_decel: s.stop_decel.unwrap_or(d.stop_decel),
+        });
+        Ok(c)
+    }
+
+    /// Total duration of the phases, s.
+    pub fn duration(&self) -> f64 {
+        self.phases.iter().map(|p| p.duration).sum()
+    }
+}
+
+/// Connects through the safety layer and checks `cycles` states without moving.
+pub fn dry_run(
+    config: &RunConfig,
+    robot: RtdeRobotConfig,
+    cycles: u64,
+    stop: Arc<AtomicBool>,
+    log: Box<dyn Write + Send>,
+) -> anyhow::Result<LoopReport> {
+    let inner = RtdeRobot::connect(robot).context("cannot connect to the robot")?;
+    let version = inner.controller_version();
+    let mut robot = SafeRobot::new(inner, config.limits(true), stop, log);
+    let mut report = LoopReport { cycles: 0, last_state: None };
+    let result = (|| -> anyhow::Result<()> {
+        while report.cycles < cycles {
+            let s = robot.read_state()?;
+            report.cycles += 1;
+            report.last_state = Some(s);
+            robot.send_hold()?;
+        }
+        Ok(())
+    })();
+    let stopped = robot.stop();
+    result?;
+    stopped?;
+    eprintln!("dry run: controller {version}, {} cycles, modes and limits ok", report.cycles);
+    Ok(report)
+}
+
+/// Runs `law` through the safety layer for at most `cycles` cycles (the servo program is
+/// uploaded by the connect). This is where the FAAC controller plugs in.
+pub fn control(
+    config: &RunConfig,
+    robot: RtdeRobotConfig,
+    cycles: u64,
+    stop: Arc<AtomicBool>,
+    log: Box<dyn Write + Send>,
+    law: impl FnMut(&RobotState) -> Option<Pose>,
+) -> anyhow::Result<LoopReport> {
+    let inner = RtdeRobot::connect(robot).context("cannot connect to the robot")?;
+    let mut robot = SafeRobot::new(inner, config.limits(false), stop, log);
+    Ok(run_loop(&mut robot, cycles, law)?)
+}
 
 /// Runs `faac run`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`faac run` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read_to_string(&args.config)
+        .with_context(|| format!("cannot read {}", args.config.display()))?;
+    let config = RunConfig::parse(&text).with_context(|| format!("in {}", args.config.display()))?;
+    let robot = config.robot_config(&args.robot, args.dry_run)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
+        .context("cannot install the ctrl+c handler")?;
+    let rate = 1.0 / robot.servo.map_or(0.002, |s| s.t);
+    if args.dry_run {
+        dry_run(&config, robot, (rate * 0.5).ceil() as u64, stop, Box::new(std::io::stderr()))?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    match config.controller.as_str() {
+        "hold" => {
+            let cycles = (config.duration().max(1.0) * rate).ceil() as u64;
+            let mut hold: Option<Pose> = None;
+            let report = control(&config, robot, cycles, stop, Box::new(std::io::stderr()), |s| {
+                Some(*hold.get_or_insert(s.tcp_pose))
+            })?;
+            eprintln!("held for {} cycles", report.cycles);
+            Ok(ExitCode::SUCCESS)
+        }
+        other => bail!("controller variant `{other}` is not connected to `faac run` yet (only `hold` is)"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faac_runtime::rtde::server::{Listen, Model, ServerConfig, VirtualRobot};
+
+    const EXAMPLE: &str = include_str!("../../examples/polishing.toml");
+
+    #[test]
+    fn example_config_parses() {
+        let c = RunConfig::parse(EXAMPLE).unwrap();
+        assert_eq!(c.controller, "faac");
+        assert_eq!(c.teaching_points.len(), 2);
+        assert_eq!(c.duration(), 13.0);
+        assert_eq!(c.task.f_d, [0.0, 0.0, 10.0]);
+        let rc = c.robot_config("127.0.0.1", false).unwrap();
+        assert_eq!(rc.rtde.port(), 30004);
+        assert_eq!(rc.servo.unwrap().watchdog_hz, 50.0);
+        assert!(rc.script.is_some());
+        assert!(c.robot_config("127.0.0.1", true).unwrap().script.is_none());
+    }
+
+    #[test]
+    fn bad_configs_are_refused() {
+        let swap = EXAMPLE.replace("workspace_min = [0.2, -0.4, -0.01]", "workspace_min = [0.2, 0.5, -0.01]");
+        let err = RunConfig::parse(&swap).unwrap_err();
+        assert_eq!(err.to_string(), "limits: workspace_min[1] = 0.5 must be below workspace_max[1] = 0.4");
+        let unknown = EXAMPLE.replace("max_step = 0.002", "max_stp = 0.002");
+        assert!(format!("{:#}", RunConfig::parse(&unknown).unwrap_err()).contains("unknown field `max_stp`"));
+        let model = EXAMPLE.replace("model = \"ur10e\"", "model = \"ur5\"");
+        assert_eq!(
+            RunConfig::parse(&model).unwrap_err().to_string(),
+            "robot.model `ur5` is not ur10 or ur10e"
+        );
+        let outside = EXAMPLE.replace("pose = [0.5, 0.2, 0.05", "pose = [0.5, 0.6, 0.05");
+        assert!(RunConfig::parse(&outside).unwrap_err().to_string().starts_with("teaching point `end`"));
+    }
+
+    #[test]
+    fn dry_run_checks_without_moving() {
+        let mut sc = ServerConfig::new(Model::Ur10e);
+        sc.lockstep = true;
+        let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
+        // The virtual robot's home pose is inside the example's box.
+        let c = RunConfig::parse(EXAMPLE).unwrap();
+        let mut rc = c.robot_config("127.0.0.1", true).unwrap();
+        rc.rtde = vr.rtde_addr;
+        rc.stale_after = Some(Duration::from_millis(300));
+        let before = vr.pose();
+        let report =
+            dry_run(&c, rc, 50, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink())).unwrap();
+        assert_eq!(report.cycles, 50);
+        assert_eq!(vr.pose(), before);
+        assert_eq!(vr.program(), None);
+    }
+
+    #[test]
+    fn dry_run_reports_a_pose_outside_the_box() {
+        let mut sc = ServerConfig::new(Model::Ur10e);
+        sc.lockstep = true;
+        let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
+        let text = EXAMPLE.replace("workspace_max = [0.9, 0.4, 0.5]", "workspace_max = [0.9, 0.4, 0.1]");
+        let c = RunConfig::parse(&text).unwrap();
+        let mut rc = c.robot_config("127.0.0.1", true).unwrap();
+        rc.rtde = vr.rtde_addr;
+        rc.stale_after = Some(Duration::from_millis(300));
+        let err =
+            dry_run(&c, rc, 50, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink())).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "safety stop at cycle 0 (t = 0.0020 s): actual position [0.5000, 0.0000, 0.2000] outside the workspace box [0.2000, -0.4000, -0.0100] .. [0.9000, 0.4000, 0.1000]"
+        );
+    }
 }
