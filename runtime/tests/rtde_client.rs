@@ -7,6 +7,8 @@ use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::time::Duration;
 
+use faac_runtime::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
+use faac_runtime::robot::script::ServoParams;
 use faac_runtime::robot::{run_loop, Robot, RUNTIME_PLAYING};
 use faac_runtime::rtde::client::{Client, ClientConfig, ClientError};
 use faac_runtime::rtde::codec::{
@@ -280,5 +282,31 @@ fn robot_uploads_program_and_follows_targets() {
     );
     assert!(end.tcp_speed[0].abs() < 0.01);
     // run_loop stopped the program.
+    assert_eq!(vr.runtime_state(), 1);
+}
+
+/// In real time, the program's watchdog stops it once the heartbeat stops (5 Hz → 200 ms,
+/// generous so that a descheduled test thread cannot trip it during connect).
+#[test]
+fn watchdog_stops_the_program_when_the_heartbeat_stops() {
+    let vr = VirtualRobot::start(ServerConfig::new(Model::Ur10e), loopback()).unwrap();
+    let mut config = RtdeRobotConfig::new(vr.rtde_addr, Some(vr.script_addr));
+    config.stale_after = Some(rtde_common::TEST_STALE_AFTER);
+    config.servo = Some(ServoParams { watchdog_hz: 5.0, ..ServoParams::for_period(0.002) });
+    let mut robot = RtdeRobot::connect(config).unwrap();
+    assert!(vr.program_text().unwrap().contains("\"input_int_register_25\", 5, \"stop\")"));
+    let s = robot.read_state().unwrap();
+    robot.send_hold().unwrap();
+    let t0 = s.timestamp;
+    let mut stopped_at = None;
+    for _ in 0..2000 {
+        let s = robot.read_state().unwrap();
+        if s.runtime_state != RUNTIME_PLAYING {
+            stopped_at = Some(s.timestamp);
+            break;
+        }
+    }
+    let t1 = stopped_at.expect("the watchdog never stopped the program");
+    assert!(t1 - t0 >= 0.2, "stopped {} s after the last heartbeat", t1 - t0);
     assert_eq!(vr.runtime_state(), 1);
 }

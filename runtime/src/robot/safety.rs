@@ -410,3 +410,84 @@ impl<R: Robot> Robot for SafeRobot<R> {
         self.inner.period()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+
+    /// A robot that replays states and records what it is sent.
+    struct Mock {
+        cycle: u64,
+        spike_at: u64,
+        sent: Arc<Mutex<Vec<Pose>>>,
+        stops: Arc<Mutex<u32>>,
+    }
+
+    impl Robot for Mock {
+        fn read_state(&mut self) -> Result<RobotState, RobotError> {
+            self.cycle += 1;
+            let fz = if self.cycle >= self.spike_at { 500.0 } else { 0.0 };
+            Ok(RobotState {
+                timestamp: self.cycle as f64 * 0.002,
+                tcp_pose: [0.5, 0.0, 0.2, 0.0, std::f64::consts::PI, 0.0],
+                tcp_speed: [0.0; 6],
+                tcp_force: [0.0, 0.0, fz, 0.0, 0.0, 0.0],
+                ft_raw_wrench: None,
+                robot_mode: ROBOT_MODE_RUNNING,
+                safety_mode: SAFETY_MODE_NORMAL,
+                safety_status_bits: 1,
+                runtime_state: RUNTIME_PLAYING,
+                handshake: 1,
+            })
+        }
+
+        fn send_target(&mut self, pose: &Pose) -> Result<(), RobotError> {
+            self.sent.lock().unwrap().push(*pose);
+            Ok(())
+        }
+
+        fn send_hold(&mut self) -> Result<(), RobotError> {
+            Ok(())
+        }
+
+        fn stop(&mut self) -> Result<(), RobotError> {
+            *self.stops.lock().unwrap() += 1;
+            Ok(())
+        }
+
+        fn period(&self) -> f64 {
+            0.002
+        }
+    }
+
+    #[test]
+    fn controlled_stop_ramps_the_velocity_to_zero_then_stops() {
+        let sent = Arc::new(Mutex::new(Vec::new()));
+        let stops = Arc::new(Mutex::new(0));
+        let mock = Mock { cycle: 0, spike_at: 11, sent: Arc::clone(&sent), stops: Arc::clone(&stops) };
+        let limits = Limits { ramp_cycles: 4, ..Limits::default() };
+        let mut robot =
+            SafeRobot::new(mock, limits, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink()));
+        let mut k = 0.0;
+        let result = crate::robot::run_loop(&mut robot, 100, |s| {
+            k += 1.0;
+            let mut t = s.tcp_pose;
+            t[0] += 0.001 * k;
+            Some(t)
+        });
+        let Err(RobotError::SafetyStop(report)) = result else { panic!("no safety stop: {result:?}") };
+        assert_eq!(report.limit, Limit::Force);
+        assert_eq!(report.cycle, 10);
+        let sent = sent.lock().unwrap();
+        // Ten law targets (1 mm apart), then four ramp targets with steps 4/5 … 1/5 mm.
+        assert_eq!(sent.len(), 14);
+        let steps: Vec<f64> = sent.windows(2).map(|w| (w[1][0] - w[0][0]) * 1000.0).collect();
+        for (got, want) in steps[9..].iter().zip([0.8, 0.6, 0.4, 0.2]) {
+            assert!((got - want).abs() < 1e-9, "ramp steps {:?}", &steps[9..]);
+        }
+        // Stopped by the layer, and again (idempotently) by run_loop.
+        assert!(*stops.lock().unwrap() >= 1);
+        assert!(matches!(robot.read_state(), Err(RobotError::Stopped)));
+    }
+}
