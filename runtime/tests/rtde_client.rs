@@ -310,3 +310,38 @@ fn watchdog_stops_the_program_when_the_heartbeat_stops() {
     assert!(t1 - t0 >= 0.2, "stopped {} s after the last heartbeat", t1 - t0);
     assert_eq!(vr.runtime_state(), 1);
 }
+
+/// ur_rtde's default receive recipe (notes §7.2): 58 names on 5.15, 57 on 3.15 (no
+/// `ft_raw_wrench`), all with the UR types.
+#[test]
+fn ur_rtde_default_recipe_is_served_for_both_models() {
+    let mut names: Vec<String> = "timestamp target_q target_qd target_qdd target_current target_moment actual_q actual_qd \
+         actual_current joint_control_output actual_TCP_pose actual_TCP_speed actual_TCP_force target_TCP_pose \
+         target_TCP_speed actual_digital_input_bits joint_temperatures actual_execution_time robot_mode joint_mode \
+         safety_mode actual_tool_accelerometer speed_scaling target_speed_fraction actual_momentum actual_main_voltage \
+         actual_robot_voltage actual_robot_current actual_joint_voltage actual_digital_output_bits runtime_state \
+         standard_analog_input0 standard_analog_input1 standard_analog_output0 standard_analog_output1 \
+         robot_status_bits safety_status_bits payload payload_cog payload_inertia output_int_register_2"
+        .split_whitespace()
+        .map(str::to_owned)
+        .collect();
+    for i in 12..20 {
+        names.push(format!("output_int_register_{i}"));
+        names.push(format!("output_double_register_{i}"));
+    }
+    for (model, extra, count) in [(Model::Ur10e, Some("ft_raw_wrench"), 58), (Model::Ur10, None, 57)] {
+        let vr = VirtualRobot::start(ServerConfig::new(model), loopback()).unwrap();
+        let mut c = Client::connect(vr.rtde_addr, ClientConfig::default()).unwrap();
+        let mut all: Vec<&str> = names.iter().map(String::as_str).collect();
+        all.extend(extra);
+        assert_eq!(all.len(), count);
+        let recipe = c.setup_outputs(None, &all).unwrap().clone();
+        let ty = |n: &str| recipe.fields[recipe.index_of(n).unwrap()].1;
+        assert_eq!(ty("payload_cog"), DataType::Vector3d);
+        assert_eq!(ty("joint_mode"), DataType::Vector6Int32);
+        assert_eq!(ty("actual_digital_input_bits"), DataType::Uint64);
+        c.start().unwrap();
+        let values = c.receive(TIMEOUT).unwrap();
+        assert_eq!(values.len(), count);
+    }
+}

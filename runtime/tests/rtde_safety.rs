@@ -43,6 +43,7 @@ fn cycles_after_fault(report: &StopReport, vr: &VirtualRobot, kind: FaultKind) -
 
 fn assert_within_two_cycles(report: &StopReport, vr: &VirtualRobot, kind: FaultKind) {
     let n = cycles_after_fault(report, vr, kind);
+    eprintln!("{kind:?}: stopped {n:.0} cycles after the fault: {report}");
     assert!((-1e-6..=2.0 + 1e-6).contains(&n), "{kind:?}: stopped {n} cycles after the fault ({report})");
 }
 
