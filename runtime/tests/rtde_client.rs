@@ -345,3 +345,35 @@ fn ur_rtde_default_recipe_is_served_for_both_models() {
         assert_eq!(values.len(), count);
     }
 }
+
+/// Garbage on one connection closes that connection only; the server keeps serving.
+#[test]
+fn server_survives_garbage_and_pause_restart() {
+    let vr = VirtualRobot::start(ServerConfig::new(Model::Ur10e), loopback()).unwrap();
+    let garbage: [&[u8]; 5] = [
+        &[0x00, 0x01, 0x56],
+        &[0x00, 0x03, 0x7a],
+        &[0x00, 0x06, 0x56, 0x00, 0x02, 0x00],
+        &[0xff, 0xff, 0x55, 0x01],
+        &[0x00, 0x04, 0x4d, 0x09],
+    ];
+    for bytes in garbage {
+        let mut s = TcpStream::connect(vr.rtde_addr).unwrap();
+        s.set_read_timeout(Some(TIMEOUT)).unwrap();
+        s.write_all(bytes).unwrap();
+        // Either closed or silent: never a reply to garbage.
+        let _ = s.shutdown(std::net::Shutdown::Write);
+        let mut rest = Vec::new();
+        let _ = s.read_to_end(&mut rest);
+        assert!(rest.is_empty(), "reply to garbage {bytes:02x?}: {rest:02x?}");
+    }
+    let mut c = Client::connect(vr.rtde_addr, ClientConfig::default()).unwrap();
+    c.setup_outputs(Some(250.0), &["timestamp"]).unwrap();
+    c.start().unwrap();
+    c.receive(TIMEOUT).unwrap();
+    c.pause().unwrap();
+    c.start().unwrap();
+    let v = c.receive(TIMEOUT).unwrap();
+    assert!(matches!(v[0], Value::Double(t) if t >= 0.0));
+    c.close();
+}

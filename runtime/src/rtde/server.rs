@@ -650,12 +650,15 @@ impl VirtualRobot {
             }
         }
         self.shared.ticked.notify_all();
-        // Wake the accept loops.
-        for addr in [self.rtde_addr, self.script_addr, self.dashboard_addr] {
-            let _ = TcpStream::connect_timeout(&addr, Duration::from_millis(200));
-        }
+        // Wake the accept loops; if one cannot be woken, leave its thread detached rather
+        // than block here (it ends with the process).
+        let woken = [self.rtde_addr, self.script_addr, self.dashboard_addr]
+            .iter()
+            .all(|addr| TcpStream::connect_timeout(addr, Duration::from_millis(500)).is_ok());
         for t in self.threads.drain(..) {
-            let _ = t.join();
+            if woken {
+                let _ = t.join();
+            }
         }
     }
 }
