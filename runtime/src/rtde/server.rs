@@ -330,7 +330,7 @@ struct World {
     force_spike: bool,
     owners: HashMap<String, u64>,
     rtde_streams: Vec<(u64, TcpStream)>,
-    other_streams: Vec<TcpStream>,
+    other_streams: Vec<(u64, TcpStream)>,
 }
 
 impl World {
@@ -645,7 +645,7 @@ impl VirtualRobot {
             for (_, s) in w.rtde_streams.drain(..) {
                 let _ = s.shutdown(Shutdown::Both);
             }
-            for s in w.other_streams.drain(..) {
+            for (_, s) in w.other_streams.drain(..) {
                 let _ = s.shutdown(Shutdown::Both);
             }
         }
@@ -969,10 +969,28 @@ fn send_data(shared: &Shared, link: &Link) -> bool {
     }
 }
 
-fn serve_script(shared: Arc<Shared>, mut stream: TcpStream) {
-    if let Ok(s) = stream.try_clone() {
-        shared.world().other_streams.push(s);
+/// A script or dashboard connection, registered for shutdown while it lives.
+struct Registered<'a> {
+    shared: &'a Shared,
+    id: u64,
+}
+
+impl Drop for Registered<'_> {
+    fn drop(&mut self) {
+        self.shared.world().other_streams.retain(|(i, _)| *i != self.id);
     }
+}
+
+fn register<'a>(shared: &'a Shared, stream: &TcpStream) -> Registered<'a> {
+    let id = shared.next_conn.fetch_add(1, Ordering::SeqCst);
+    if let Ok(s) = stream.try_clone() {
+        shared.world().other_streams.push((id, s));
+    }
+    Registered { shared, id }
+}
+
+fn serve_script(shared: Arc<Shared>, mut stream: TcpStream) {
+    let _registered = register(&shared, &stream);
     let mut text = Vec::new();
     let mut buf = [0u8; 8192];
     loop {
@@ -997,9 +1015,7 @@ fn serve_script(shared: Arc<Shared>, mut stream: TcpStream) {
 
 fn serve_dashboard(shared: Arc<Shared>, stream: TcpStream) {
     let Ok(mut writer) = stream.try_clone() else { return };
-    if let Ok(s) = stream.try_clone() {
-        shared.world().other_streams.push(s);
-    }
+    let _registered = register(&shared, &stream);
     if writer.write_all(b"Connected: Universal Robots Dashboard Server\n").is_err() {
         return;
     }
