@@ -5,3 +5,4 @@
 
 pub mod metrics;
 pub mod plot;
+pub mod report;
