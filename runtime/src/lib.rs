@@ -30,3 +30,6 @@ pub mod window;
 
 #[cfg(test)]
 mod property_tests;
+
+#[cfg(feature = "tooling")]
+pub mod study;
