@@ -13,12 +13,15 @@
 //! | [`plant`] | inner loop (Eqs. 17–22, Table 2), contact plane, sensing Cases A–C |
 //! | [`sim`] | closed-loop simulation with traces |
 //! | [`audit`] | passivity audit, Eqs. (54)–(56) |
+//! | `reference` | (feature `tooling`) configuration with the reference evaluator as maps |
 
 pub mod audit;
 pub mod config;
 pub mod controller;
 pub mod eigenbasis;
 pub mod plant;
+#[cfg(feature = "tooling")]
+pub mod reference;
 pub mod sim;
 pub mod tank;
 pub mod window;

@@ -40,14 +40,29 @@ fn scenario(rng: &mut ChaCha8Rng) -> Scenario {
 
 #[test]
 fn randomised_closed_loop_invariants_and_passivity() {
-    let mut rng = ChaCha8Rng::seed_from_u64(0x00fa_ac00);
     let configs: Vec<_> = VARIANTS.iter().map(|v| config(v)).collect();
+    check_runs(&configs, RUNS, 0x00fa_ac00);
+}
+
+/// The same with the shipped maps (reference evaluator) and every shipped variant.
+#[cfg(feature = "tooling")]
+#[test]
+fn randomised_closed_loop_with_the_shipped_rules() {
+    let p = crate::reference::shipped();
+    let configs: Vec<_> =
+        p.variants.iter().map(|v| crate::reference::config_from_program(&p, &v.name).unwrap()).collect();
+    assert_eq!(configs.len(), 8);
+    check_runs(&configs, 800, 0x5eed_0001);
+}
+
+fn check_runs(configs: &[crate::config::ControllerConfig], runs: usize, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut worst_raw = f64::INFINITY;
     let mut hit_min = 0;
     let mut worst_margin = f64::INFINITY;
     let mut worst_cumulative = f64::INFINITY;
     let mut audited = 0;
-    for run in 0..RUNS {
+    for run in 0..runs {
         let mut cfg = configs[run % configs.len()].clone();
         // Start the tank anywhere in its range, so that runs reach T_min and exercise the gates.
         cfg.params.tank_init = if rng.gen_bool(0.3) {
@@ -110,7 +125,7 @@ fn randomised_closed_loop_invariants_and_passivity() {
         }
     }
     eprintln!(
-        "{RUNS} runs, {audited} audited (tank on), {hit_min} reached T_min: worst step margin incl. tolerance {worst_margin:e} J, \
+        "{runs} runs, {audited} audited (tank on), {hit_min} reached T_min: worst step margin incl. tolerance {worst_margin:e} J, \
          worst raw step margin {worst_raw:e} J, worst cumulative margin {worst_cumulative:e} J"
     );
     assert!(hit_min > 0, "no run exercised the empty-tank gates");

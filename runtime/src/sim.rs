@@ -233,3 +233,49 @@ mod tests {
         assert!(tr.f_true.last().unwrap().abs() < 1e-12, "unilateral contact: no force after lift-off");
     }
 }
+
+#[cfg(all(test, feature = "tooling"))]
+mod shipped_rules {
+    use super::*;
+    use crate::reference::{config_from_program, shipped};
+
+    /// Every shipped variant, with the shipped maps, on every sensing case and a soft and a stiff
+    /// surface: bounded, passive where the tank is on, and FAAC tracks 20 N on the ideal stiff case.
+    #[test]
+    fn shipped_variants_closed_loop() {
+        let p = shipped();
+        for name in [
+            "faac",
+            "faac_m",
+            "aac1",
+            "aac2",
+            "faac_no_dmrfm",
+            "faac_no_rqsfm",
+            "faac_no_tank",
+            "faac_no_recovery",
+        ] {
+            let cfg = config_from_program(&p, name).unwrap();
+            for k_e in [1e4, 1e6] {
+                for sensing in [SensingCase::Ideal, SensingCase::Noisy, SensingCase::Filtered] {
+                    let sc = Scenario::flat(1500, k_e, 1e-3, vec![(0.0, 20.0)], sensing, 3);
+                    let tr = simulate(&cfg, &sc);
+                    let tail = &tr.f_true[1000..];
+                    let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+                    let max = tr.f_true.iter().cloned().fold(0.0, f64::max);
+                    let last = tr.out.last().unwrap();
+                    eprintln!(
+                        "{name:16} k_e {k_e:7.0e} {sensing:?}: mean {mean:6.2} max {max:6.2} losses {} λM {:.2} r {:.2} λs {:.2} T {:.2} passive {}",
+                        tr.contact_losses, last.lambda_m3, last.r_md, last.lambda_s, last.tank, tr.audit.passive()
+                    );
+                    assert!(tr.f_true.iter().all(|f| f.is_finite()));
+                    if cfg.mechanisms.tank {
+                        assert!(tr.audit.passive(), "{name} {k_e} {sensing:?}: {:?}", tr.audit);
+                    }
+                    if name == "faac" && sensing == SensingCase::Ideal {
+                        assert!((mean - 20.0).abs() < 1.0, "{name} {k_e}: {mean}");
+                    }
+                }
+            }
+        }
+    }
+}
