@@ -8,6 +8,7 @@
 //! never links it.
 
 pub mod eval;
+pub mod export;
 pub mod ir;
 pub mod schema;
 #[cfg(any(test, feature = "testing"))]
