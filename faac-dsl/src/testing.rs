@@ -9,16 +9,19 @@ use crate::ir::{Defuzz, Map, Op, Operators, OutOfRange, Program, Role, Triangle,
 /// The shipped scale.
 pub const SCALE: [&str; 5] = ["NB", "NS", "ZE", "PS", "PB"];
 
-/// The five-term uniform partition of `[lo, hi]`: peaks at `lo + k·(hi − lo)/4`, feet at the
-/// neighbouring peaks (the outer feet one step outside the universe).
+/// The five-term uniform partition of `[lo, hi]`: peaks `p_k = lo + k·(hi − lo)/4` (the end
+/// peaks exactly `lo` and `hi`), feet at the neighbouring peaks, so neighbours share their
+/// vertices exactly; the outer feet lie one step `h = (hi − lo)/4` outside the universe.
 pub fn uniform_terms(lo: f64, hi: f64) -> Vec<Triangle> {
     let h = (hi - lo) / 4.0;
-    (0..5)
-        .map(|k| {
-            let b = lo + f64::from(k) * h;
-            Triangle { a: b - h, b, c: b + h }
-        })
-        .collect()
+    let peak = |k: i32| match k {
+        -1 => lo - h,
+        0 => lo,
+        4 => hi,
+        5 => hi + h,
+        k => lo + f64::from(k) * (hi - lo) / 4.0,
+    };
+    (0..5).map(|k| Triangle { a: peak(k - 1), b: peak(k), c: peak(k + 1) }).collect()
 }
 
 fn variable(name: &str, role: Role, lo: f64, hi: f64, unit: Option<&str>) -> Variable {
@@ -124,5 +127,20 @@ pub fn shipped_maps() -> Program {
         maps: vec![mafm, dmrfm, rqsfm],
         param_blocks: Vec::new(),
         variants: Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The hand-built maps are what the front end makes of `rules/faac.fz`: a check of the
+    /// parser's table orientation and of this fixture at once.
+    #[test]
+    fn hand_built_maps_equal_the_compiled_shipped_rules() {
+        let compiled = crate::compile("rules/faac.fz", include_str!("../../rules/faac.fz"));
+        let program = compiled.program.expect("the shipped rules compile");
+        let hand = super::shipped_maps();
+        assert_eq!(program.scale, hand.scale);
+        assert_eq!(program.variables, hand.variables);
+        assert_eq!(program.maps, hand.maps);
     }
 }

@@ -27,8 +27,10 @@ const SAMPLES: usize = 1_000_000;
 /// Random input points per map.
 const POINTS: usize = 10_000;
 
+/// The shipped rules, through the front end.
 fn program() -> Program {
-    faac_dsl::testing::shipped_maps()
+    let source = include_str!("../../rules/faac.fz");
+    faac_dsl::compile("rules/faac.fz", source).program.expect("the shipped rules compile")
 }
 
 /// μ(x) for a triangle, from its definition (used for the firing strengths).

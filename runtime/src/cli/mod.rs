@@ -4,6 +4,7 @@ pub mod check;
 pub mod emit;
 pub mod export;
 pub mod run;
+pub mod source;
 pub mod study;
 pub mod surface;
 pub mod virtual_robot;
