@@ -13,6 +13,7 @@
 pub mod ast;
 pub mod diag;
 pub mod eval;
+pub mod export;
 pub mod ir;
 pub mod lower;
 pub mod parse;
