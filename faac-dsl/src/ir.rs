@@ -42,7 +42,9 @@ pub enum Role {
 /// A linguistic variable.
 ///
 /// Invariants: `lo < hi`, both finite; `terms.len() == scale.len()`; every term is a valid
-/// [`Triangle`] whose support `(a, c)` meets `(lo, hi)`.
+/// [`Triangle`] whose support `(a, c)` meets `(lo, hi)`, except that the terms of an input read
+/// by some `outside extend` map may lie outside the universe (lowering then warns about the
+/// rules on them in `outside clamp` maps, which can never fire).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// Name as written (`fe`, `d_lambda_m3`, ...).

@@ -48,7 +48,19 @@ fn internal(span: Span) -> Box<Diagnostic> {
 
 fn check_nesting(source: &str) -> Result<(), Box<Diagnostic>> {
     let mut depth = 0usize;
+    let mut in_comment = false;
+    let mut prev = '\0';
     for (i, ch) in source.char_indices() {
+        if in_comment {
+            in_comment = ch != '\n';
+            prev = ch;
+            continue;
+        }
+        if prev == '/' && ch == '/' {
+            in_comment = true;
+            continue;
+        }
+        prev = ch;
         match ch {
             '(' | '[' | '{' => {
                 depth += 1;
