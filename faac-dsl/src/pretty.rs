@@ -5,6 +5,23 @@
 use std::fmt::Write as _;
 
 use crate::ir::{Defuzz, OutOfRange, ParamValue, Program, Role};
+use crate::schema;
+use crate::units::si_symbol;
+
+/// The SI unit of a parameter (flattened `_min` / `_max` names included), with a leading space.
+fn unit_of(name: &str) -> String {
+    let base = name
+        .strip_suffix("_min")
+        .or_else(|| name.strip_suffix("_max"))
+        .filter(|b| schema::param(b).is_some_and(|p| p.kind == schema::Kind::Range));
+    let dim = schema::param(base.unwrap_or(name))
+        .map(|p| p.dim)
+        .or_else(|| schema::FIXABLE.iter().find(|f| f.0 == name).map(|f| f.1));
+    match dim.map(si_symbol) {
+        Some(s) if !s.is_empty() => format!(" {s}"),
+        _ => String::new(),
+    }
+}
 
 /// Prints a program.
 pub fn program(p: &Program) -> String {
@@ -79,10 +96,10 @@ pub fn program(p: &Program) -> String {
         for e in &b.entries {
             match e.value {
                 ParamValue::Scalar(v) => {
-                    let _ = writeln!(out, "    {} = {v}", e.name);
+                    let _ = writeln!(out, "    {} = {v}{}", e.name, unit_of(&e.name));
                 }
                 ParamValue::Range(lo, hi) => {
-                    let _ = writeln!(out, "    {} = [{lo}, {hi}]", e.name);
+                    let _ = writeln!(out, "    {} = [{lo}, {hi}]{}", e.name, unit_of(&e.name));
                 }
             }
         }
@@ -102,10 +119,10 @@ pub fn program(p: &Program) -> String {
             onoff(v.mechanisms.stiffness_adaptation)
         );
         for (k, x) in &v.fixed {
-            let _ = writeln!(out, "    fixed {k} = {x}");
+            let _ = writeln!(out, "    fixed {k} = {x}{}", unit_of(k));
         }
         for (k, x) in &v.values {
-            let _ = writeln!(out, "    {k} = {x}");
+            let _ = writeln!(out, "    {k} = {x}{}", unit_of(k));
         }
     }
     out

@@ -104,21 +104,22 @@ pub fn eval(expr: &UnitExpr) -> Result<SiUnit, UnitError> {
     }
 }
 
-/// A human name of a dimension: `N`, `kg`, `N/s`, or its base-unit form.
-pub fn dim_name(d: Dim) -> String {
+/// The SI symbol of a dimension (`N`, `N/s`, `N*s/m`, ...; empty for a plain number), or its
+/// base-unit form (`kg^2*m^-1`) when it has no common name.
+pub fn si_symbol(d: Dim) -> String {
     let named: &[(Dim, &str)] = &[
-        (Dim::NONE, "a plain number"),
+        (Dim::NONE, ""),
         (Dim::SAMPLES, "samples"),
-        (Dim::MASS, "kg (mass)"),
-        (Dim::LENGTH, "m (length)"),
-        (Dim::TIME, "s (time)"),
-        (Dim::FORCE, "N (force)"),
-        (Dim::FORCE_RATE, "N/s (force rate)"),
-        (Dim::STIFFNESS, "N/m (stiffness)"),
-        (Dim::DAMPING, "N*s/m (damping)"),
-        (Dim::ENERGY, "J (energy)"),
-        (Dim::STIFFNESS_GAIN, "(N/m)/(N*s) (stiffness gain)"),
-        (Dim::new(0, 0, -1), "Hz (1/s)"),
+        (Dim::MASS, "kg"),
+        (Dim::LENGTH, "m"),
+        (Dim::TIME, "s"),
+        (Dim::FORCE, "N"),
+        (Dim::FORCE_RATE, "N/s"),
+        (Dim::STIFFNESS, "N/m"),
+        (Dim::DAMPING, "N*s/m"),
+        (Dim::ENERGY, "J"),
+        (Dim::STIFFNESS_GAIN, "1/(m*s)"),
+        (Dim::new(0, 0, -1), "1/s"),
     ];
     if let Some((_, n)) = named.iter().find(|(x, _)| *x == d) {
         return (*n).to_string();
@@ -135,6 +136,29 @@ pub fn dim_name(d: Dim) -> String {
         parts.push("samples".into());
     }
     parts.join("*")
+}
+
+/// A human name of a dimension for messages: `N (force)`, `kg (mass)`, `a plain number`.
+pub fn dim_name(d: Dim) -> String {
+    let described: &[(Dim, &str)] = &[
+        (Dim::MASS, "mass"),
+        (Dim::LENGTH, "length"),
+        (Dim::TIME, "time"),
+        (Dim::FORCE, "force"),
+        (Dim::FORCE_RATE, "force rate"),
+        (Dim::STIFFNESS, "stiffness"),
+        (Dim::DAMPING, "damping"),
+        (Dim::ENERGY, "energy"),
+        (Dim::STIFFNESS_GAIN, "stiffness gain"),
+        (Dim::new(0, 0, -1), "frequency"),
+    ];
+    if d == Dim::NONE {
+        return "a plain number".to_string();
+    }
+    match described.iter().find(|(x, _)| *x == d) {
+        Some((_, what)) => format!("{} ({what})", si_symbol(d)),
+        None => si_symbol(d),
+    }
 }
 
 #[cfg(test)]
