@@ -115,12 +115,13 @@ fn fmt_num(x: f64) -> String {
     format!("{x}")
 }
 
-fn near_names<'a>(candidates: impl Iterator<Item = &'a str>) -> String {
+/// A hint listing the declared names of a kind (`map`, `variant`, ...).
+fn near_names<'a>(kind: &str, candidates: impl Iterator<Item = &'a str>) -> String {
     let all: Vec<&str> = candidates.collect();
     if all.is_empty() {
-        "none is declared".to_string()
+        format!("no {kind} is declared")
     } else {
-        format!("known: {}", all.join(", "))
+        format!("declared {kind}s: {}", all.join(", "))
     }
 }
 
@@ -411,8 +412,10 @@ impl Lowerer {
 
     fn var_lookup(&mut self, id: &Ident, role: Role) -> Option<VarId> {
         let Some(i) = self.vars.iter().position(|v| v.var.name == id.name) else {
-            let hint =
-                near_names(self.vars.iter().filter(|v| v.var.role == role).map(|v| v.var.name.as_str()));
+            let hint = near_names(
+                if role == Role::Input { "input" } else { "output" },
+                self.vars.iter().filter(|v| v.var.role == role).map(|v| v.var.name.as_str()),
+            );
             let d = Diagnostic::error(
                 "unknown-variable",
                 format!("unknown variable `{}`", id.name),
@@ -515,7 +518,7 @@ impl Lowerer {
             MapHead::Sig { inputs, output } => self.base_map(i, decl, inputs, output),
             MapHead::Base(base) => match index.get(&base.name).copied() {
                 None => {
-                    let hint = near_names(decls.iter().map(|m| m.name.name.as_str()));
+                    let hint = near_names("map", decls.iter().map(|m| m.name.name.as_str()));
                     let d = Diagnostic::error(
                         "unknown-map",
                         format!("unknown map `{}`", base.name),
@@ -1379,7 +1382,7 @@ impl Lowerer {
             None => Some(VState::default()),
             Some(p) => match decls.iter().position(|d| d.name.name == p.name) {
                 None => {
-                    let hint = near_names(decls.iter().map(|d| d.name.name.as_str()));
+                    let hint = near_names("variant", decls.iter().map(|d| d.name.name.as_str()));
                     let d = Diagnostic::error(
                         "unknown-variant",
                         format!("unknown variant `{}`", p.name),
@@ -1458,7 +1461,10 @@ impl Lowerer {
                     for n in names {
                         match self.blocks.iter().position(|b| b.block.name == n.name) {
                             None => {
-                                let hint = near_names(self.blocks.iter().map(|b| b.block.name.as_str()));
+                                let hint = near_names(
+                                    "parameter block",
+                                    self.blocks.iter().map(|b| b.block.name.as_str()),
+                                );
                                 let d = Diagnostic::error(
                                     "unknown-block",
                                     format!("unknown parameter block `{}`", n.name),
@@ -1496,7 +1502,7 @@ impl Lowerer {
                         None => st.slots[k] = None,
                         Some(name) => match self.maps.iter().position(|m| m.name.name == name.name) {
                             None => {
-                                let hint = near_names(self.maps.iter().map(|m| m.name.name.as_str()));
+                                let hint = near_names("map", self.maps.iter().map(|m| m.name.name.as_str()));
                                 let d = Diagnostic::error(
                                     "unknown-map",
                                     format!("unknown map `{}`", name.name),

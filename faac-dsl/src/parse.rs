@@ -215,7 +215,7 @@ fn cell(pair: Pair<'_, Rule>) -> Option<Cell> {
     let inner = pair.into_inner().next()?;
     match inner.as_rule() {
         Rule::no_rule => Some(Cell::Empty(span_of(&inner))),
-        _ => Some(Cell::Term(ident(inner))),
+        _ => Some(Cell::Term(ident(inner.into_inner().next()?))),
     }
 }
 
@@ -266,7 +266,10 @@ fn map_decl(pair: Pair<'_, Rule>) -> Option<MapDecl> {
                 let cols_var = ident(t.next()?);
                 let header_pair = t.next()?;
                 let header_span = span_of(&header_pair);
-                let header = header_pair.into_inner().map(ident).collect();
+                let header = header_pair
+                    .into_inner()
+                    .map(|h| h.into_inner().next().map(ident))
+                    .collect::<Option<Vec<_>>>()?;
                 let mut rows = Vec::new();
                 for row in t {
                     let rspan = span_of(&row);
@@ -410,9 +413,9 @@ fn describe(rule: Rule) -> &'static str {
         Rule::outside_setting => "`outside`",
         Rule::default_setting => "`default`",
         Rule::rules_table | Rule::kw_rules => "`rules`",
-        Rule::table_header => "the header row of column terms",
+        Rule::table_header | Rule::header_term => "the header row of column terms",
         Rule::table_row => "a table row `TERM | cells`",
-        Rule::table_cell | Rule::no_rule => "a term or `-`",
+        Rule::table_cell | Rule::cell_term | Rule::no_rule => "a term or `-`",
         Rule::rule_override | Rule::kw_rule => "`rule`",
         Rule::kw_is => "`is`",
         Rule::params_decl | Rule::kw_params => "`params`",
@@ -455,7 +458,7 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
             }
             for t in a.expected_tokens() {
                 let token = t.to_string();
-                let blank = token.chars().all(char::is_whitespace);
+                let blank = token.chars().all(|c| c.is_whitespace() || c == '\u{feff}');
                 if !blank && token != "//" && !token.contains("..") && token != "BUILTIN_RULE" {
                     push(format!("`{token}`"));
                 }
