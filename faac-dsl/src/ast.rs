@@ -32,10 +32,10 @@ pub enum UnitExpr {
     Name(Ident),
     /// The number 1 (as in `1/s`).
     One(Span),
-    /// A product.
-    Mul(Box<UnitExpr>, Box<UnitExpr>),
-    /// A quotient.
-    Div(Box<UnitExpr>, Box<UnitExpr>),
+    /// Products and quotients evaluated left to right: the first factor, then each further
+    /// factor with `true` for a quotient (`/`) and `false` for a product. Flat, so that a long
+    /// chain does not nest (and cannot exhaust the stack when evaluated or dropped).
+    Chain(Box<UnitExpr>, Vec<(bool, UnitExpr)>, Span),
     /// An integer power; the exponent's text and span are kept for diagnostics.
     Pow(Box<UnitExpr>, Number),
 }

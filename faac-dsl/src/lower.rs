@@ -12,6 +12,10 @@ use crate::ir::{self, Defuzz, MapId, Op, OutOfRange, ParamValue, Role, TermId, T
 use crate::schema::{self, Dim, Domain, Kind};
 use crate::units::{self, SiUnit};
 
+/// Longest chain of derived maps or variants (`a : b : c ...`) followed; longer chains are
+/// reported, which also bounds the recursion of their resolution.
+pub const MAX_DERIVATION_DEPTH: usize = 64;
+
 /// Largest sample count accepted for `centroid samples N` / `centroid midpoint N`.
 pub const MAX_SAMPLES: f64 = 1_000_000.0;
 
@@ -191,6 +195,22 @@ impl Lowerer {
             .with_hint("add `scale NB NS ZE PS PB` before the variables");
             self.err(d);
         }
+    }
+
+    /// Reports a derivation chain longer than [`MAX_DERIVATION_DEPTH`].
+    fn too_deep(&mut self, depth: usize, name: &Ident, kind: &str) -> bool {
+        if depth < MAX_DERIVATION_DEPTH {
+            return false;
+        }
+        let d = Diagnostic::error(
+            "derive-too-deep",
+            format!("{kind} `{}` is derived through more than {MAX_DERIVATION_DEPTH} levels", name.name),
+            name.span.clone(),
+            "too deep",
+        )
+        .with_hint(format!("derive this {kind} from one nearer the root of the chain"));
+        self.err(d);
+        true
     }
 
     fn term(&mut self, id: &Ident) -> Option<TermId> {
@@ -512,6 +532,10 @@ impl Lowerer {
             _ => {}
         }
         let Some(decl) = decls.get(i).copied() else { return false };
+        if self.too_deep(stack.len(), &decl.name, "map") {
+            state[i] = Visit::Done(false);
+            return false;
+        }
         state[i] = Visit::Active;
         stack.push(i);
         let ok = match &decl.head {
@@ -1376,6 +1400,10 @@ impl Lowerer {
             _ => {}
         }
         let Some(decl) = decls.get(i).copied() else { return false };
+        if self.too_deep(stack.len(), &decl.name, "variant") {
+            state[i] = Visit::Done(false);
+            return false;
+        }
         state[i] = Visit::Active;
         stack.push(i);
         let parent_state = match &decl.parent {
@@ -2194,6 +2222,23 @@ mod tests {
         assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics);
         let c = crate::compile("small.fz", &format!("{}\n{SMALL}", "(".repeat(100)));
         assert_eq!(errors(&c), ["nesting-too-deep"]);
+    }
+
+    #[test]
+    fn long_chains_are_reported_not_overflowed() {
+        let mut src = SMALL.to_string();
+        for k in 0..2000 {
+            // Each variant names the next one as its parent: resolution recurses down the chain.
+            src.push_str(&format!(
+                "variant c{k} : {} {{ tank off }}\n",
+                if k == 1999 { "w".to_string() } else { format!("c{}", k + 1) }
+            ));
+        }
+        let c = crate::compile("small.fz", &src);
+        assert!(errors(&c).contains(&"derive-too-deep"));
+        let unit = format!("N{}", "*N".repeat(20000));
+        let c = with("f_contact    = 2 N", &format!("f_contact    = 2 {unit}"));
+        assert_eq!(errors(&c), ["unit-overflow"]);
     }
 
     #[test]

@@ -120,17 +120,18 @@ fn unit(pair: Pair<'_, Rule>) -> Option<Unit> {
 }
 
 fn unit_expr(pair: Pair<'_, Rule>) -> Option<UnitExpr> {
+    let span = span_of(&pair);
     let mut inner = pair.into_inner();
-    let mut acc = unit_factor(inner.next()?)?;
+    let first = unit_factor(inner.next()?)?;
+    let mut rest = Vec::new();
     while let Some(op) = inner.next() {
-        let rhs = unit_factor(inner.next()?)?;
-        acc = if op.as_str() == "/" {
-            UnitExpr::Div(Box::new(acc), Box::new(rhs))
-        } else {
-            UnitExpr::Mul(Box::new(acc), Box::new(rhs))
-        };
+        rest.push((op.as_str() == "/", unit_factor(inner.next()?)?));
     }
-    Some(acc)
+    if rest.is_empty() {
+        Some(first)
+    } else {
+        Some(UnitExpr::Chain(Box::new(first), rest, span))
+    }
 }
 
 fn unit_factor(pair: Pair<'_, Rule>) -> Option<UnitExpr> {

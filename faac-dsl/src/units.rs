@@ -64,7 +64,7 @@ fn span_of(e: &UnitExpr) -> Span {
     match e {
         UnitExpr::Name(id) => id.span.clone(),
         UnitExpr::One(s) => s.clone(),
-        UnitExpr::Mul(a, b) | UnitExpr::Div(a, b) => span_of(a).start..span_of(b).end,
+        UnitExpr::Chain(_, _, s) => s.clone(),
         UnitExpr::Pow(a, n) => span_of(a).start..n.span.end,
     }
 }
@@ -85,13 +85,14 @@ pub fn eval(expr: &UnitExpr) -> Result<SiUnit, UnitError> {
             .map(|&(_, factor, dim)| SiUnit { factor, dim })
             .ok_or_else(|| UnitError::Unknown(id.name.clone(), id.span.clone())),
         UnitExpr::One(_) => Ok(SiUnit::ONE),
-        UnitExpr::Mul(a, b) | UnitExpr::Div(a, b) => {
-            let (x, y) = (eval(a)?, eval(b)?);
-            let span = span_of(expr);
-            let div = matches!(expr, UnitExpr::Div(..));
-            let sign = if div { -1 } else { 1 };
-            let factor = if div { x.factor / y.factor } else { x.factor * y.factor };
-            checked(SiUnit { factor, dim: combine(x.dim, y.dim, sign, &span)? }, span)
+        UnitExpr::Chain(first, rest, span) => {
+            let mut acc = eval(first)?;
+            for (div, factor) in rest {
+                let y = eval(factor)?;
+                let (sign, f) = if *div { (-1, acc.factor / y.factor) } else { (1, acc.factor * y.factor) };
+                acc = checked(SiUnit { factor: f, dim: combine(acc.dim, y.dim, sign, span)? }, span.clone())?;
+            }
+            Ok(acc)
         }
         UnitExpr::Pow(a, n) => {
             let x = eval(a)?;
