@@ -3,6 +3,19 @@
 //! Every check runs and every finding is collected; a program is produced only when no error
 //! was found. Checks that depend on a part that failed are skipped, so one fault gives one
 //! error, not a cascade.
+//!
+//! Semantics decided here:
+//! - Declaration order does not matter (a map may derive from one declared later, a variant
+//!   from a later parent); the scale is read first.
+//! - A derived map copies its base (signature, table, settings) and replaces the cells its
+//!   `rule` lines name and the settings it writes.
+//! - A variant starts from its parent's resolved state (a root variant: no blocks, every map
+//!   slot and mechanism off, nothing fixed) and applies its statements: `use` replaces the list
+//!   of blocks; a slot, switch, `fixed NAME` or `set NAME` replaces the inherited one.
+//! - A schema parameter comes from a `set` (the nearest in the chain), else from exactly one of
+//!   the used blocks; defined in two used blocks is an error.
+//! - Cross checks run on the flattened values; `fixed` values replace adaptation and are not
+//!   checked against the adaptive ranges.
 
 use std::collections::HashMap;
 
@@ -44,14 +57,11 @@ pub fn lower(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
     (program, diags)
 }
 
+/// Drops repeated diagnostics (same code, span and message), e.g. a cross check failing in
+/// several variants that use the same blocks.
 fn dedupe(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
-    let mut out: Vec<Diagnostic> = Vec::new();
-    for d in diags {
-        if !out.iter().any(|o| o.code == d.code && o.span == d.span && o.message == d.message) {
-            out.push(d);
-        }
-    }
-    out
+    let mut seen = std::collections::HashSet::new();
+    diags.into_iter().filter(|d| seen.insert((d.code, d.span.clone(), d.message.clone()))).collect()
 }
 
 /// A variable with what lowering knows about it.
