@@ -83,9 +83,24 @@ fn check_nesting(source: &str) -> Result<(), Box<Diagnostic>> {
     Ok(())
 }
 
+/// The span of a pair without the blanks and comments that pest's implicit whitespace leaves at
+/// its end (a rule ending in a repetition, like `scale NB NS ...`, swallows them).
 fn span_of(pair: &Pair<'_, Rule>) -> Span {
     let s = pair.as_span();
-    s.start()..s.end()
+    s.start()..s.start() + trimmed_len(s.as_str())
+}
+
+/// Length of `text` without trailing blanks and `//` comments. No token of the language
+/// contains `//`, so a `//` on the last line always starts a comment.
+fn trimmed_len(text: &str) -> usize {
+    let mut t = text.trim_end();
+    loop {
+        let line_start = t.rfind('\n').map_or(0, |i| i + 1);
+        match t.get(line_start..).and_then(|line| line.find("//")) {
+            Some(k) => t = t.get(..line_start + k).unwrap_or("").trim_end(),
+            None => return t.len(),
+        }
+    }
 }
 
 fn ident(pair: Pair<'_, Rule>) -> Ident {
@@ -513,4 +528,17 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
         format!("expected {what}"),
     );
     Box::new(d.with_hint(hint))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::trimmed_len;
+
+    #[test]
+    fn trailing_blanks_and_comments_are_trimmed() {
+        assert_eq!(trimmed_len("scale A B  \n\n"), 9);
+        assert_eq!(trimmed_len("scale A B // five terms\n  // more\n"), 9);
+        assert_eq!(trimmed_len("x = 2 N"), 7);
+        assert_eq!(trimmed_len("// only a comment"), 0);
+    }
 }
