@@ -12,11 +12,14 @@
 
 pub mod ast;
 pub mod diag;
+pub mod eval;
 pub mod ir;
 pub mod lower;
 pub mod parse;
 pub mod pretty;
 pub mod schema;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 pub mod units;
 
 /// The result of compiling a `.fz` source.
