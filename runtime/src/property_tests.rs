@@ -112,6 +112,18 @@ fn check_runs(configs: &[crate::config::ControllerConfig], runs: usize, seed: u6
             }
             assert!(o.tank >= p.tank_min && o.tank <= p.tank_max, "tank: {}", ctx());
             assert!(o.lambda_d3 > 0.0 && o.lambda_k3 >= 0.0, "{}", ctx());
+            // Fixed values stay constant.
+            for (fixed, got) in [
+                (fixed.lambda_m3, o.lambda_m3),
+                (fixed.lambda_d3, o.lambda_d3),
+                (fixed.r_md, o.r_md),
+                (fixed.lambda_s, o.lambda_s),
+                (fixed.lambda_k3, o.lambda_k3),
+            ] {
+                if let Some(v) = fixed {
+                    assert_eq!(got, v, "fixed value moved: {}", ctx());
+                }
+            }
         }
         if cfg.mechanisms.tank {
             audited += 1;
