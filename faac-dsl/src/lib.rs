@@ -7,5 +7,6 @@
 //! What it is not: it does no I/O and knows nothing of `proc_macro`; the runtime controller
 //! never links it.
 
+pub mod codegen;
 pub mod ir;
 pub mod schema;
