@@ -175,7 +175,8 @@ fn header(module: &str, source: &str, include: Option<&str>, scale: &[String]) -
     }
 }
 
-/// A float literal; negative values are parenthesised, non-finite values use the `f64` constants.
+/// A float literal (a negative value is `-` and a literal, valid wherever an operand is; never
+/// the receiver of a method call), non-finite values use the `f64` constants.
 fn lit(v: f64) -> TokenStream {
     if v.is_nan() {
         quote!(f64::NAN)
@@ -185,7 +186,7 @@ fn lit(v: f64) -> TokenStream {
         quote!(f64::NEG_INFINITY)
     } else if v.is_sign_negative() {
         let l = Literal::f64_suffixed(-v);
-        quote!((-#l))
+        quote!(-#l)
     } else {
         let l = Literal::f64_suffixed(v);
         quote!(#l)
@@ -222,16 +223,18 @@ fn map_entry(p: &Program, m: &ir::Map) -> TokenStream {
 fn membership(t: &Triangle, x: &Ident, lo: f64, hi: f64, clamped: bool) -> TokenStream {
     let (a, c) = (lit(t.a), lit(t.c));
     let (ra, rc) = (lit(1.0 / (t.b - t.a)), lit(1.0 / (t.c - t.b)));
-    let left = quote!(((#x - #a) * #ra));
-    let right = quote!(((#c - #x) * #rc));
+    let left = quote!((#x - #a) * #ra);
+    let right = quote!((#c - #x) * #rc);
     let use_left = !(clamped && t.b <= lo);
     let use_right = !(clamped && t.b >= hi);
     let left_nonneg = clamped && t.a <= lo;
     let right_nonneg = clamped && t.c >= hi;
     let (expr, nonneg) = match (use_left, use_right) {
-        (true, true) => (quote!(#left.min(#right)), left_nonneg && right_nonneg),
-        (true, false) => (left, left_nonneg),
-        (false, true) => (right, right_nonneg),
+        (true, true) => (quote!((#left).min(#right)), left_nonneg && right_nonneg),
+        (true, false) if left_nonneg => return left,
+        (false, true) if right_nonneg => return right,
+        (true, false) => (quote!((#left)), false),
+        (false, true) => (quote!((#right)), false),
         (false, false) => (quote!(1.0f64), true),
     };
     if nonneg {
@@ -308,7 +311,8 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
             #(#body)*
             let empty_mask = ((den == 0.0f64) as u64).wrapping_neg();
             let crisp = num / den;
-            let crisp = f64::from_bits((crisp.to_bits() & !empty_mask) | ((#fallback).to_bits() & empty_mask));
+            let fallback: f64 = #fallback;
+            let crisp = f64::from_bits((crisp.to_bits() & !empty_mask) | (fallback.to_bits() & empty_mask));
             f64::from_bits((crisp.to_bits() & !nan_mask) | (f64::NAN.to_bits() & nan_mask))
         }
     }
@@ -398,16 +402,16 @@ impl Piece {
         }
     }
 
-    /// Tokens of μ at a runtime point `y`.
+    /// Tokens of μ at a runtime point `y` (an operand, not a method receiver).
     fn at_tokens(self, y: &Ident) -> TokenStream {
         match self {
             Piece::Rising(t) => {
                 let (a, r) = (lit(t.a), lit(1.0 / (t.b - t.a)));
-                quote!(((#y - #a) * #r))
+                quote!((#y - #a) * #r)
             }
             Piece::Falling(t) => {
                 let (c, r) = (lit(t.c), lit(1.0 / (t.c - t.b)));
-                quote!(((#c - #y) * #r))
+                quote!((#c - #y) * #r)
             }
         }
     }
@@ -475,46 +479,18 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
             continue;
         }
         let (ul, vl) = (lit(u), lit(w_end));
-        // Candidate breakpoints.
-        let mut points: Vec<Ident> = Vec::new();
-        for &(_, piece) in &pieces {
-            for &(m, _) in &pieces {
-                let wm = format_ident!("w{}", m).into_token_stream();
-                let y = fresh("y");
-                let inv = piece.inverse_tokens(&wm);
-                stmts.push(quote!(let #y = #inv.max(#ul).min(#vl);));
-                points.push(y);
-            }
-        }
-        for (i, &(_, p)) in pieces.iter().enumerate() {
-            for &(_, q) in &pieces[i + 1..] {
-                let ((s1, q1), (s2, q2)) = (p.line(), q.line());
-                if s1 != s2 {
-                    let y = (q2 - q1) / (s1 - s2);
-                    if y > u && y < w_end {
-                        let id = fresh("y");
-                        let yl = lit(y);
-                        stmts.push(quote!(let #id = #yl;));
-                        points.push(id);
-                    }
-                }
-            }
-        }
-        // Sorting network (Batcher's odd-even merge sort, comparators beyond the length dropped).
-        for (i, j) in sorting_network(points.len()) {
-            let (lo_id, hi_id) = (fresh("s"), fresh("s"));
-            let (pi, pj) = (&points[i], &points[j]);
-            stmts.push(quote!(let #lo_id = #pi.min(#pj); let #hi_id = #pi.max(#pj);));
-            points[i] = lo_id;
-            points[j] = hi_id;
-        }
-        // Aggregate at u, at every sorted breakpoint, at v.
-        let agg_at = |y: &Ident| {
-            sum_max(pieces.iter().map(|&(k, piece)| {
-                let w = format_ident!("w{}", k);
-                let l = piece.at_tokens(y);
-                quote!(#w.min(#l))
-            }))
+        // μ of every piece at a runtime point, except piece `skip`.
+        let others_at = |y: &Ident, skip: Option<usize>| {
+            pieces
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| Some(i) != skip)
+                .map(|(_, &(k, piece))| {
+                    let w = format_ident!("w{}", k);
+                    let l = piece.at_tokens(y);
+                    quote!(#w.min(#l))
+                })
+                .collect::<Vec<_>>()
         };
         let agg_const = |y: f64| {
             sum_max(pieces.iter().map(|&(k, piece)| {
@@ -523,6 +499,54 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
                 quote!(#w.min(#l))
             }))
         };
+        // Candidate breakpoints with the aggregate there. At the point where piece k meets level
+        // w_m the value of L_k is w_m itself (clamped to L_k's range on [u, v] when the point is
+        // clamped), used instead of re-evaluating L_k at the rounded point, which would lose all
+        // relative precision for tiny strengths.
+        let mut points: Vec<(Ident, Ident)> = Vec::new();
+        for (pi, &(k, piece)) in pieces.iter().enumerate() {
+            let wk = format_ident!("w{}", k);
+            let (at_u, at_v) = (piece.at(u).clamp(0.0, 1.0), piece.at(w_end).clamp(0.0, 1.0));
+            let (lmin, lmax) = (lit(at_u.min(at_v)), lit(at_u.max(at_v)));
+            for &(m, _) in &pieces {
+                let wm = format_ident!("w{}", m).into_token_stream();
+                let (y, g) = (fresh("y"), fresh("g"));
+                let inv = piece.inverse_tokens(&wm);
+                let own = quote!(#wk.min(#wm.max(#lmin).min(#lmax)));
+                let agg = sum_max(std::iter::once(own).chain(others_at(&y, Some(pi))));
+                stmts.push(quote!(let #y = #inv.max(#ul).min(#vl); let #g = #agg;));
+                points.push((y, g));
+            }
+        }
+        for (i, &(_, p)) in pieces.iter().enumerate() {
+            for &(_, q) in &pieces[i + 1..] {
+                let ((s1, q1), (s2, q2)) = (p.line(), q.line());
+                if s1 != s2 {
+                    let y = (q2 - q1) / (s1 - s2);
+                    if y > u && y < w_end {
+                        let (id, g) = (fresh("y"), fresh("g"));
+                        let (yl, agg) = (lit(y), agg_const(y));
+                        stmts.push(quote!(let #id = #yl; let #g = #agg;));
+                        points.push((id, g));
+                    }
+                }
+            }
+        }
+        // Sorting network on y (Batcher's odd-even merge sort), carrying each point's aggregate
+        // with a bit-mask select.
+        for (i, j) in sorting_network(points.len()) {
+            let (ylo, yhi, glo, ghi, swap) = (fresh("s"), fresh("s"), fresh("h"), fresh("h"), fresh("swap"));
+            let ((yi, gi), (yj, gj)) = (&points[i], &points[j]);
+            stmts.push(quote! {
+                let #swap = ((#yi > #yj) as u64).wrapping_neg();
+                let #ylo = #yi.min(#yj);
+                let #yhi = #yi.max(#yj);
+                let #glo = f64::from_bits((#gj.to_bits() & #swap) | (#gi.to_bits() & !#swap));
+                let #ghi = f64::from_bits((#gi.to_bits() & #swap) | (#gj.to_bits() & !#swap));
+            });
+            points[i] = (ylo, glo);
+            points[j] = (yhi, ghi);
+        }
         let mut xs: Vec<Ident> = Vec::new();
         let mut gs: Vec<Ident> = Vec::new();
         let (y_u, g_u) = (fresh("y"), fresh("g"));
@@ -530,11 +554,8 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
         stmts.push(quote!(let #y_u = #ul; let #g_u = #gu;));
         xs.push(y_u);
         gs.push(g_u);
-        for y in &points {
-            let g = fresh("g");
-            let e = agg_at(y);
-            stmts.push(quote!(let #g = #e;));
-            xs.push(y.clone());
+        for (y, g) in points {
+            xs.push(y);
             gs.push(g);
         }
         let (y_v, g_v) = (fresh("y"), fresh("g"));

@@ -1,0 +1,32 @@
+//! Generates, with `faac_dsl::codegen::generate`, the modules of the hand-built programs of
+//! `src/handbuilt.rs` in every defuzzifier mode, into `$OUT_DIR/generated.rs` (included by
+//! `src/lib.rs`). It tests the generator independently of the parser and of `include_fz!`.
+
+#[path = "src/handbuilt.rs"]
+#[allow(dead_code, reason = "shared with the library; the build script uses only the constructors")]
+mod handbuilt;
+
+use faac_dsl::codegen::{generate, CodegenOptions};
+use faac_dsl::ir::Defuzz;
+
+fn main() {
+    let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
+    let mut code = String::new();
+    for (program_name, program) in [("shipped", handbuilt::shipped()), ("skewed", handbuilt::skewed())] {
+        for (mode, defuzz) in
+            [("exact", Defuzz::Exact), ("samples", Defuzz::Samples(101)), ("midpoint", Defuzz::Midpoint(100))]
+        {
+            let opts = CodegenOptions {
+                module_name: format!("{program_name}_{mode}"),
+                source_path: format!("handbuilt::{program_name}"),
+                include_path: None,
+                defuzz: Some(defuzz),
+            };
+            code.push_str(&generate(&program, &opts).to_string());
+            code.push('\n');
+        }
+    }
+    std::fs::write(std::path::Path::new(&out).join("generated.rs"), code).expect("OUT_DIR is writable");
+    println!("cargo::rerun-if-changed=src/handbuilt.rs");
+    println!("cargo::rerun-if-changed=build.rs");
+}

@@ -1,0 +1,182 @@
+//! Hand-built [`Program`]s for code-generator tests that must not depend on the parser: the
+//! shipped maps of `rules/faac.fz` (uniform 5-term partitions, Tables 4–6) and a `skewed`
+//! program with irregular triangles, `-` cells and `outside extend`, which exercises the general
+//! exact-centroid form. Used by `build.rs` (to generate code) and by the tests (as reference).
+
+use faac_dsl::ir::{
+    Defuzz, Map, Mechanisms, Op, Operators, OutOfRange, Param, ParamBlock, ParamValue, Program, Role,
+    Triangle, Variable, Variant,
+};
+
+const SCALE: [&str; 5] = ["NB", "NS", "ZE", "PS", "PB"];
+const OPS: Operators = Operators { and: Op::Min, implication: Op::Min, aggregation: Op::Max };
+
+fn uniform(name: &str, role: Role, lo: f64, hi: f64, unit: Option<&str>) -> Variable {
+    let h = (hi - lo) / 4.0;
+    let terms = (0..5)
+        .map(|k| {
+            let b = lo + k as f64 * h;
+            Triangle { a: b - h, b, c: b + h }
+        })
+        .collect();
+    Variable { name: name.into(), role, lo, hi, unit: unit.map(Into::into), terms, uniform: true }
+}
+
+fn term(name: &str) -> usize {
+    SCALE.iter().position(|s| *s == name).unwrap_or(usize::MAX)
+}
+
+/// Converts a table written `rows \ columns` into signature-order cells.
+fn rules(table: [[&str; 5]; 5], rows_input: usize) -> Vec<Option<usize>> {
+    let mut out = vec![None; 25];
+    for (r, row) in table.iter().enumerate() {
+        for (c, cell) in row.iter().enumerate() {
+            let (i0, i1) = if rows_input == 0 { (r, c) } else { (c, r) };
+            out[i0 * 5 + i1] = (*cell != "-").then(|| term(cell));
+        }
+    }
+    out
+}
+
+fn map(name: &str, inputs: [usize; 2], output: usize, table: [[&str; 5]; 5], rows_input: usize) -> Map {
+    Map {
+        name: name.into(),
+        inputs,
+        output,
+        rules: rules(table, rows_input),
+        rows_input,
+        ops: OPS,
+        defuzz: Defuzz::Exact,
+        out_of_range: OutOfRange::Clamp,
+        default: None,
+        base: None,
+    }
+}
+
+/// The maps and universes of `rules/faac.fz`, with one parameter block and one variant.
+pub fn shipped() -> Program {
+    let variables = vec![
+        uniform("fe", Role::Input, -5.5, 5.5, Some("N")),
+        uniform("dfe", Role::Input, -1000.0, 1000.0, Some("N/s")),
+        uniform("eps", Role::Input, -5e6, 5e6, Some("N")),
+        uniform("std_pos_err", Role::Input, 0.0, 2e-3, Some("m")),
+        uniform("d_lambda_m3", Role::Output, -0.5, 0.5, Some("kg")),
+        uniform("d_r_md", Role::Output, -2.5, 2.5, None),
+        uniform("d_lambda_s", Role::Output, -0.05, 0.05, Some("kg")),
+    ];
+    let mafm = [
+        ["PB", "PB", "PB", "PB", "ZE"],
+        ["PS", "PS", "PS", "ZE", "NB"],
+        ["NB", "NS", "ZE", "NS", "NB"],
+        ["NB", "ZE", "PS", "PS", "PS"],
+        ["ZE", "PB", "PB", "PB", "PB"],
+    ];
+    let dmrfm = [
+        ["PB", "PB", "PB", "PB", "PB"],
+        ["PS", "ZE", "PS", "ZE", "PS"],
+        ["NB", "NS", "ZE", "NS", "NB"],
+        ["PS", "ZE", "PS", "ZE", "PS"],
+        ["PB", "PB", "PB", "PB", "PB"],
+    ];
+    let rqsfm = [
+        ["ZE", "ZE", "ZE", "ZE", "ZE"],
+        ["ZE", "ZE", "ZE", "ZE", "ZE"],
+        ["ZE", "ZE", "NB", "ZE", "ZE"],
+        ["ZE", "ZE", "PS", "PS", "PS"],
+        ["ZE", "ZE", "PB", "PB", "PB"],
+    ];
+    let maps = vec![
+        map("mafm", [0, 1], 4, mafm, 1),
+        map("dmrfm", [0, 1], 5, dmrfm, 1),
+        map("rqsfm", [2, 3], 6, rqsfm, 0),
+    ];
+    let param_blocks = vec![ParamBlock {
+        name: "table7".into(),
+        entries: vec![
+            Param { name: "lambda_m3".into(), value: ParamValue::Range(2.0, 10.0) },
+            Param { name: "f_contact".into(), value: ParamValue::Scalar(2.0) },
+            Param { name: "n_w".into(), value: ParamValue::Scalar(200.0) },
+        ],
+    }];
+    let variants = vec![Variant {
+        name: "faac".into(),
+        parent: None,
+        mafm: Some(0),
+        dmrfm: Some(1),
+        rqsfm: Some(2),
+        mechanisms: Mechanisms { tank: true, recovery: true, stiffness_adaptation: false },
+        fixed: vec![],
+        values: vec![("lambda_m3_min".into(), 2.0), ("lambda_m3_max".into(), 10.0)],
+    }];
+    Program { scale: SCALE.iter().map(|s| s.to_string()).collect(), variables, maps, param_blocks, variants }
+}
+
+/// A program with irregular triangles (up to three output terms overlap, feet beyond the
+/// universe on both sides), empty cells, one clamped map and one `outside extend` map with a
+/// default.
+pub fn skewed() -> Program {
+    let tri = |a, b, c| Triangle { a, b, c };
+    let x = Variable {
+        name: "x".into(),
+        role: Role::Input,
+        lo: -1.0,
+        hi: 1.0,
+        unit: None,
+        terms: vec![
+            tri(-1.6, -1.0, -0.2),
+            tri(-0.9, -0.5, 0.3),
+            tri(-0.4, 0.1, 0.5),
+            tri(0.0, 0.6, 0.9),
+            tri(0.5, 1.0, 1.7),
+        ],
+        uniform: false,
+    };
+    let y = Variable {
+        name: "y".into(),
+        role: Role::Input,
+        lo: 0.0,
+        hi: 10.0,
+        unit: Some("m".into()),
+        terms: vec![
+            tri(-3.0, 0.5, 2.5),
+            tri(1.0, 3.0, 6.0),
+            tri(2.0, 5.0, 7.0),
+            tri(5.5, 7.5, 9.0),
+            tri(7.0, 9.5, 12.0),
+        ],
+        uniform: false,
+    };
+    let z = Variable {
+        name: "z".into(),
+        role: Role::Output,
+        lo: -1.0,
+        hi: 2.0,
+        unit: Some("kg".into()),
+        terms: vec![
+            tri(-1.5, -1.0, 0.2),
+            tri(-0.8, -0.1, 0.9),
+            tri(-0.3, 0.4, 1.0),
+            tri(0.2, 1.1, 1.6),
+            tri(0.9, 1.8, 2.6),
+        ],
+        uniform: false,
+    };
+    let table = [
+        ["PB", "PS", "-", "NS", "NB"],
+        ["PS", "ZE", "NS", "-", "NS"],
+        ["-", "NS", "ZE", "PS", "PB"],
+        ["NB", "-", "PS", "ZE", "PS"],
+        ["NS", "NB", "PB", "PS", "-"],
+    ];
+    let clamped = map("skew", [0, 1], 2, table, 0);
+    let mut extended = map("skew_extend", [1, 0], 2, table, 1);
+    extended.out_of_range = OutOfRange::Extend;
+    extended.default = Some(0.25);
+    Program {
+        scale: SCALE.iter().map(|s| s.to_string()).collect(),
+        variables: vec![x, y, z],
+        maps: vec![clamped, extended],
+        param_blocks: vec![],
+        variants: vec![],
+    }
+}

@@ -1,0 +1,78 @@
+//! Compiled maps agree with the oracle of the map semantics within 1e-12 × output span on a
+//! 201×201 grid, at every universe edge, out-of-range value (beyond both ends, ±∞), term vertex and
+//! slope crossing, and at 10⁵ seeded random points, for every map and every defuzzifier mode.
+//! NaN inputs give NaN on both sides. The worst error per map and mode is printed
+//! (`cargo test -p faac-tests --test equivalence -- --nocapture`).
+
+use faac_dsl::ir::{Defuzz, Program};
+use faac_tests::{generated, handbuilt, probes, reference};
+
+type MapFn = fn(f64, f64) -> f64;
+
+/// Compares `compiled` against the oracle for map `map` of `program`; returns the worst error
+/// relative to the output span.
+fn check(label: &str, program: &Program, map: usize, defuzz: Defuzz, compiled: MapFn) -> f64 {
+    let m = &program.maps[map];
+    let (v0, v1) = (&program.variables[m.inputs[0]], &program.variables[m.inputs[1]]);
+    let out = &program.variables[m.output];
+    let span = out.hi - out.lo;
+    let mut worst = 0.0f64;
+    let mut worst_at = (0.0, 0.0);
+    let points = probes::points(v0, v1, 201, 100_000, 0x5eed + map as u64);
+    assert!(points.len() > 140_000, "{label}: too few probe points");
+    for (x0, x1) in points {
+        let want = reference::eval_with(program, map, defuzz, x0, x1);
+        let got = compiled(x0, x1);
+        if want.is_nan() || got.is_nan() {
+            assert!(
+                want.is_nan() && got.is_nan(),
+                "{label} at ({x0}, {x1}): compiled {got}, reference {want}"
+            );
+            continue;
+        }
+        let err = (got - want).abs() / span;
+        if err > worst {
+            worst = err;
+            worst_at = (x0, x1);
+        }
+    }
+    println!("{label:<28} worst |compiled − reference| / span = {worst:.3e} at {worst_at:?}");
+    assert!(worst <= 1e-12, "{label}: worst relative error {worst:e} at {worst_at:?}");
+    worst
+}
+
+fn modes() -> [(&'static str, Defuzz); 3] {
+    [("exact", Defuzz::Exact), ("samples:101", Defuzz::Samples(101)), ("midpoint:100", Defuzz::Midpoint(100))]
+}
+
+#[test]
+fn generated_shipped_maps_match_the_oracle_in_every_mode() {
+    let program = handbuilt::shipped();
+    let tables: [Vec<MapFn>; 3] = [
+        generated::shipped_exact::MAPS.iter().map(|m| m.eval).collect(),
+        generated::shipped_samples::MAPS.iter().map(|m| m.eval).collect(),
+        generated::shipped_midpoint::MAPS.iter().map(|m| m.eval).collect(),
+    ];
+    for ((mode, defuzz), maps) in modes().into_iter().zip(tables) {
+        assert_eq!(maps.len(), program.maps.len());
+        for (i, f) in maps.into_iter().enumerate() {
+            check(&format!("handbuilt {} {mode}", program.maps[i].name), &program, i, defuzz, f);
+        }
+    }
+}
+
+#[test]
+fn generated_skewed_maps_match_the_oracle_in_every_mode() {
+    let program = handbuilt::skewed();
+    let tables: [Vec<MapFn>; 3] = [
+        generated::skewed_exact::MAPS.iter().map(|m| m.eval).collect(),
+        generated::skewed_samples::MAPS.iter().map(|m| m.eval).collect(),
+        generated::skewed_midpoint::MAPS.iter().map(|m| m.eval).collect(),
+    ];
+    for ((mode, defuzz), maps) in modes().into_iter().zip(tables) {
+        assert_eq!(maps.len(), program.maps.len());
+        for (i, f) in maps.into_iter().enumerate() {
+            check(&format!("skewed {} {mode}", program.maps[i].name), &program, i, defuzz, f);
+        }
+    }
+}
