@@ -8,5 +8,8 @@
 //! never links it.
 
 pub mod codegen;
+pub mod eval;
 pub mod ir;
 pub mod schema;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
