@@ -1,5 +1,6 @@
 //! Hand-built [`Program`]s for code-generator tests that must not depend on the parser: the
-//! shipped maps of `rules/faac.fz` (uniform 5-term partitions, Tables 4–6) and a `skewed`
+//! shipped maps of `rules/faac.fz` (uniform 5-term partitions, Tables 4–6, from
+//! `faac_dsl::testing`) and a `skewed`
 //! program with irregular triangles, `-` cells and `outside extend`, which exercises the general
 //! exact-centroid form. Used by `build.rs` (to generate code) and by the tests (as reference).
 
@@ -10,17 +11,6 @@ use faac_dsl::ir::{
 
 const SCALE: [&str; 5] = ["NB", "NS", "ZE", "PS", "PB"];
 const OPS: Operators = Operators { and: Op::Min, implication: Op::Min, aggregation: Op::Max };
-
-fn uniform(name: &str, role: Role, lo: f64, hi: f64, unit: Option<&str>) -> Variable {
-    let h = (hi - lo) / 4.0;
-    let terms = (0..5)
-        .map(|k| {
-            let b = lo + k as f64 * h;
-            Triangle { a: b - h, b, c: b + h }
-        })
-        .collect();
-    Variable { name: name.into(), role, lo, hi, unit: unit.map(Into::into), terms, uniform: true }
-}
 
 fn term(name: &str) -> usize {
     SCALE.iter().position(|s| *s == name).unwrap_or(usize::MAX)
@@ -53,44 +43,11 @@ fn map(name: &str, inputs: [usize; 2], output: usize, table: [[&str; 5]; 5], row
     }
 }
 
-/// The maps and universes of `rules/faac.fz`, with one parameter block and one variant.
+/// The maps and universes of `rules/faac.fz` (`faac_dsl::testing::shipped_maps`), with one
+/// parameter block and one variant added so that every generated item is exercised.
 pub fn shipped() -> Program {
-    let variables = vec![
-        uniform("fe", Role::Input, -5.5, 5.5, Some("N")),
-        uniform("dfe", Role::Input, -1000.0, 1000.0, Some("N/s")),
-        uniform("eps", Role::Input, -5e6, 5e6, Some("N")),
-        uniform("std_pos_err", Role::Input, 0.0, 2e-3, Some("m")),
-        uniform("d_lambda_m3", Role::Output, -0.5, 0.5, Some("kg")),
-        uniform("d_r_md", Role::Output, -2.5, 2.5, None),
-        uniform("d_lambda_s", Role::Output, -0.05, 0.05, Some("kg")),
-    ];
-    let mafm = [
-        ["PB", "PB", "PB", "PB", "ZE"],
-        ["PS", "PS", "PS", "ZE", "NB"],
-        ["NB", "NS", "ZE", "NS", "NB"],
-        ["NB", "ZE", "PS", "PS", "PS"],
-        ["ZE", "PB", "PB", "PB", "PB"],
-    ];
-    let dmrfm = [
-        ["PB", "PB", "PB", "PB", "PB"],
-        ["PS", "ZE", "PS", "ZE", "PS"],
-        ["NB", "NS", "ZE", "NS", "NB"],
-        ["PS", "ZE", "PS", "ZE", "PS"],
-        ["PB", "PB", "PB", "PB", "PB"],
-    ];
-    let rqsfm = [
-        ["ZE", "ZE", "ZE", "ZE", "ZE"],
-        ["ZE", "ZE", "ZE", "ZE", "ZE"],
-        ["ZE", "ZE", "NB", "ZE", "ZE"],
-        ["ZE", "ZE", "PS", "PS", "PS"],
-        ["ZE", "ZE", "PB", "PB", "PB"],
-    ];
-    let maps = vec![
-        map("mafm", [0, 1], 4, mafm, 1),
-        map("dmrfm", [0, 1], 5, dmrfm, 1),
-        map("rqsfm", [2, 3], 6, rqsfm, 0),
-    ];
-    let param_blocks = vec![ParamBlock {
+    let mut program = faac_dsl::testing::shipped_maps();
+    program.param_blocks = vec![ParamBlock {
         name: "table7".into(),
         entries: vec![
             Param { name: "lambda_m3".into(), value: ParamValue::Range(2.0, 10.0) },
@@ -98,7 +55,7 @@ pub fn shipped() -> Program {
             Param { name: "n_w".into(), value: ParamValue::Scalar(200.0) },
         ],
     }];
-    let variants = vec![Variant {
+    program.variants = vec![Variant {
         name: "faac".into(),
         parent: None,
         mafm: Some(0),
@@ -108,7 +65,7 @@ pub fn shipped() -> Program {
         fixed: vec![],
         values: vec![("lambda_m3_min".into(), 2.0), ("lambda_m3_max".into(), 10.0)],
     }];
-    Program { scale: SCALE.iter().map(|s| s.to_string()).collect(), variables, maps, param_blocks, variants }
+    program
 }
 
 /// A program with irregular triangles (up to three output terms overlap, feet beyond the

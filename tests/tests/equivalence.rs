@@ -1,15 +1,16 @@
-//! Compiled maps agree with the oracle of the map semantics within 1e-12 × output span on a
+//! Compiled maps agree with the reference evaluator `faac_dsl::eval::eval_with` within 1e-12 × output span on a
 //! 201×201 grid, at every universe edge, out-of-range value (beyond both ends, ±∞), term vertex and
 //! slope crossing, and at 10⁵ seeded random points, for every map and every defuzzifier mode.
 //! NaN inputs give NaN on both sides. The worst error per map and mode is printed
 //! (`cargo test -p faac-tests --test equivalence -- --nocapture`).
 
+use faac_dsl::eval::eval_with;
 use faac_dsl::ir::{Defuzz, Program};
-use faac_tests::{generated, handbuilt, probes, reference};
+use faac_tests::{generated, handbuilt, probes};
 
 type MapFn = fn(f64, f64) -> f64;
 
-/// Compares `compiled` against the oracle for map `map` of `program`; returns the worst error
+/// Compares `compiled` against the reference evaluator for map `map` of `program`; returns the worst error
 /// relative to the output span.
 fn check(label: &str, program: &Program, map: usize, defuzz: Defuzz, compiled: MapFn) -> f64 {
     let m = &program.maps[map];
@@ -21,13 +22,10 @@ fn check(label: &str, program: &Program, map: usize, defuzz: Defuzz, compiled: M
     let points = probes::points(v0, v1, 201, 100_000, 0x5eed + map as u64);
     assert!(points.len() > 140_000, "{label}: too few probe points");
     for (x0, x1) in points {
-        let want = reference::eval_with(program, map, defuzz, x0, x1);
+        let want = eval_with(program, map, defuzz, x0, x1);
         let got = compiled(x0, x1);
         if want.is_nan() || got.is_nan() {
-            assert!(
-                want.is_nan() && got.is_nan(),
-                "{label} at ({x0}, {x1}): compiled {got}, reference {want}"
-            );
+            assert!(want.is_nan() && got.is_nan(), "{label} at ({x0}, {x1}): compiled {got}, eval {want}");
             continue;
         }
         let err = (got - want).abs() / span;
@@ -36,7 +34,7 @@ fn check(label: &str, program: &Program, map: usize, defuzz: Defuzz, compiled: M
             worst_at = (x0, x1);
         }
     }
-    println!("{label:<28} worst |compiled − reference| / span = {worst:.3e} at {worst_at:?}");
+    println!("{label:<28} worst |compiled − eval| / span = {worst:.3e} at {worst_at:?}");
     assert!(worst <= 1e-12, "{label}: worst relative error {worst:e} at {worst_at:?}");
     worst
 }
