@@ -1,2 +1,80 @@
-//! Placeholder, replaced below.
-fn main() {}
+//! Criterion benchmarks of the compiled maps against the reference evaluator.
+//!
+//! For every shipped map and every defuzzifier mode (exact, samples:101, midpoint:100), three
+//! input classes of 16 points each — universe corners (and beyond), term peaks, seeded random
+//! interior points — are evaluated by the compiled function and by `faac_dsl::eval::eval_with`.
+//! Criterion reports time per iteration; one iteration evaluates the 16 points of a class, so
+//! ns per evaluation = median / 16 (the throughput line gives the same in elements/s). Similar
+//! medians across classes show constant time.
+//!
+//! `cargo bench -p faac-tests --bench maps -- --warm-up-time 1 --measurement-time 3`
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use faac_dsl::eval::eval_with;
+use faac_dsl::ir::{Defuzz, Program, Variable};
+use faac_tests::{generated, handbuilt};
+use rand::{Rng, SeedableRng};
+
+/// Points per input class.
+const POINTS: usize = 16;
+
+fn classes(v0: &Variable, v1: &Variable) -> [(&'static str, Vec<(f64, f64)>); 3] {
+    let corners: Vec<(f64, f64)> = [v0.lo, v0.hi, v0.lo - 1.0, v0.hi + 1.0]
+        .iter()
+        .flat_map(|&a| [v1.lo, v1.hi, v1.lo - 1.0, v1.hi + 1.0].map(|b| (a, b)))
+        .collect();
+    let peaks: Vec<(f64, f64)> =
+        v0.terms.iter().flat_map(|t| v1.terms.iter().map(move |u| (t.b, u.b))).take(POINTS).collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let random: Vec<(f64, f64)> =
+        (0..POINTS).map(|_| (rng.gen_range(v0.lo..v0.hi), rng.gen_range(v1.lo..v1.hi))).collect();
+    [("corners", corners), ("peaks", peaks), ("random", random)]
+}
+
+fn bench_maps(c: &mut Criterion) {
+    let program: Program = handbuilt::shipped();
+    let modes: [(&str, Defuzz, Vec<fn(f64, f64) -> f64>); 3] = [
+        ("exact", Defuzz::Exact, generated::shipped_exact::MAPS.iter().map(|m| m.eval).collect()),
+        (
+            "samples101",
+            Defuzz::Samples(101),
+            generated::shipped_samples::MAPS.iter().map(|m| m.eval).collect(),
+        ),
+        (
+            "midpoint100",
+            Defuzz::Midpoint(100),
+            generated::shipped_midpoint::MAPS.iter().map(|m| m.eval).collect(),
+        ),
+    ];
+    for (mode, defuzz, fns) in &modes {
+        for (id, m) in program.maps.iter().enumerate() {
+            let (v0, v1) = (&program.variables[m.inputs[0]], &program.variables[m.inputs[1]]);
+            let mut group = c.benchmark_group(format!("{}/{mode}", m.name));
+            group.throughput(Throughput::Elements(POINTS as u64));
+            for (class, points) in classes(v0, v1) {
+                assert_eq!(points.len(), POINTS);
+                let f = fns[id];
+                group.bench_with_input(BenchmarkId::new("compiled", class), &points, |b, pts| {
+                    b.iter(|| {
+                        for &(x0, x1) in pts {
+                            black_box(f(black_box(x0), black_box(x1)));
+                        }
+                    })
+                });
+                group.bench_with_input(BenchmarkId::new("eval", class), &points, |b, pts| {
+                    b.iter(|| {
+                        for &(x0, x1) in pts {
+                            black_box(eval_with(&program, id, *defuzz, black_box(x0), black_box(x1)));
+                        }
+                    })
+                });
+            }
+            group.finish();
+        }
+    }
+}
+
+criterion_group!(benches, bench_maps);
+criterion_main!(benches);
