@@ -1,6 +1,7 @@
-//! Generates, with `faac_dsl::codegen::generate`, the modules of the hand-built programs of
-//! `src/handbuilt.rs` in every defuzzifier mode, into `$OUT_DIR/generated.rs` (included by
-//! `src/lib.rs`). It tests the generator independently of the parser and of `include_fz!`.
+//! Generates, with `faac_dsl::codegen::generate`, the modules of the hand-built `skewed` program
+//! of `src/handbuilt.rs` (irregular geometry: the general exact form) in every defuzzifier mode, into `$OUT_DIR/generated.rs` (included by
+//! `src/lib.rs`). It tests the generator independently of the parser and of `include_fz!`
+//! (the shipped rules go through `include_fz!` in `src/lib.rs`).
 
 #[path = "src/handbuilt.rs"]
 #[allow(dead_code, reason = "shared with the library; the build script uses only the constructors")]
@@ -12,7 +13,7 @@ use faac_dsl::ir::Defuzz;
 fn main() {
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     let mut code = String::new();
-    for (program_name, program) in [("shipped", handbuilt::shipped()), ("skewed", handbuilt::skewed())] {
+    for (program_name, program) in [("skewed", handbuilt::skewed())] {
         for (mode, defuzz) in
             [("exact", Defuzz::Exact), ("samples", Defuzz::Samples(101)), ("midpoint", Defuzz::Midpoint(100))]
         {

@@ -17,8 +17,11 @@
 //!   `for i in 0..N { ... }` whose body is straight-line code. It is the only loop the generator
 //!   ever emits, and the branch-freedom check (`tests/tests/branch_free.rs`) allows exactly this
 //!   form;
-//! - NaN inputs and the empty-aggregate fallback are selected with integer bit masks
-//!   (`f64::from_bits`), not branches.
+//! - the NaN rule and the empty-aggregate fallback are arithmetic, not selects:
+//!   `((num + fallback·e)·k) / ((den + e)·k)` with `e = (den == 0) as f64` and
+//!   `k = 1 − (an input is NaN) as f64` (0/0 is NaN). A select there would let LLVM branch around
+//!   the division (it did, with bit-mask selects); `.ci/steps/branch_free_asm.sh` checks the
+//!   machine code.
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -269,7 +272,7 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
     }
     // Per-output-term strength: max over the rules with that consequent of min(μ0, μ1).
     let mut active = vec![false; n];
-    for k in 0..n {
+    for (k, is_active) in active.iter_mut().enumerate() {
         let w = format_ident!("w{}", k);
         let terms: Vec<TokenStream> = (0..n * n)
             .filter(|&cell| m.rules[cell] == Some(k))
@@ -278,7 +281,7 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
                 quote!(#a.min(#b))
             })
             .collect();
-        active[k] = !terms.is_empty();
+        *is_active = !terms.is_empty();
         let e = terms.into_iter().reduce(|acc, t| quote!(#acc.max(#t))).unwrap_or_else(|| quote!(0.0f64));
         body.push(quote!(let #w = #e;));
     }
@@ -307,13 +310,17 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
         #[doc = #doc]
         #[allow(unused_variables, reason = "generated: an input may feed no rule")]
         pub fn #name(#a0: f64, #a1: f64) -> f64 {
-            let nan_mask = ((#a0.is_nan() | #a1.is_nan()) as u64).wrapping_neg();
+            // 1 if an input is NaN, else 0; read before clamping, which would swallow a NaN.
+            let nan = ((#a0.is_nan() | #a1.is_nan()) as u8) as f64;
             #(#body)*
-            let empty_mask = ((den == 0.0f64) as u64).wrapping_neg();
-            let crisp = num / den;
+            // Both fallbacks are arithmetic, not selects, so that the compiler cannot turn them
+            // into branches around the division. Nothing fired iff den == 0 (then num == 0 too):
+            // (0 + fallback) / (0 + 1) is the fallback, otherwise (num + 0) / (den + 0) the
+            // centroid. A NaN input scales both by 0, and 0 / 0 is NaN.
+            let empty = ((den == 0.0f64) as u8) as f64;
             let fallback: f64 = #fallback;
-            let crisp = f64::from_bits((crisp.to_bits() & !empty_mask) | (fallback.to_bits() & empty_mask));
-            f64::from_bits((crisp.to_bits() & !nan_mask) | (f64::NAN.to_bits() & nan_mask))
+            let keep = 1.0f64 - nan;
+            ((num + fallback * empty) * keep) / ((den + empty) * keep)
         }
     }
 }

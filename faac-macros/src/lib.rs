@@ -1,1 +1,170 @@
 //! `faac-macros`: the `include_fz!` proc-macro, a thin shim over `faac_dsl::codegen`.
+//!
+//! All it does is glue: resolve the path against the invoking crate's `CARGO_MANIFEST_DIR`
+//! (absolute paths are refused, so a checkout builds anywhere), read the file, call
+//! [`faac_dsl::compile`] and [`faac_dsl::codegen::generate`]. On any error it emits ONE
+//! `compile_error!` carrying `file:line:col`, the message and the rendered source excerpt, next to
+//! a stub module with the same items (map functions returning NaN, empty tables), so that the
+//! user sees one error and not a cascade of unresolved names.
+
+use std::path::{Path, PathBuf};
+
+use faac_dsl::codegen::{self, CodegenOptions};
+use proc_macro2::{Span, TokenStream};
+use quote::quote_spanned;
+use syn::parse::{Parse, ParseStream};
+use syn::{Ident, LitStr, Token};
+
+/// Compiles a `.fz` file into a module named after the file stem.
+///
+/// ```ignore
+/// faac_macros::include_fz!("../rules/faac.fz");                        // declared defuzzifiers
+/// faac_macros::include_fz!("../rules/faac.fz", defuzz = "samples:101"); // every map overridden
+/// ```
+///
+/// The path is relative to the invoking crate's `Cargo.toml` directory. `defuzz` is one of
+/// `"exact"`, `"samples:N"` (N ≥ 2) or `"midpoint:N"` (N ≥ 1). The expansion is
+/// `pub mod <stem> { ... }` with the items listed in the generated-code contract; editing the
+/// file rebuilds the invoking crate.
+#[proc_macro]
+pub fn include_fz(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
+    match syn::parse::<Args>(input) {
+        Ok(args) => expand(&args).into(),
+        Err(err) => err.to_compile_error().into(),
+    }
+}
+
+/// `"path"` optionally followed by `, defuzz = "mode"` and a trailing comma.
+struct Args {
+    path: LitStr,
+    defuzz: Option<LitStr>,
+}
+
+impl Parse for Args {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let path: LitStr = input.parse()?;
+        let mut defuzz = None;
+        if input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
+            let key: Ident = input.parse()?;
+            if key != "defuzz" {
+                return Err(syn::Error::new(
+                    key.span(),
+                    "expected `defuzz = \"exact\" | \"samples:N\" | \"midpoint:N\"`",
+                ));
+            }
+            input.parse::<Token![=]>()?;
+            defuzz = Some(input.parse()?);
+            input.parse::<Option<Token![,]>>()?;
+        }
+        if !input.is_empty() {
+            return Err(input.error("unexpected tokens after the arguments of `include_fz!`"));
+        }
+        Ok(Args { path, defuzz })
+    }
+}
+
+/// The module name for a path: its file stem, with characters that cannot appear in a Rust
+/// identifier replaced by `_`.
+fn module_name(path: &str) -> String {
+    let stem = Path::new(path).file_stem().and_then(|s| s.to_str()).unwrap_or("fz");
+    let mut name: String =
+        stem.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+    if name.is_empty() || name.starts_with(|c: char| c.is_ascii_digit()) {
+        name.insert(0, '_');
+    }
+    name
+}
+
+fn expand(args: &Args) -> TokenStream {
+    let rel = args.path.value();
+    let mut opts = CodegenOptions {
+        module_name: module_name(&rel),
+        source_path: rel.clone(),
+        include_path: None,
+        defuzz: None,
+    };
+    let fail = |span: Span, message: String, opts: &CodegenOptions, maps: &[(String, [String; 2])]| {
+        let stub = codegen::stub(opts, maps);
+        let error = quote_spanned!(span=> ::core::compile_error!(#message););
+        quote::quote!(#error #stub)
+    };
+    if Path::new(&rel).is_absolute() {
+        let message = format!(
+            "include_fz!: absolute path `{rel}` refused; give the path relative to the crate's directory (CARGO_MANIFEST_DIR)"
+        );
+        return fail(args.path.span(), message, &opts, &[]);
+    }
+    if let Some(defuzz) = &args.defuzz {
+        match codegen::parse_defuzz(&defuzz.value()) {
+            Ok(d) => opts.defuzz = Some(d),
+            Err(err) => return fail(defuzz.span(), format!("include_fz!: {err}"), &opts, &[]),
+        }
+    }
+    let Some(dir) = std::env::var_os("CARGO_MANIFEST_DIR") else {
+        return fail(
+            args.path.span(),
+            "include_fz!: CARGO_MANIFEST_DIR is not set (build with cargo)".into(),
+            &opts,
+            &[],
+        );
+    };
+    let full: PathBuf = Path::new(&dir).join(&rel);
+    let source = match std::fs::read_to_string(&full) {
+        Ok(source) => source,
+        Err(err) => {
+            let message =
+                format!("include_fz!: cannot read `{rel}` (resolved to `{}`): {err}", full.display());
+            return fail(args.path.span(), message, &opts, &[]);
+        }
+    };
+    // From here on the file exists: the expansion depends on it, whatever the outcome.
+    opts.include_path = Some(full.to_string_lossy().into_owned());
+    let compiled = faac_dsl::compile(&rel, &source);
+    match compiled.program {
+        Some(program) => codegen::generate(&program, &opts),
+        None => {
+            let errors: Vec<_> = compiled
+                .diagnostics
+                .iter()
+                .filter(|d| matches!(d.severity, faac_dsl::diag::Severity::Error))
+                .cloned()
+                .collect();
+            let head = match errors.first() {
+                Some(first) => {
+                    let (line, col) = first.line_col(&source);
+                    let more = match errors.len() {
+                        1 => String::new(),
+                        n => format!(" (and {} more error{})", n - 1, if n == 2 { "" } else { "s" }),
+                    };
+                    format!("{rel}:{line}:{col}: {}{more}", first.message)
+                }
+                None => format!("{rel}: the file did not compile"),
+            };
+            let rendered = faac_dsl::diag::render(&rel, &source, &errors);
+            let message = format!("include_fz!: {head}\n\n{rendered}");
+            fail(args.path.span(), message, &opts, &scan_maps(&source))
+        }
+    }
+}
+
+/// Best-effort list of the maps declared in a source that did not compile, `map NAME(A, B)`, so
+/// that the stub defines the functions the rest of the crate calls.
+fn scan_maps(source: &str) -> Vec<(String, [String; 2])> {
+    let ident = |s: &str| {
+        let s = s.trim();
+        (!s.is_empty()
+            && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && !s.starts_with(|c: char| c.is_ascii_digit()))
+        .then(|| s.to_string())
+    };
+    source
+        .lines()
+        .filter_map(|line| {
+            let rest = line.trim_start().strip_prefix("map ")?;
+            let (name, rest) = rest.split_once('(')?;
+            let (params, _) = rest.split_once(')')?;
+            let (a, b) = params.split_once(',')?;
+            Some((ident(name)?, [ident(a)?, ident(b)?]))
+        })
+        .collect()
+}

@@ -8,6 +8,7 @@
 //!
 //! | module | what |
 //! |---|---|
+//! | [`maps`] | the compiled `rules/faac.fz`: maps, parameters, variants (`include_fz!`) |
 //! | [`config`] | variant → validated [`config::ControllerConfig`] |
 //! | [`eigenbasis`] | task-aligned basis Q, Eqs. (3)–(6) |
 //! | [`window`] | sliding-window STD(x_c − x) |
@@ -21,6 +22,7 @@ pub mod audit;
 pub mod config;
 pub mod controller;
 pub mod eigenbasis;
+pub mod maps;
 pub mod plant;
 pub mod robot;
 pub mod rtde;

@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the compiled maps against the reference evaluator.
 //!
-//! For every shipped map and every defuzzifier mode (exact, samples:101, midpoint:100), three
+//! For every shipped map (compiled by `include_fz!` in each mode) and every defuzzifier mode (exact, samples:101, midpoint:100), three
 //! input classes of 16 points each — universe corners (and beyond), term peaks, seeded random
 //! interior points — are evaluated by the compiled function and by `faac_dsl::eval::eval_with`.
 //! Criterion reports time per iteration; one iteration evaluates the 16 points of a class, so
@@ -14,8 +14,11 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use faac_dsl::eval::eval_with;
 use faac_dsl::ir::{Defuzz, Program, Variable};
-use faac_tests::{generated, handbuilt};
+use faac_tests::{exact, midpoint100, samples101, shipped_program};
 use rand::{Rng, SeedableRng};
+
+/// A compiled map.
+type MapFn = fn(f64, f64) -> f64;
 
 /// Points per input class.
 const POINTS: usize = 16;
@@ -34,19 +37,11 @@ fn classes(v0: &Variable, v1: &Variable) -> [(&'static str, Vec<(f64, f64)>); 3]
 }
 
 fn bench_maps(c: &mut Criterion) {
-    let program: Program = handbuilt::shipped();
-    let modes: [(&str, Defuzz, Vec<fn(f64, f64) -> f64>); 3] = [
-        ("exact", Defuzz::Exact, generated::shipped_exact::MAPS.iter().map(|m| m.eval).collect()),
-        (
-            "samples101",
-            Defuzz::Samples(101),
-            generated::shipped_samples::MAPS.iter().map(|m| m.eval).collect(),
-        ),
-        (
-            "midpoint100",
-            Defuzz::Midpoint(100),
-            generated::shipped_midpoint::MAPS.iter().map(|m| m.eval).collect(),
-        ),
+    let program: Program = shipped_program();
+    let modes: [(&str, Defuzz, Vec<MapFn>); 3] = [
+        ("exact", Defuzz::Exact, exact::faac::MAPS.iter().map(|m| m.eval).collect()),
+        ("samples101", Defuzz::Samples(101), samples101::faac::MAPS.iter().map(|m| m.eval).collect()),
+        ("midpoint100", Defuzz::Midpoint(100), midpoint100::faac::MAPS.iter().map(|m| m.eval).collect()),
     ];
     for (mode, defuzz, fns) in &modes {
         for (id, m) in program.maps.iter().enumerate() {

@@ -97,8 +97,8 @@ fn check(program: &Program, defuzz: Defuzz) -> (usize, usize) {
 }
 
 #[test]
-fn handbuilt_maps_are_branch_free_in_every_mode() {
-    for program in [handbuilt::shipped(), handbuilt::skewed()] {
+fn maps_are_branch_free_in_every_mode() {
+    for program in [faac_tests::shipped_program(), handbuilt::shipped(), handbuilt::skewed()] {
         let maps = program.maps.len();
         assert_eq!(check(&program, Defuzz::Exact), (maps, 0), "exact mode has no loop at all");
         assert_eq!(check(&program, Defuzz::Samples(101)), (maps, maps), "one constant-trip loop per map");

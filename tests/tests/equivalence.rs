@@ -44,23 +44,24 @@ fn modes() -> [(&'static str, Defuzz); 3] {
 }
 
 #[test]
-fn generated_shipped_maps_match_the_oracle_in_every_mode() {
-    let program = handbuilt::shipped();
-    let tables: [Vec<MapFn>; 3] = [
-        generated::shipped_exact::MAPS.iter().map(|m| m.eval).collect(),
-        generated::shipped_samples::MAPS.iter().map(|m| m.eval).collect(),
-        generated::shipped_midpoint::MAPS.iter().map(|m| m.eval).collect(),
+fn shipped_maps_compiled_by_include_fz_match_eval_in_every_mode() {
+    let program = faac_tests::shipped_program();
+    let tables: [Vec<(&str, MapFn)>; 3] = [
+        faac_tests::exact::faac::MAPS.iter().map(|m| (m.name, m.eval)).collect(),
+        faac_tests::samples101::faac::MAPS.iter().map(|m| (m.name, m.eval)).collect(),
+        faac_tests::midpoint100::faac::MAPS.iter().map(|m| (m.name, m.eval)).collect(),
     ];
     for ((mode, defuzz), maps) in modes().into_iter().zip(tables) {
         assert_eq!(maps.len(), program.maps.len());
-        for (i, f) in maps.into_iter().enumerate() {
-            check(&format!("handbuilt {} {mode}", program.maps[i].name), &program, i, defuzz, f);
+        for (i, (name, f)) in maps.into_iter().enumerate() {
+            assert_eq!(name, program.maps[i].name);
+            check(&format!("{name} {mode}"), &program, i, defuzz, f);
         }
     }
 }
 
 #[test]
-fn generated_skewed_maps_match_the_oracle_in_every_mode() {
+fn generated_skewed_maps_match_eval_in_every_mode() {
     let program = handbuilt::skewed();
     let tables: [Vec<MapFn>; 3] = [
         generated::skewed_exact::MAPS.iter().map(|m| m.eval).collect(),

@@ -1,9 +1,10 @@
-//! Snapshots (insta) of the compiled shipped maps: for each map a 21×21 table of its output over
+//! Snapshots (insta) of the shipped maps as compiled into the runtime (`faac_runtime::maps`): for each map a 21×21 table of its output over
 //! its input universes (rows: first signature input, columns: second), and the generated code of
 //! one map, pretty-printed with prettyplease.
 
 use faac_dsl::codegen::{generate, CodegenOptions};
-use faac_tests::{generated::shipped_exact as compiled, handbuilt};
+use faac_runtime::maps::faac as compiled;
+use faac_tests::handbuilt;
 
 /// The 21×21 table of `f` over `[lo0, hi0] × [lo1, hi1]`, fixed formatting.
 fn table(name: &str, inputs: [&compiled::Variable; 2], f: fn(f64, f64) -> f64) -> String {

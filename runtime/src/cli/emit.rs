@@ -1,12 +1,41 @@
-//! `faac emit`.
+//! `faac emit`: prints the Rust code that `include_fz!` generates for a `.fz` file.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
+
+use anyhow::Context;
+use faac_dsl::codegen::{self, CodegenOptions};
 
 /// Arguments of `faac emit`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The `.fz` file.
+    pub file: PathBuf,
+    /// Replace every map's defuzzifier: `exact`, `samples:N` or `midpoint:N`.
+    #[arg(long)]
+    pub defuzz: Option<String>,
+}
 
-/// Runs `faac emit`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`faac emit` is not implemented yet")
+/// Runs `faac emit`: prints the generated module, pretty-printed; on a compile error prints the
+/// rendered diagnostics to stderr and exits with 1.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let name = args.file.display().to_string();
+    let source = std::fs::read_to_string(&args.file).with_context(|| format!("cannot read `{name}`"))?;
+    let defuzz = args.defuzz.as_deref().map(codegen::parse_defuzz).transpose()?;
+    let compiled = faac_dsl::compile(&name, &source);
+    let Some(program) = compiled.program else {
+        eprint!("{}", faac_dsl::diag::render(&name, &source, &compiled.diagnostics));
+        return Ok(ExitCode::from(1));
+    };
+    let module_name = args
+        .file
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("fz")
+        .replace(|c: char| !c.is_ascii_alphanumeric() && c != '_', "_");
+    let opts = CodegenOptions { module_name, source_path: name, include_path: None, defuzz };
+    let file: syn::File =
+        syn::parse2(codegen::generate(&program, &opts)).context("generated code does not parse")?;
+    print!("{}", prettyplease::unparse(&file));
+    Ok(ExitCode::SUCCESS)
 }
