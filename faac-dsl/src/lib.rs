@@ -11,6 +11,7 @@
 //! check, every diagnostic collected) → [`ir::Program`].
 
 pub mod ast;
+pub mod codegen;
 pub mod diag;
 pub mod eval;
 pub mod export;
