@@ -327,6 +327,20 @@ impl ControllerConfig {
         )
     }
 
+    /// The configuration of a variant compiled from `rules/faac.fz` by `include_fz!`
+    /// ([`crate::maps`]), with the compiled, branch-free maps.
+    pub fn from_generated(v: &crate::maps::faac::Variant) -> Result<Self, ConfigError> {
+        let mechanisms =
+            Mechanisms { tank: v.tank, recovery: v.recovery, stiffness_adaptation: v.stiffness_adaptation };
+        Self::from_tables(v.name, v.mafm, v.dmrfm, v.rqsfm, mechanisms, v.fixed, v.values)
+    }
+
+    /// The configuration of the compiled variant called `name`; `None` if the rules file has no
+    /// such variant.
+    pub fn compiled(name: &str) -> Option<Result<Self, ConfigError>> {
+        crate::maps::faac::variant(name).map(Self::from_generated)
+    }
+
     /// `r_IMD = λ_D,3(0)/λ_M,3(0)`, the initial damping-to-mass ratio. Paper Eq. (27).
     pub fn r_imd(&self) -> f64 {
         self.params.lambda_d3_init / self.params.lambda_m3_init
@@ -537,5 +551,22 @@ mod tests {
         .unwrap_err();
         assert!(matches!(e, ConfigError::Invalid { name: "lambda_m3", .. }));
         assert!(e.to_string().starts_with("parameter `lambda_m3`"));
+    }
+}
+
+#[cfg(test)]
+mod generated_tests {
+    use super::*;
+
+    #[test]
+    fn every_compiled_variant_builds_a_valid_configuration() {
+        for v in crate::maps::faac::VARIANTS {
+            let c = ControllerConfig::from_generated(v).unwrap_or_else(|e| panic!("{}: {e}", v.name));
+            assert_eq!(c.mafm.is_some(), v.mafm.is_some(), "{}", v.name);
+            assert_eq!(c.mechanisms.tank, v.tank, "{}", v.name);
+        }
+        assert!(ControllerConfig::compiled("no_such_variant").is_none());
+        let faac = ControllerConfig::compiled("faac").unwrap().unwrap();
+        assert_eq!(faac.params.lambda_m3, Range { min: 2.0, max: 10.0 });
     }
 }
