@@ -2252,6 +2252,32 @@ mod tests {
     }
 
     #[test]
+    fn shipped_rules_lower_to_the_hand_built_maps() {
+        let c = crate::compile("rules/faac.fz", include_str!("../../rules/faac.fz"));
+        let p = c.program.expect("program");
+        let hand = crate::testing::shipped_maps();
+        assert_eq!(p.scale, hand.scale);
+        assert_eq!(p.maps, hand.maps);
+        assert_eq!(p.variables.len(), hand.variables.len());
+        for (v, h) in p.variables.iter().zip(&hand.variables) {
+            assert_eq!(
+                (&v.name, v.role, v.lo, v.hi, &v.unit, v.uniform),
+                (&h.name, h.role, h.lo, h.hi, &h.unit, h.uniform)
+            );
+            // The hand-built terms compute b ± h, lowering takes the neighbouring peaks (and
+            // puts the end peaks exactly on lo and hi): equal up to rounding.
+            let tol = 1e-12 * (v.hi - v.lo);
+            for (t, u) in v.terms.iter().zip(&h.terms) {
+                for (x, y) in [(t.a, u.a), (t.b, u.b), (t.c, u.c)] {
+                    assert!((x - y).abs() <= tol, "{}: {t:?} vs {u:?}", v.name);
+                }
+            }
+            assert_eq!(v.terms.first().map(|t| t.b), Some(v.lo));
+            assert_eq!(v.terms.last().map(|t| t.b), Some(v.hi));
+        }
+    }
+
+    #[test]
     fn line_col_is_one_based() {
         let c = with("f_contact    = 2 N", "f_contact    = 2 kg");
         let src = SMALL.replacen("f_contact    = 2 N", "f_contact    = 2 kg", 1);
