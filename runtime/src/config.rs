@@ -349,45 +349,13 @@ impl ControllerConfig {
 
 #[cfg(test)]
 pub(crate) mod test_values {
-    //! A hard-coded copy of `rules/faac.fz`'s flattened values, for tests only, until the
-    //! generated `maps.rs` lands.
+    //! Test support: the shipped variants with smooth stand-in maps, so that controller tests
+    //! can tell the controller's behaviour from the rule tables'.
 
     use super::*;
 
-    /// Variant `faac`'s flattened values.
-    pub const FAAC: &[(&str, f64)] = &[
-        ("lambda_m3_min", 2.0),
-        ("lambda_m3_max", 10.0),
-        ("r_md_min", 1.0),
-        ("r_md_max", 20.0),
-        ("lambda_s_min", 2.0),
-        ("lambda_s_max", 5.0),
-        ("f_contact", 2.0),
-        ("n_w", 200.0),
-        ("tank_min", 0.2),
-        ("tank_max", 10.0),
-        ("zeta_min", 1.0),
-        ("lambda_k_eps", 1e-6),
-        ("tau_base", 1.0),
-        ("tau_max", 5.0),
-        ("gamma_d", 5.0),
-        ("rho", 1e-3),
-        ("sample_time", 0.002),
-        ("lambda_m3_init", 3.0),
-        ("lambda_d3_init", 6000.0),
-        ("r_md_init", 1.0),
-        ("lambda_s_init", 2.0),
-        ("lambda_k3_nom", 5000.0),
-        ("lambda_m_trans", 3.0),
-        ("lambda_d_trans", 6000.0),
-        ("lambda_k_trans", 5000.0),
-        ("tank_init", 5.0),
-        ("aac_gain", 2000.0),
-        ("aac_ref_offset", 0.05),
-        ("aac_stiffness_min", 10.0),
-        ("aac_stiffness_max", 100000.0),
-        ("aac_stiffness_init", 1000.0),
-    ];
+    /// Variant `faac`'s flattened values, as compiled from `rules/faac.fz`.
+    pub const FAAC: &[(&str, f64)] = crate::maps::faac::variants::FAAC.values;
 
     /// Looks `name` up in a `(name, value)` table.
     pub fn lookup(table: &[(&str, f64)], name: &str) -> Option<f64> {
@@ -419,60 +387,18 @@ pub(crate) mod test_values {
         })
     }
 
-    /// A test configuration: the named variant of the shipped rules, with stand-in maps.
+    /// A test configuration: the named variant of the shipped rules (mechanisms, fixed values and
+    /// parameters as compiled), with stand-in maps in place of the variant's maps.
     pub fn config(variant: &str) -> ControllerConfig {
-        let (m, d, q, mech, fixed): (bool, bool, bool, Mechanisms, &[(&str, f64)]) = match variant {
-            "faac" => (
-                true,
-                true,
-                true,
-                Mechanisms { tank: true, recovery: true, stiffness_adaptation: false },
-                &[],
-            ),
-            "faac_m" => (
-                true,
-                false,
-                false,
-                Mechanisms { tank: false, recovery: true, stiffness_adaptation: false },
-                &[("r_md", 1.0)],
-            ),
-            "aac1" => (
-                false,
-                false,
-                false,
-                Mechanisms { tank: false, recovery: false, stiffness_adaptation: true },
-                &[("lambda_m3", 0.5), ("lambda_d3", 1000.0)],
-            ),
-            "faac_no_tank" => (
-                true,
-                true,
-                true,
-                Mechanisms { tank: false, recovery: true, stiffness_adaptation: false },
-                &[],
-            ),
-            "faac_no_recovery" => (
-                true,
-                true,
-                true,
-                Mechanisms { tank: true, recovery: false, stiffness_adaptation: false },
-                &[],
-            ),
-            _ => (
-                true,
-                true,
-                true,
-                Mechanisms { tank: true, recovery: true, stiffness_adaptation: false },
-                &[],
-            ),
-        };
+        let v = crate::maps::faac::variant(variant).expect("a variant of rules/faac.fz");
         ControllerConfig::new(
             variant,
-            m.then(mafm_stub),
-            d.then(dmrfm_stub),
-            q.then(rqsfm_stub),
-            mech,
-            &|n| lookup(fixed, n),
-            &|n| lookup(FAAC, n),
+            v.mafm.map(|_| mafm_stub()),
+            v.dmrfm.map(|_| dmrfm_stub()),
+            v.rqsfm.map(|_| rqsfm_stub()),
+            Mechanisms { tank: v.tank, recovery: v.recovery, stiffness_adaptation: v.stiffness_adaptation },
+            &|n| lookup(v.fixed, n),
+            &|n| lookup(v.values, n),
         )
         .expect("the shipped values are valid")
     }

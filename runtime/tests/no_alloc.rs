@@ -46,47 +46,13 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// A hard-coded copy of `rules/faac.fz`'s flattened values (test code only).
-const VALUES: &[(&str, f64)] = &[
-    ("lambda_m3_min", 2.0),
-    ("lambda_m3_max", 10.0),
-    ("r_md_min", 1.0),
-    ("r_md_max", 20.0),
-    ("lambda_s_min", 2.0),
-    ("lambda_s_max", 5.0),
-    ("f_contact", 2.0),
-    ("n_w", 200.0),
-    ("tank_min", 0.2),
-    ("tank_max", 10.0),
-    ("zeta_min", 1.0),
-    ("lambda_k_eps", 1e-6),
-    ("tau_base", 1.0),
-    ("tau_max", 5.0),
-    ("gamma_d", 5.0),
-    ("rho", 1e-3),
-    ("sample_time", 0.002),
-    ("lambda_m3_init", 3.0),
-    ("lambda_d3_init", 6000.0),
-    ("r_md_init", 1.0),
-    ("lambda_s_init", 2.0),
-    ("lambda_k3_nom", 5000.0),
-    ("lambda_m_trans", 3.0),
-    ("lambda_d_trans", 6000.0),
-    ("lambda_k_trans", 5000.0),
-    ("tank_init", 5.0),
-    ("aac_gain", 2000.0),
-    ("aac_ref_offset", 0.05),
-    ("aac_stiffness_min", 10.0),
-    ("aac_stiffness_max", 100000.0),
-    ("aac_stiffness_init", 1000.0),
-];
-
+/// Variant `faac`'s flattened values, as compiled from `rules/faac.fz`.
 fn lookup(name: &str) -> Option<f64> {
-    VALUES.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+    faac_runtime::maps::faac::variants::FAAC.values.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
 }
 
-fn map(scale: f64) -> Option<MapFn> {
-    Some(Arc::new(move |a: f64, b: f64| scale * (a * 1e-3 + b * 1e-4).tanh()))
+fn compiled(f: fn(f64, f64) -> f64) -> Option<MapFn> {
+    Some(Arc::new(f))
 }
 
 #[test]
@@ -96,9 +62,9 @@ fn step_allocates_nothing() {
     {
         let cfg = ControllerConfig::new(
             "alloc",
-            map(0.5),
-            map(2.5),
-            map(0.05),
+            compiled(faac_runtime::maps::faac::mafm),
+            compiled(faac_runtime::maps::faac::dmrfm),
+            compiled(faac_runtime::maps::faac::rqsfm),
             Mechanisms { tank, recovery, stiffness_adaptation },
             &|_| None,
             &lookup,

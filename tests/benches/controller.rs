@@ -4,10 +4,9 @@
 //! Run with `cargo bench -p faac-tests --bench controller`.
 
 use std::hint::black_box;
-use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
-use faac_runtime::config::{ControllerConfig, MapFn, Mechanisms};
+use faac_runtime::config::ControllerConfig;
 use faac_runtime::controller::{Controller, StepInput};
 use faac_runtime::plant::SensingCase;
 use faac_runtime::sim::{simulate, Scenario};
@@ -15,60 +14,11 @@ use faac_runtime::window::SlidingStd;
 use nalgebra::{Matrix3, Vector3};
 
 /// A hard-coded copy of `rules/faac.fz`'s flattened values (bench code only, until the generated
-/// maps module lands).
-const VALUES: &[(&str, f64)] = &[
-    ("lambda_m3_min", 2.0),
-    ("lambda_m3_max", 10.0),
-    ("r_md_min", 1.0),
-    ("r_md_max", 20.0),
-    ("lambda_s_min", 2.0),
-    ("lambda_s_max", 5.0),
-    ("f_contact", 2.0),
-    ("n_w", 200.0),
-    ("tank_min", 0.2),
-    ("tank_max", 10.0),
-    ("zeta_min", 1.0),
-    ("lambda_k_eps", 1e-6),
-    ("tau_base", 1.0),
-    ("tau_max", 5.0),
-    ("gamma_d", 5.0),
-    ("rho", 1e-3),
-    ("sample_time", 0.002),
-    ("lambda_m3_init", 3.0),
-    ("lambda_d3_init", 6000.0),
-    ("r_md_init", 1.0),
-    ("lambda_s_init", 2.0),
-    ("lambda_k3_nom", 5000.0),
-    ("lambda_m_trans", 3.0),
-    ("lambda_d_trans", 6000.0),
-    ("lambda_k_trans", 5000.0),
-    ("tank_init", 5.0),
-    ("aac_gain", 2000.0),
-    ("aac_ref_offset", 0.05),
-    ("aac_stiffness_min", 10.0),
-    ("aac_stiffness_max", 100000.0),
-    ("aac_stiffness_init", 1000.0),
-];
-
-fn lookup(name: &str) -> Option<f64> {
-    VALUES.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
-}
-
-fn standin(scale: f64, a: f64, b: f64) -> MapFn {
-    Arc::new(move |x: f64, y: f64| scale * ((x / a).clamp(-1.0, 1.0) * (y / b).clamp(-1.0, 1.0)).tanh())
-}
-
+/// The shipped `faac` variant with its compiled, branch-free maps.
 fn faac_config() -> ControllerConfig {
-    ControllerConfig::new(
-        "faac",
-        Some(standin(0.5, 5.5, 1000.0)),
-        Some(standin(2.5, 5.5, 1000.0)),
-        Some(standin(0.05, 5e6, 2e-3)),
-        Mechanisms { tank: true, recovery: true, stiffness_adaptation: false },
-        &|_| None,
-        &lookup,
-    )
-    .expect("shipped values are valid")
+    ControllerConfig::compiled("faac")
+        .expect("rules/faac.fz has a variant faac")
+        .expect("its values are valid")
 }
 
 fn inputs() -> Vec<StepInput> {
