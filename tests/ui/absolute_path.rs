@@ -1,0 +1,3 @@
+faac_macros::include_fz!("/etc/faac.fz");
+
+fn main() {}

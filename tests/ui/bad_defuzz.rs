@@ -1,0 +1,3 @@
+faac_macros::include_fz!("../rules/faac.fz", defuzz = "samples:1");
+
+fn main() {}

@@ -1,0 +1,7 @@
+faac_macros::include_fz!("../../../../tests/fixtures/ui/semantic_error.fz");
+
+fn main() {
+    // The stub keeps the names the rest of the crate uses: no second error here.
+    let _ = semantic_error::m(0.0, 0.0);
+    let _ = semantic_error::MAPS.len();
+}
