@@ -14,6 +14,7 @@ pub mod ast;
 pub mod codegen;
 pub mod diag;
 pub mod eval;
+pub mod export;
 pub mod ir;
 pub mod lower;
 pub mod parse;

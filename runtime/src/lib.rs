@@ -17,6 +17,7 @@
 //! | [`plant`] | inner loop (Eqs. 17–22, Table 2), contact plane, sensing Cases A–C |
 //! | [`sim`] | closed-loop simulation with traces |
 //! | [`audit`] | passivity audit, Eqs. (54)–(56) |
+//! | `reference` | (feature `tooling`) configuration with the reference evaluator as maps |
 
 pub mod audit;
 pub mod config;
@@ -24,6 +25,8 @@ pub mod controller;
 pub mod eigenbasis;
 pub mod maps;
 pub mod plant;
+#[cfg(feature = "tooling")]
+pub mod reference;
 pub mod robot;
 pub mod rtde;
 pub mod sim;
@@ -32,3 +35,6 @@ pub mod window;
 
 #[cfg(test)]
 mod property_tests;
+
+#[cfg(feature = "tooling")]
+pub mod study;
