@@ -16,6 +16,8 @@
 //! | [`plant`] | inner loop (Eqs. 17–22, Table 2), contact plane, sensing Cases A–C |
 //! | [`sim`] | closed-loop simulation with traces |
 //! | [`audit`] | passivity audit, Eqs. (54)–(56) |
+//! | `variants` | the shipped rules' variants as configurations (tooling) |
+//! | [`robot::task`] | a phased force-controlled task on a robot, with its log |
 
 pub mod audit;
 pub mod config;
@@ -33,3 +35,5 @@ mod property_tests;
 
 #[cfg(feature = "tooling")]
 pub mod study;
+#[cfg(feature = "tooling")]
+pub mod variants;

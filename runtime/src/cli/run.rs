@@ -3,9 +3,10 @@
 //! The config ([`RunConfig`], example `runtime/examples/polishing.toml`) names the robot
 //! model, rate, registers, servo parameters, limits, F_d, teaching points, phases and the
 //! controller variant. `--dry-run` connects, checks modes and limits over a few cycles and
-//! moves nothing. Otherwise the servo program is uploaded and [`control`] runs a control law
-//! `FnMut(&RobotState) -> Option<Pose>` inside the safety layer; the controller is plugged in
-//! there (for now only the `hold` variant exists on this side).
+//! moves nothing. Otherwise the servo program is uploaded and the controller variant named
+//! by `controller` runs the task ([`faac_runtime::robot::task::run_task`]) inside the safety
+//! layer, one cycle per data package; the log, metrics, timing and figures go to `--out`.
+//! `controller = "hold"` keeps the start pose (a link and limits test).
 
 use std::io::Write;
 use std::net::{SocketAddr, ToSocketAddrs};
@@ -21,7 +22,13 @@ use serde::Deserialize;
 use faac_runtime::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
 use faac_runtime::robot::safety::{Limits, SafeRobot};
 use faac_runtime::robot::script::ServoParams;
+use faac_runtime::robot::task::{
+    percentile, run_task, ForceSource, LogConfig, Phase as TaskPhase, Record, Task, TaskRun,
+};
 use faac_runtime::robot::{run_loop, LoopReport, Pose, Registers, Robot, RobotState};
+use faac_runtime::study::metrics::{segment, SegmentSpec};
+use faac_runtime::study::plot::{save, Profile, Series};
+use nalgebra::Vector3;
 
 /// Arguments of `faac run`.
 #[derive(Debug, clap::Args)]
@@ -35,6 +42,12 @@ pub struct Args {
     /// Connect, check modes and limits, move nothing.
     #[arg(long)]
     dry_run: bool,
+    /// Output directory (trace.csv, metrics.json, timing, figures).
+    #[arg(long, default_value = "out/run")]
+    out: PathBuf,
+    /// No live status line.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// The whole configuration file.
@@ -61,6 +74,29 @@ pub struct RunConfig {
     /// Task phases, in order.
     #[serde(default)]
     pub phases: Vec<Phase>,
+    /// Force input.
+    #[serde(default)]
+    pub force: ForceSection,
+}
+
+/// `[force]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForceSection {
+    /// `tcp_force` (`actual_TCP_force`, default) or `ft_raw_wrench` (e-Series).
+    #[serde(default)]
+    pub source: ForceSourceName,
+}
+
+/// `[force] source`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ForceSourceName {
+    /// `actual_TCP_force`.
+    #[default]
+    TcpForce,
+    /// `ft_raw_wrench`.
+    FtRawWrench,
 }
 
 /// `[robot]`.
@@ -180,6 +216,13 @@ pub struct Phase {
     pub name: String,
     /// Duration, s.
     pub duration: f64,
+    /// Apply `task.f_d` during the phase (otherwise F_d = 0).
+    #[serde(default)]
+    pub contact: bool,
+    /// Teaching point x_r starts at (default: where the previous phase ended, or the start pose).
+    pub from: Option<String>,
+    /// Teaching point x_r reaches at the phase's end, linearly (default: `from`).
+    pub to: Option<String>,
 }
 
 impl RunConfig {
@@ -240,6 +283,14 @@ impl RunConfig {
             if !(p.duration.is_finite() && p.duration > 0.0) {
                 bail!("phase `{}`: duration {} must be > 0", p.name, p.duration);
             }
+            for point in [&p.from, &p.to].into_iter().flatten() {
+                if !self.teaching_points.iter().any(|t| &t.name == point) {
+                    bail!("phase `{}`: no teaching point `{point}`", p.name);
+                }
+            }
+        }
+        if self.force.source == ForceSourceName::FtRawWrench && self.robot.model == "ur10" {
+            bail!("force.source = \"ft_raw_wrench\" needs an e-Series robot (ur10e)");
         }
         Ok(())
     }
@@ -273,6 +324,7 @@ impl RunConfig {
             c.script = Some(resolve(self.robot.script_port)?);
         }
         c.frequency = self.robot.frequency;
+        c.ft_raw_wrench = self.force.source == ForceSourceName::FtRawWrench;
         c.stale_after = self.robot.stale_after_ms.map(|ms| Duration::from_secs_f64(ms / 1000.0));
         let r = self.registers;
         c.registers = Registers {
@@ -298,6 +350,32 @@ impl RunConfig {
     /// Total duration of the phases, s.
     pub fn duration(&self) -> f64 {
         self.phases.iter().map(|p| p.duration).sum()
+    }
+
+    /// The task for control period `period`: phase lengths rounded to whole cycles, teaching
+    /// points resolved, the orientation of the first teaching point (if any).
+    pub fn task(&self, period: f64) -> Task {
+        let point = |name: &Option<String>| {
+            name.as_ref()
+                .and_then(|n| self.teaching_points.iter().find(|t| &t.name == n))
+                .map(|t| Vector3::new(t.pose[0], t.pose[1], t.pose[2]))
+        };
+        let phases = self
+            .phases
+            .iter()
+            .map(|p| TaskPhase {
+                name: p.name.clone(),
+                cycles: ((p.duration / period).round() as u64).max(1),
+                contact: p.contact,
+                from: point(&p.from),
+                to: point(&p.to),
+            })
+            .collect();
+        Task {
+            phases,
+            f_d: Vector3::from(self.task.f_d),
+            rotation: self.teaching_points.first().map(|t| [t.pose[3], t.pose[4], t.pose[5]]),
+        }
     }
 }
 
@@ -359,18 +437,168 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         dry_run(&config, robot, (rate * 0.5).ceil() as u64, stop, Box::new(std::io::stderr()))?;
         return Ok(ExitCode::SUCCESS);
     }
-    match config.controller.as_str() {
-        "hold" => {
-            let cycles = (config.duration().max(1.0) * rate).ceil() as u64;
-            let mut hold: Option<Pose> = None;
-            let report = control(&config, robot, cycles, stop, Box::new(std::io::stderr()), |s| {
-                Some(*hold.get_or_insert(s.tcp_pose))
-            })?;
-            eprintln!("held for {} cycles", report.cycles);
-            Ok(ExitCode::SUCCESS)
-        }
-        other => bail!("controller variant `{other}` is not connected to `faac run` yet (only `hold` is)"),
+    if config.controller == "hold" {
+        let cycles = (config.duration().max(1.0) * rate).ceil() as u64;
+        let mut hold: Option<Pose> = None;
+        let report = control(&config, robot, cycles, stop, Box::new(std::io::stderr()), |s| {
+            Some(*hold.get_or_insert(s.tcp_pose))
+        })?;
+        eprintln!("held for {} cycles", report.cycles);
+        return Ok(ExitCode::SUCCESS);
     }
+    let run = execute(&config, robot, stop, Box::new(std::io::stderr()), Some(&args.out), !args.quiet)?;
+    let summary = write_results(&config, &run, &args.out)?;
+    eprintln!("{summary}");
+    match run.outcome {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) => {
+            eprintln!("run stopped early: {e}");
+            Ok(ExitCode::FAILURE)
+        }
+    }
+}
+
+/// Connects (uploading the servo program), runs the configured controller variant over the
+/// task through the safety layer and collects the log (also written to `out/trace.csv`).
+pub fn execute(
+    config: &RunConfig,
+    robot: RtdeRobotConfig,
+    stop: Arc<AtomicBool>,
+    log: Box<dyn Write + Send>,
+    out: Option<&std::path::Path>,
+    status: bool,
+) -> anyhow::Result<TaskRun> {
+    let cfg = faac_runtime::variants::config(&config.controller)?;
+    let period = robot.servo.map_or(cfg.params.sample_time, |s| s.t);
+    if (period - cfg.params.sample_time).abs() > 1e-12 {
+        bail!(
+            "the robot's period {period} s differs from the variant's sample_time {} s",
+            cfg.params.sample_time
+        );
+    }
+    let task = config.task(period);
+    let csv = match out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            Some(dir.join("trace.csv"))
+        }
+        None => None,
+    };
+    let inner = RtdeRobot::connect(robot).context("cannot connect to the robot")?;
+    let mut robot = SafeRobot::new(inner, config.limits(false), stop, log);
+    let force = match config.force.source {
+        ForceSourceName::TcpForce => ForceSource::TcpForce,
+        ForceSourceName::FtRawWrench => ForceSource::FtRawWrench,
+    };
+    let log = LogConfig {
+        csv,
+        capacity: None,
+        status_every: if status { ((0.2 / period).round() as u64).max(1) } else { 0 },
+        phase_names: task.phases.iter().map(|p| p.name.clone()).collect(),
+    };
+    Ok(run_task(&mut robot, &cfg, &task, force, log)?)
+}
+
+/// Cycle-timing figures of a run, µs.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Timing {
+    /// Cycles.
+    pub cycles: u64,
+    /// Period between packages p50, p99, p99.9, max (µs).
+    pub period_us: [f64; 4],
+    /// Controller step p50, p99.9, max (µs).
+    pub compute_us: [f64; 3],
+    /// Missed cycles (timestamp gaps).
+    pub missed: u64,
+}
+
+/// Timing of the records.
+pub fn timing(records: &[Record]) -> Timing {
+    let mut p: Vec<f64> = records.iter().skip(1).map(|r| r.period * 1e6).collect();
+    let mut c: Vec<f64> = records.iter().map(|r| r.compute * 1e6).collect();
+    Timing {
+        cycles: records.len() as u64,
+        period_us: [
+            percentile(&mut p, 50.0),
+            percentile(&mut p, 99.0),
+            percentile(&mut p, 99.9),
+            percentile(&mut p, 100.0),
+        ],
+        compute_us: [percentile(&mut c, 50.0), percentile(&mut c, 99.9), percentile(&mut c, 100.0)],
+        missed: records.last().map_or(0, |r| r.missed),
+    }
+}
+
+/// Writes `metrics.json` (per contact phase, study::metrics), `timing.json` and the profile
+/// figure into `out`; returns a human summary.
+pub fn write_results(config: &RunConfig, run: &TaskRun, out: &std::path::Path) -> anyhow::Result<String> {
+    let recs = &run.log.records;
+    let cfg = faac_runtime::variants::config(&config.controller)?;
+    let dt = cfg.params.sample_time;
+    let task = config.task(dt);
+    let mut phases = Vec::new();
+    for ((start, len), p) in task.boundaries().into_iter().zip(&task.phases) {
+        if !p.contact {
+            continue;
+        }
+        let (a, b) = (start as usize, ((start + len) as usize).min(recs.len()));
+        if a >= b {
+            continue;
+        }
+        let force: Vec<f64> = recs[a..b].iter().map(|r| r.f).collect();
+        let spec = SegmentSpec {
+            f_d: task.f_d.norm(),
+            f_contact: cfg.params.f_contact,
+            steady_fraction: 0.25,
+            diverge_force: config.limits.max_force,
+        };
+        phases.push(serde_json::json!({ "phase": p.name, "metrics": segment(&force, dt, &spec) }));
+    }
+    let t = timing(recs);
+    std::fs::create_dir_all(out)?;
+    let json = serde_json::json!({
+        "controller": config.controller,
+        "cycles": run.report.cycles,
+        "records_sent": run.sent,
+        "records_written": run.log.written,
+        "phases": phases,
+        "timing": t,
+        "outcome": run.outcome.as_ref().map_or_else(|e| e.to_string(), |()| "completed".into()),
+    });
+    std::fs::write(out.join("metrics.json"), serde_json::to_string_pretty(&json)?)?;
+    let time: Vec<f64> = recs.iter().map(|r| r.t).collect();
+    let col = |f: fn(&Record) -> f64| recs.iter().map(f).collect::<Vec<f64>>();
+    let profile = Profile {
+        title: format!("faac run: {}", config.controller),
+        t: time,
+        series: vec![
+            Series { label: "force F (N)".into(), values: col(|r| r.f), reference: Some(col(|r| r.f_d)) },
+            Series { label: "mass λ_M,3 (kg)".into(), values: col(|r| r.lambda_m3), reference: None },
+            Series { label: "damping λ_D,3 (N·s/m)".into(), values: col(|r| r.lambda_d3), reference: None },
+            Series { label: "tank T (J)".into(), values: col(|r| r.tank), reference: None },
+            Series {
+                label: "z, z_c (m)".into(),
+                values: col(|r| r.x[2]),
+                reference: Some(col(|r| r.x_c[2])),
+            },
+        ],
+    };
+    save(&profile, &out.join("profile"))?;
+    Ok(format!(
+        "{} cycles, {} records sent, {} written; period p50 {:.1} p99 {:.1} p99.9 {:.1} max {:.1} µs; compute p50 {:.2} p99.9 {:.2} max {:.2} µs; missed {}; results in {}",
+        run.report.cycles,
+        run.sent,
+        run.log.written,
+        t.period_us[0],
+        t.period_us[1],
+        t.period_us[2],
+        t.period_us[3],
+        t.compute_us[0],
+        t.compute_us[1],
+        t.compute_us[2],
+        t.missed,
+        out.display()
+    ))
 }
 
 #[cfg(test)]

@@ -5,7 +5,8 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::Context;
-use faac_runtime::rtde::plant::TrackingContactPlant;
+use faac_runtime::plant::InnerLoopParams;
+use faac_runtime::rtde::plant::{PaperPlant, TrackingContactPlant, VirtualPlant};
 use faac_runtime::rtde::server::{Fault, Listen, Model, ServerConfig, VirtualRobot, HOME_POSE};
 
 /// Arguments of `faac virtual-robot`.
@@ -36,6 +37,10 @@ pub struct Args {
     /// Allow listening on a non-loopback address.
     #[arg(long)]
     allow_remote: bool,
+    /// Motion model: `paper` (the study's inner loop, Eqs. 17–22, against the contact plane)
+    /// or `simple` (20 Hz critically damped tracking against the plane).
+    #[arg(long, default_value = "paper", value_parser = ["paper", "simple"])]
+    plant: String,
     /// Height of the contact plane, m.
     #[arg(long, default_value_t = 0.0)]
     surface_z: f64,
@@ -51,6 +56,21 @@ fn parse_model(s: &str) -> Result<Model, String> {
     Model::from_name(s).ok_or_else(|| format!("unknown model `{s}` (known: ur10, ur10e)"))
 }
 
+/// The motion model named `name` at [`HOME_POSE`].
+pub fn plant(name: &str, model: Model, surface_z: f64, stiffness: f64) -> Box<dyn VirtualPlant> {
+    if name == "simple" {
+        Box::new(TrackingContactPlant::new(HOME_POSE, 20.0, surface_z, stiffness))
+    } else {
+        Box::new(PaperPlant::new(
+            HOME_POSE,
+            1.0 / model.rate(),
+            InnerLoopParams::paper(),
+            surface_z,
+            stiffness,
+        ))
+    }
+}
+
 /// Runs `faac virtual-robot`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.stiffness.is_finite() && args.stiffness >= 0.0 && args.surface_z.is_finite()) {
@@ -60,7 +80,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     config.faults = args.faults;
     config.lockstep = args.lockstep;
     config.allow_remote = args.allow_remote;
-    config.plant = Box::new(TrackingContactPlant::new(HOME_POSE, 20.0, args.surface_z, args.stiffness));
+    config.plant = plant(&args.plant, args.model, args.surface_z, args.stiffness);
     let listen = Listen {
         rtde: SocketAddr::new(args.listen, args.port),
         script: SocketAddr::new(args.listen, args.script_port),

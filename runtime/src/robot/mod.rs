@@ -8,6 +8,7 @@
 pub mod rtde_robot;
 pub mod safety;
 pub mod script;
+pub mod task;
 
 use thiserror::Error;
 
