@@ -48,7 +48,19 @@ fn internal(span: Span) -> Box<Diagnostic> {
 
 fn check_nesting(source: &str) -> Result<(), Box<Diagnostic>> {
     let mut depth = 0usize;
+    let mut in_comment = false;
+    let mut prev = '\0';
     for (i, ch) in source.char_indices() {
+        if in_comment {
+            in_comment = ch != '\n';
+            prev = ch;
+            continue;
+        }
+        if prev == '/' && ch == '/' {
+            in_comment = true;
+            continue;
+        }
+        prev = ch;
         match ch {
             '(' | '[' | '{' => {
                 depth += 1;
@@ -71,9 +83,24 @@ fn check_nesting(source: &str) -> Result<(), Box<Diagnostic>> {
     Ok(())
 }
 
+/// The span of a pair without the blanks and comments that pest's implicit whitespace leaves at
+/// its end (a rule ending in a repetition, like `scale NB NS ...`, swallows them).
 fn span_of(pair: &Pair<'_, Rule>) -> Span {
     let s = pair.as_span();
-    s.start()..s.end()
+    s.start()..s.start() + trimmed_len(s.as_str())
+}
+
+/// Length of `text` without trailing blanks and `//` comments. No token of the language
+/// contains `//`, so a `//` on the last line always starts a comment.
+fn trimmed_len(text: &str) -> usize {
+    let mut t = text.trim_end();
+    loop {
+        let line_start = t.rfind('\n').map_or(0, |i| i + 1);
+        match t.get(line_start..).and_then(|line| line.find("//")) {
+            Some(k) => t = t.get(..line_start + k).unwrap_or("").trim_end(),
+            None => return t.len(),
+        }
+    }
 }
 
 fn ident(pair: Pair<'_, Rule>) -> Ident {
@@ -108,17 +135,18 @@ fn unit(pair: Pair<'_, Rule>) -> Option<Unit> {
 }
 
 fn unit_expr(pair: Pair<'_, Rule>) -> Option<UnitExpr> {
+    let span = span_of(&pair);
     let mut inner = pair.into_inner();
-    let mut acc = unit_factor(inner.next()?)?;
+    let first = unit_factor(inner.next()?)?;
+    let mut rest = Vec::new();
     while let Some(op) = inner.next() {
-        let rhs = unit_factor(inner.next()?)?;
-        acc = if op.as_str() == "/" {
-            UnitExpr::Div(Box::new(acc), Box::new(rhs))
-        } else {
-            UnitExpr::Mul(Box::new(acc), Box::new(rhs))
-        };
+        rest.push((op.as_str() == "/", unit_factor(inner.next()?)?));
     }
-    Some(acc)
+    if rest.is_empty() {
+        Some(first)
+    } else {
+        Some(UnitExpr::Chain(Box::new(first), rest, span))
+    }
 }
 
 fn unit_factor(pair: Pair<'_, Rule>) -> Option<UnitExpr> {
@@ -203,7 +231,7 @@ fn cell(pair: Pair<'_, Rule>) -> Option<Cell> {
     let inner = pair.into_inner().next()?;
     match inner.as_rule() {
         Rule::no_rule => Some(Cell::Empty(span_of(&inner))),
-        _ => Some(Cell::Term(ident(inner))),
+        _ => Some(Cell::Term(ident(inner.into_inner().next()?))),
     }
 }
 
@@ -254,7 +282,10 @@ fn map_decl(pair: Pair<'_, Rule>) -> Option<MapDecl> {
                 let cols_var = ident(t.next()?);
                 let header_pair = t.next()?;
                 let header_span = span_of(&header_pair);
-                let header = header_pair.into_inner().map(ident).collect();
+                let header = header_pair
+                    .into_inner()
+                    .map(|h| h.into_inner().next().map(ident))
+                    .collect::<Option<Vec<_>>>()?;
                 let mut rows = Vec::new();
                 for row in t {
                     let rspan = span_of(&row);
@@ -398,9 +429,9 @@ fn describe(rule: Rule) -> &'static str {
         Rule::outside_setting => "`outside`",
         Rule::default_setting => "`default`",
         Rule::rules_table | Rule::kw_rules => "`rules`",
-        Rule::table_header => "the header row of column terms",
+        Rule::table_header | Rule::header_term => "the header row of column terms",
         Rule::table_row => "a table row `TERM | cells`",
-        Rule::table_cell | Rule::no_rule => "a term or `-`",
+        Rule::table_cell | Rule::cell_term | Rule::no_rule => "a term or `-`",
         Rule::rule_override | Rule::kw_rule => "`rule`",
         Rule::kw_is => "`is`",
         Rule::params_decl | Rule::kw_params => "`params`",
@@ -443,7 +474,7 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
             }
             for t in a.expected_tokens() {
                 let token = t.to_string();
-                let blank = token.chars().all(char::is_whitespace);
+                let blank = token.chars().all(|c| c.is_whitespace() || c == '\u{feff}');
                 if !blank && token != "//" && !token.contains("..") && token != "BUILTIN_RULE" {
                     push(format!("`{token}`"));
                 }
@@ -497,4 +528,17 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
         format!("expected {what}"),
     );
     Box::new(d.with_hint(hint))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::trimmed_len;
+
+    #[test]
+    fn trailing_blanks_and_comments_are_trimmed() {
+        assert_eq!(trimmed_len("scale A B  \n\n"), 9);
+        assert_eq!(trimmed_len("scale A B // five terms\n  // more\n"), 9);
+        assert_eq!(trimmed_len("x = 2 N"), 7);
+        assert_eq!(trimmed_len("// only a comment"), 0);
+    }
 }

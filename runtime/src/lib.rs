@@ -16,7 +16,8 @@
 //! | [`plant`] | inner loop (Eqs. 17–22, Table 2), contact plane, sensing Cases A–C |
 //! | [`sim`] | closed-loop simulation with traces |
 //! | [`audit`] | passivity audit, Eqs. (54)–(56) |
-//! | `variants` | the shipped rules' variants as configurations (tooling) |
+//! | `reference` | (feature `tooling`) configuration with the reference evaluator as maps |
+//! | `variants` | (feature `tooling`) the shipped rules' variants by name |
 //! | [`robot::task`] | a phased force-controlled task on a robot, with its log |
 
 pub mod audit;
@@ -24,6 +25,8 @@ pub mod config;
 pub mod controller;
 pub mod eigenbasis;
 pub mod plant;
+#[cfg(feature = "tooling")]
+pub mod reference;
 pub mod robot;
 pub mod rtde;
 pub mod sim;
