@@ -612,7 +612,11 @@ mod tests {
     fn example_config_parses() {
         let c = RunConfig::parse(EXAMPLE).unwrap();
         assert_eq!(c.controller, "faac");
-        assert_eq!(c.teaching_points.len(), 2);
+        assert_eq!(c.teaching_points.len(), 3);
+        let task = c.task(0.002);
+        assert_eq!(task.cycles(), 6500);
+        assert_eq!(task.phases[1].to, Some(Vector3::new(0.5, 0.2, 0.05)));
+        assert!(task.phases[1].contact && !task.phases[2].contact);
         assert_eq!(c.duration(), 13.0);
         assert_eq!(c.task.f_d, [0.0, 0.0, 10.0]);
         let rc = c.robot_config("127.0.0.1", false).unwrap();
@@ -636,6 +640,11 @@ mod tests {
         );
         let outside = EXAMPLE.replace("pose = [0.5, 0.2, 0.05", "pose = [0.5, 0.6, 0.05");
         assert!(RunConfig::parse(&outside).unwrap_err().to_string().starts_with("teaching point `end`"));
+        let missing = EXAMPLE.replace("to = \"above\"", "to = \"nowhere\"");
+        assert_eq!(
+            RunConfig::parse(&missing).unwrap_err().to_string(),
+            "phase `retract`: no teaching point `nowhere`"
+        );
     }
 
     #[test]

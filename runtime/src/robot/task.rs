@@ -463,7 +463,7 @@ pub fn percentile(xs: &mut [f64], p: f64) -> f64 {
         clippy::cast_precision_loss,
         reason = "a rank inside the slice"
     )]
-    let i = ((p / 100.0 * xs.len() as f64).ceil() as usize).clamp(1, xs.len()) - 1;
+    let i = ((p * xs.len() as f64 / 100.0).ceil() as usize).clamp(1, xs.len()) - 1;
     xs[i]
 }
 

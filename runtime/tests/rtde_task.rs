@@ -1,0 +1,101 @@
+//! End to end: the RTDE client + the FAAC controller (`robot::task::run_task`) against the
+//! virtual robot in lockstep mode on the paper plant, compared with the in-process simulation
+//! (`sim::simulate`) of the same scenario; and the log's record count.
+
+mod rtde_common;
+
+use faac_runtime::plant::{InnerLoopParams, Plane, SensingCase, SensorParams};
+use faac_runtime::robot::safety::Limits;
+use faac_runtime::robot::task::{rotation_matrix, run_task, ForceSource, LogConfig, Phase, Task};
+use faac_runtime::rtde::plant::PaperPlant;
+use faac_runtime::rtde::server::{Model, ServerConfig, VirtualRobot};
+use faac_runtime::sim::{simulate, Scenario};
+use nalgebra::Vector3;
+
+const START: [f64; 6] = [0.5, 0.0, 0.2, 0.0, std::f64::consts::PI, 0.0];
+const GAP: f64 = 1e-3;
+const K_E: f64 = 1e4;
+const F_D: f64 = 20.0;
+
+fn phase(name: &str, cycles: u64, contact: bool) -> Phase {
+    Phase { name: name.into(), cycles, contact, from: None, to: None }
+}
+
+/// Approach and contact at F_d (0.8 s), hold (2 s), retract with F_d = 0 (0.8 s); x_r stays at
+/// the start, 1 mm above a 10 kN/m plane.
+#[test]
+fn lockstep_run_matches_the_simulation() {
+    let cfg = faac_runtime::variants::config("faac").unwrap();
+    let ts = cfg.params.sample_time;
+    assert_eq!(ts, 1.0 / Model::Ur10e.rate(), "one package per control step");
+    let mut sc = ServerConfig::new(Model::Ur10e);
+    sc.lockstep = true;
+    let surface_z = START[2] - GAP;
+    sc.plant = Box::new(PaperPlant::new(START, ts, InnerLoopParams::paper(), surface_z, K_E));
+    let vr = VirtualRobot::start(sc, rtde_common::loopback()).unwrap();
+    let limits = Limits { max_force: 100.0, ..Limits::default() };
+    let (mut robot, _stop, safety_log) = rtde_common::safe_robot(&vr, limits);
+
+    let task = Task {
+        phases: vec![phase("approach", 400, true), phase("hold", 1000, true), phase("retract", 400, false)],
+        f_d: Vector3::new(0.0, 0.0, F_D),
+        rotation: None,
+    };
+    let dir = std::env::temp_dir().join(format!("faac-rtde-task-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("trace.csv");
+    let log = LogConfig { csv: Some(csv.clone()), capacity: None, status_every: 0, phase_names: vec![] };
+    let run = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log).unwrap();
+    assert!(run.outcome.is_ok(), "{:?}\n{}", run.outcome, safety_log.text());
+
+    // The log: one record per cycle, none lost, the CSV has them all.
+    assert_eq!(run.report.cycles, task.cycles());
+    assert_eq!(run.sent, task.cycles());
+    assert_eq!(run.log.written, run.sent);
+    assert_eq!(run.log.records.len() as u64, run.sent);
+    assert!(run.log.records.iter().enumerate().all(|(i, r)| r.cycle == i as u64));
+    let lines = std::fs::read_to_string(&csv).unwrap().lines().count() as u64;
+    assert_eq!(lines, run.sent + 1, "header + one line per record");
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    // The same scenario in process: same start (the pose the loop first saw), same plane, same
+    // F_d schedule at the same step indices, ideal sensing.
+    let first = &run.log.records[0];
+    let start = Vector3::from(first.x);
+    let scenario = Scenario {
+        steps: task.cycles() as usize,
+        f_d_schedule: vec![(0.0, F_D), (1400.0 * ts, 0.0)],
+        surface: Plane {
+            point: Vector3::new(0.0, 0.0, surface_z),
+            normal: Vector3::z(),
+            stiffness: K_E,
+            damping: 0.0,
+        },
+        start,
+        x_r: start,
+        r_ee: rotation_matrix([START[3], START[4], START[5]]),
+        sensing: SensingCase::Ideal,
+        sensor: SensorParams::paper(),
+        inner: InnerLoopParams::paper(),
+        delay: 0,
+        seed: 0,
+    };
+    let tr = simulate(&cfg, &scenario);
+    let run_f: Vec<f64> = run.log.records.iter().map(|r| r.f).collect();
+    let max_diff = run_f.iter().zip(&tr.f_true).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let identical = run_f == tr.f_true;
+    eprintln!(
+        "rtde vs sim over {} cycles: max |ΔF| = {max_diff:e} N, bit-identical {identical}; start offset from the home pose {:e} m",
+        run_f.len(),
+        (start.z - START[2]).abs()
+    );
+    assert!(max_diff <= 1e-9, "max |ΔF| = {max_diff} N");
+    // The scenario does what it says: contact at F_d during the hold, lift-off after the retract.
+    let hold = &run_f[1300..1400];
+    let mean = hold.iter().sum::<f64>() / hold.len() as f64;
+    // The shipped-rules closed-loop test (sim.rs) allows 1 N on this surface.
+    assert!((mean - F_D).abs() < 1.0, "hold mean {mean} N");
+    // Retract: F_d = 0 releases the contact below the variant's F_contact within 0.8 s.
+    let last = run.log.records.last().unwrap();
+    assert!(last.f < cfg.params.f_contact && !last.in_contact, "still in contact: {} N", last.f);
+}
