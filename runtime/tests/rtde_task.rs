@@ -99,3 +99,44 @@ fn lockstep_run_matches_the_simulation() {
     let last = run.log.records.last().unwrap();
     assert!(last.f < cfg.params.f_contact && !last.in_contact, "still in contact: {} N", last.f);
 }
+
+/// An external sensor that reads zero force and raises the stop flag (as Ctrl+C does) at its
+/// `at`-th reading.
+struct StopAfter {
+    calls: u64,
+    at: u64,
+    flag: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl faac_runtime::robot::task::ForceSensor for StopAfter {
+    fn wrench(&mut self) -> std::io::Result<[f64; 6]> {
+        self.calls += 1;
+        if self.calls == self.at {
+            self.flag.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+        Ok([0.0; 6])
+    }
+}
+
+/// Ctrl+C mid-run: the safety layer stops the robot, the run reports why, and every record
+/// sent before the stop is in the log.
+#[test]
+fn stop_flag_mid_run_stops_safely_and_keeps_the_log() {
+    let cfg = faac_runtime::variants::config("faac_m").unwrap();
+    let mut sc = ServerConfig::new(Model::Ur10e);
+    sc.lockstep = true;
+    sc.plant = Box::new(PaperPlant::new(START, 0.002, InnerLoopParams::paper(), 0.0, K_E));
+    let vr = VirtualRobot::start(sc, rtde_common::loopback()).unwrap();
+    let (mut robot, flag, _log) = rtde_common::safe_robot(&vr, Limits::default());
+    let task =
+        Task { phases: vec![phase("free", 1000, true)], f_d: Vector3::new(0.0, 0.0, 5.0), rotation: None };
+    let sensor = StopAfter { calls: 0, at: 100, flag };
+    let log = LogConfig { csv: None, capacity: None, status_every: 0, phase_names: vec![] };
+    let run = run_task(&mut robot, &cfg, &task, ForceSource::External(Box::new(sensor)), log).unwrap();
+    let err = run.outcome.unwrap_err().to_string();
+    assert!(err.starts_with("safety stop at cycle 99"), "{err}");
+    // 100 cycles logged (0..=99); the target computed in cycle 99 was refused by the safety layer.
+    assert_eq!(run.sent, 100);
+    assert_eq!(run.log.written, run.sent);
+    assert_eq!(vr.runtime_state(), faac_runtime::rtde::server::runtime_state::STOPPED);
+}

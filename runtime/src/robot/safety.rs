@@ -263,7 +263,7 @@ impl<R: Robot> SafeRobot<R> {
             return Some(v);
         }
         let from = self.commanded.or(self.last_state.map(|s| s.tcp_pose))?;
-        let d: Vec<f64> = (0..3).map(|i| target[i] - from[i]).collect();
+        let d = [target[0] - from[0], target[1] - from[1], target[2] - from[2]];
         let step = norm3(&d);
         (step > self.limits.max_step).then(|| {
             (
