@@ -614,10 +614,10 @@ mod tests {
         assert_eq!(c.controller, "faac");
         assert_eq!(c.teaching_points.len(), 3);
         let task = c.task(0.002);
-        assert_eq!(task.cycles(), 6500);
-        assert_eq!(task.phases[1].to, Some(Vector3::new(0.5, 0.2, 0.05)));
+        assert_eq!(task.cycles(), 9000);
+        assert_eq!(task.phases[1].to, Some(Vector3::new(0.55, 0.2, 0.2)));
         assert!(task.phases[1].contact && !task.phases[2].contact);
-        assert_eq!(c.duration(), 13.0);
+        assert_eq!(c.duration(), 18.0);
         assert_eq!(c.task.f_d, [0.0, 0.0, 10.0]);
         let rc = c.robot_config("127.0.0.1", false).unwrap();
         assert_eq!(rc.rtde.port(), 30004);
@@ -638,7 +638,7 @@ mod tests {
             RunConfig::parse(&model).unwrap_err().to_string(),
             "robot.model `ur5` is not ur10 or ur10e"
         );
-        let outside = EXAMPLE.replace("pose = [0.5, 0.2, 0.05", "pose = [0.5, 0.6, 0.05");
+        let outside = EXAMPLE.replace("pose = [0.55, 0.2, 0.2", "pose = [0.55, 0.6, 0.2");
         assert!(RunConfig::parse(&outside).unwrap_err().to_string().starts_with("teaching point `end`"));
         let missing = EXAMPLE.replace("to = \"above\"", "to = \"nowhere\"");
         assert_eq!(
@@ -670,7 +670,8 @@ mod tests {
         let mut sc = ServerConfig::new(Model::Ur10e);
         sc.lockstep = true;
         let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
-        let text = EXAMPLE.replace("workspace_max = [0.9, 0.4, 0.5]", "workspace_max = [0.9, 0.4, 0.1]");
+        let text =
+            EXAMPLE.replace("workspace_min = [0.2, -0.4, -0.01]", "workspace_min = [0.52, -0.4, -0.01]");
         let c = RunConfig::parse(&text).unwrap();
         let mut rc = c.robot_config("127.0.0.1", true).unwrap();
         rc.rtde = vr.rtde_addr;
@@ -679,7 +680,7 @@ mod tests {
             dry_run(&c, rc, 50, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink())).unwrap_err();
         assert_eq!(
             err.to_string(),
-            "safety stop at cycle 0 (t = 0.0020 s): actual position [0.5000, 0.0000, 0.2000] outside the workspace box [0.2000, -0.4000, -0.0100] .. [0.9000, 0.4000, 0.1000]"
+            "safety stop at cycle 0 (t = 0.0020 s): actual position [0.5000, 0.0000, 0.2000] outside the workspace box [0.5200, -0.4000, -0.0100] .. [0.9000, 0.4000, 0.5000]"
         );
     }
 }
