@@ -140,3 +140,31 @@ fn stop_flag_mid_run_stops_safely_and_keeps_the_log() {
     assert_eq!(run.log.written, run.sent);
     assert_eq!(vr.runtime_state(), faac_runtime::rtde::server::runtime_state::STOPPED);
 }
+
+/// A log writer that cannot write (its CSV is a FIFO nobody reads, so opening it blocks):
+/// with a 4-record queue the loop waits one period when the queue is full, then ends the loop
+/// (the robot program is stopped) and reports it; nothing blocks forever.
+#[cfg(unix)]
+#[test]
+fn stalled_log_writer_stops_the_run_instead_of_blocking() {
+    let dir = std::env::temp_dir().join(format!("faac-rtde-fifo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("trace.csv");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let cfg = faac_runtime::variants::config("faac_m").unwrap();
+    let mut sc = ServerConfig::new(Model::Ur10e);
+    sc.lockstep = true;
+    sc.plant = Box::new(PaperPlant::new(START, 0.002, InnerLoopParams::paper(), 0.0, K_E));
+    let vr = VirtualRobot::start(sc, rtde_common::loopback()).unwrap();
+    let (mut robot, _flag, _log) = rtde_common::safe_robot(&vr, Limits::default());
+    let task =
+        Task { phases: vec![phase("free", 1000, true)], f_d: Vector3::new(0.0, 0.0, 5.0), rotation: None };
+    let log = LogConfig { csv: Some(fifo), capacity: Some(4), status_every: 0, phase_names: vec![] };
+    let run = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log).unwrap();
+    let err = run.outcome.unwrap_err().to_string();
+    assert!(err.starts_with("log queue full for a whole control period at cycle 4"), "{err}");
+    assert_eq!(run.sent, 4);
+    assert_eq!(vr.runtime_state(), faac_runtime::rtde::server::runtime_state::STOPPED);
+    let _ = std::fs::remove_dir_all(&dir);
+}

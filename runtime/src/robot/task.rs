@@ -12,9 +12,11 @@
 //! every `status_every` records, refreshes one status line on the terminal. The queue holds
 //! [`LogConfig::capacity`] records (the whole run by default, allocated before the loop), so
 //! a full queue means the writer has stalled for the whole run. If it is full anyway the loop
-//! waits at most one control period, then stops the robot through the safety layer and
-//! reports [`TaskError::LogQueueFull`]: it never blocks indefinitely and never drops a
-//! record silently. At the end the records sent and written are counted and must match.
+//! waits at most one control period, then ends the loop, which stops the robot as at the end
+//! of a run (the servo program's stop command, `stopj`), and reports [`TaskError::LogQueueFull`]: it never blocks indefinitely and never drops a
+//! record silently (the stalled writer is then given [`STALLED_WRITER_WAIT`] to finish, and
+//! abandoned with an empty log if it does not). At the end the records sent and written are
+//! counted and must match.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -319,6 +321,9 @@ fn writer(rx: Receiver<Record>, config: LogConfig, capacity: usize) -> std::io::
     Ok(summary)
 }
 
+/// How long [`run_task`] waits for a stalled log writer after stopping the robot.
+pub const STALLED_WRITER_WAIT: Duration = Duration::from_secs(1);
+
 /// The result of [`run_task`]: how the loop ended and the complete log.
 #[derive(Debug)]
 pub struct TaskRun {
@@ -437,6 +442,23 @@ pub fn run_task<R: Robot>(
         Some([out.x_c.x, out.x_c.y, out.x_c.z, rot[0], rot[1], rot[2]])
     });
     drop(tx);
+    if matches!(log_error, Some(TaskError::LogQueueFull { .. })) {
+        // The writer has stalled: the robot is already stopped; wait a bounded time for it,
+        // then give up on the log rather than hang.
+        let deadline = Instant::now() + STALLED_WRITER_WAIT;
+        while !handle.is_finished() && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        if !handle.is_finished() {
+            let report = result.unwrap_or(LoopReport { cycles: sent, last_state: None });
+            return Ok(TaskRun {
+                report,
+                sent,
+                log: LogSummary::default(),
+                outcome: Err(log_error.unwrap_or(TaskError::LogQueueFull { cycle: sent })),
+            });
+        }
+    }
     let log = handle.join().unwrap_or_else(|_| Err(std::io::Error::other("log writer panicked")))?;
     let (report, mut outcome) = match result {
         Ok(r) => (r, Ok(())),
