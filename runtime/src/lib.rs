@@ -8,6 +8,7 @@
 //!
 //! | module | what |
 //! |---|---|
+//! | [`maps`] | the compiled `rules/faac.fz`: maps, parameters, variants (`include_fz!`) |
 //! | [`config`] | variant → validated [`config::ControllerConfig`] |
 //! | [`eigenbasis`] | task-aligned basis Q, Eqs. (3)–(6) |
 //! | [`window`] | sliding-window STD(x_c − x) |
@@ -17,13 +18,14 @@
 //! | [`sim`] | closed-loop simulation with traces |
 //! | [`audit`] | passivity audit, Eqs. (54)–(56) |
 //! | `reference` | (feature `tooling`) configuration with the reference evaluator as maps |
-//! | `variants` | (feature `tooling`) the shipped rules' variants by name |
+//! | [`variants`] | the shipped rules' compiled variants by name, as configurations |
 //! | [`robot::task`] | a phased force-controlled task on a robot, with its log |
 
 pub mod audit;
 pub mod config;
 pub mod controller;
 pub mod eigenbasis;
+pub mod maps;
 pub mod plant;
 #[cfg(feature = "tooling")]
 pub mod reference;
@@ -38,5 +40,4 @@ mod property_tests;
 
 #[cfg(feature = "tooling")]
 pub mod study;
-#[cfg(feature = "tooling")]
 pub mod variants;
