@@ -18,6 +18,8 @@
 //! | [`sim`] | closed-loop simulation with traces |
 //! | [`audit`] | passivity audit, Eqs. (54)–(56) |
 //! | `reference` | (feature `tooling`) configuration with the reference evaluator as maps |
+//! | [`variants`] | the shipped rules' compiled variants by name, as configurations |
+//! | [`robot::task`] | a phased force-controlled task on a robot, with its log |
 
 pub mod audit;
 pub mod config;
@@ -38,3 +40,4 @@ mod property_tests;
 
 #[cfg(feature = "tooling")]
 pub mod study;
+pub mod variants;
