@@ -124,8 +124,41 @@ impl InnerLoop {
     }
 }
 
-/// A flat contact surface: the half-space behind `point` along `-normal` is solid.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A height and stiffness profile along one tangential direction of a [`Plane`]: piecewise
+/// linear between knots `(s, height, stiffness factor)`, `s = (x − point)·tangent`, held constant
+/// beyond the first and last knot. Heights raise the surface along its normal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceProfile {
+    /// Unit tangent along which `s` is measured.
+    pub tangent: Vector3<f64>,
+    /// Knots `(s m, height m, stiffness factor)`, sorted by `s`, at least one.
+    pub knots: Vec<(f64, f64, f64)>,
+}
+
+impl SurfaceProfile {
+    /// Height (m) and stiffness factor at arc length `s`.
+    pub fn at(&self, s: f64) -> (f64, f64) {
+        let k = &self.knots;
+        let Some(&(s0, h0, f0)) = k.first() else {
+            return (0.0, 1.0);
+        };
+        if s <= s0 {
+            return (h0, f0);
+        }
+        let i = k.partition_point(|&(si, _, _)| si <= s);
+        if i >= k.len() {
+            let (_, h, f) = k[k.len() - 1];
+            return (h, f);
+        }
+        let ((sa, ha, fa), (sb, hb, fb)) = (k[i - 1], k[i]);
+        let u = if sb > sa { (s - sa) / (sb - sa) } else { 1.0 };
+        (ha + u * (hb - ha), fa + u * (fb - fa))
+    }
+}
+
+/// A contact surface: the half-space behind `point` along `-normal`, raised by an optional
+/// height profile, is solid. Without a profile it is a flat plane of uniform stiffness.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Plane {
     /// A point on the surface.
     pub point: Vector3<f64>,
@@ -135,18 +168,24 @@ pub struct Plane {
     pub stiffness: f64,
     /// Contact damping c_e (N·s/m), may be 0.
     pub damping: f64,
+    /// Height and stiffness profile; `None` is flat and uniform. The contact force stays along
+    /// `normal` (the profile's slopes are taken as small).
+    pub profile: Option<SurfaceProfile>,
 }
 
 impl Plane {
     /// Force the surface exerts on the tool at position `x` moving with velocity `xdot`:
-    /// `max(0, k_e δ − c_e ẋ·n)·n` for penetration `δ = (p − x)·n > 0`, zero otherwise.
+    /// `max(0, k_e(s) δ − c_e ẋ·n)·n` for penetration `δ = (p − x)·n + h(s) > 0`, zero otherwise
+    /// (`h = 0`, `k_e(s) = k_e` without a profile).
     /// Unilateral: it pushes, never pulls (Eq. 18 restricted to contact).
     pub fn force(&self, x: &Vector3<f64>, xdot: &Vector3<f64>) -> Vector3<f64> {
-        let depth = (self.point - x).dot(&self.normal);
+        let (height, factor) =
+            self.profile.as_ref().map_or((0.0, 1.0), |p| p.at((x - self.point).dot(&p.tangent)));
+        let depth = (self.point - x).dot(&self.normal) + height;
         if depth <= 0.0 {
             return Vector3::zeros();
         }
-        (self.stiffness * depth - self.damping * xdot.dot(&self.normal)).max(0.0) * self.normal
+        (factor * self.stiffness * depth - self.damping * xdot.dot(&self.normal)).max(0.0) * self.normal
     }
 }
 
@@ -283,12 +322,26 @@ mod tests {
 
     #[test]
     fn plane_is_unilateral() {
-        let pl = Plane { point: Vector3::zeros(), normal: Vector3::z(), stiffness: 1e4, damping: 50.0 };
+        let pl = Plane {
+            point: Vector3::zeros(),
+            normal: Vector3::z(),
+            stiffness: 1e4,
+            damping: 50.0,
+            profile: None,
+        };
         assert_eq!(pl.force(&Vector3::new(0.0, 0.0, 1e-3), &Vector3::zeros()), Vector3::zeros());
         let f = pl.force(&Vector3::new(0.3, 0.0, -1e-3), &Vector3::zeros());
         assert!((f - Vector3::new(0.0, 0.0, 10.0)).norm() < 1e-12);
         // Leaving fast: the damper would pull; the contact force is clipped at zero.
         assert_eq!(pl.force(&Vector3::new(0.0, 0.0, -1e-3), &Vector3::new(0.0, 0.0, 1.0)), Vector3::zeros());
+        // A profile raising the surface by 1 mm and doubling k_e at s = 0.2 m (mid-way between knots).
+        let prof = SurfaceProfile { tangent: Vector3::x(), knots: vec![(0.1, 0.0, 1.0), (0.3, 2e-3, 3.0)] };
+        let pl = Plane { profile: Some(prof), damping: 0.0, ..pl };
+        let f = pl.force(&Vector3::new(0.2, 0.0, 0.0), &Vector3::zeros());
+        assert!((f.z - 2e4 * 1e-3).abs() < 1e-9, "{f}");
+        assert_eq!(pl.force(&Vector3::new(0.0, 0.0, 1e-4), &Vector3::zeros()), Vector3::zeros());
+        let f = pl.force(&Vector3::new(9.0, 0.0, 0.0), &Vector3::zeros());
+        assert!((f.z - 3e4 * 2e-3).abs() < 1e-9, "held beyond the last knot: {f}");
     }
 
     #[test]

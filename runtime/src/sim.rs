@@ -22,8 +22,11 @@ pub struct Scenario {
     pub surface: Plane,
     /// Initial tool position (robot and command at rest).
     pub start: Vector3<f64>,
-    /// Reference position x_r.
+    /// Reference position x_r (used when `path` is empty).
     pub x_r: Vector3<f64>,
+    /// Time-stamped reference waypoints `(t s, x_r)`, sorted by time: x_r is interpolated
+    /// linearly between them and held beyond the ends (teaching points of §5.1).
+    pub path: Vec<(f64, Vector3<f64>)>,
     /// Tool rotation R_EE.
     pub r_ee: Matrix3<f64>,
     /// Sensing case.
@@ -53,9 +56,16 @@ impl Scenario {
         Scenario {
             steps,
             f_d_schedule,
-            surface: Plane { point: Vector3::zeros(), normal: Vector3::z(), stiffness: k_e, damping: 0.0 },
+            surface: Plane {
+                point: Vector3::zeros(),
+                normal: Vector3::z(),
+                stiffness: k_e,
+                damping: 0.0,
+                profile: None,
+            },
             start,
             x_r: start,
+            path: Vec::new(),
             r_ee: Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
             sensing,
             sensor: SensorParams::paper(),
@@ -63,6 +73,23 @@ impl Scenario {
             delay: 0,
             seed,
         }
+    }
+
+    fn x_r_at(&self, t: f64) -> Vector3<f64> {
+        let p = &self.path;
+        let Some(&(t0, x0)) = p.first() else {
+            return self.x_r;
+        };
+        if t <= t0 {
+            return x0;
+        }
+        let i = p.partition_point(|&(ti, _)| ti <= t);
+        if i >= p.len() {
+            return p[p.len() - 1].1;
+        }
+        let ((ta, xa), (tb, xb)) = (p[i - 1], p[i]);
+        let u = if tb > ta { (t - ta) / (tb - ta) } else { 1.0 };
+        xa + u * (xb - xa)
     }
 
     fn f_d_at(&self, t: f64) -> f64 {
@@ -117,7 +144,7 @@ pub fn simulate(cfg: &ControllerConfig, sc: &Scenario) -> Trace {
         let f_true = sc.surface.force(&x, &xdot);
         let f_meas = sensor.measure(&f_true);
         let fd = sc.f_d_at(t);
-        let input = StepInput { f_ext: f_meas, x, r_ee: sc.r_ee, f_d: fd * n, x_r: sc.x_r };
+        let input = StepInput { f_ext: f_meas, x, r_ee: sc.r_ee, f_d: fd * n, x_r: sc.x_r_at(t) };
         let (v0, t0, xc0) = (ctl.storage(), ctl.tank(), ctl.x_c());
         let out = ctl.step(&input);
         tr.audit.record(v0, ctl.storage(), t0, ctl.tank(), (out.x_c - xc0).dot(&f_meas));
