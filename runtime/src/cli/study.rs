@@ -59,7 +59,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let engine = match args.engine {
         EngineArg::Compiled => {
             if args.rules.is_some() {
-                anyhow::bail!("--rules needs --engine reference (the compiled engine uses the shipped rules)");
+                anyhow::bail!(
+                    "--rules needs --engine reference (the compiled engine uses the shipped rules)"
+                );
             }
             Engine::Compiled
         }

@@ -378,20 +378,25 @@ impl Figure for Bars {
             .y_label_area_size(70)
             .build_cartesian_2d(0.0..n as f64, 0.0..ymax)
             .map_err(e)?;
-        let groups = self.groups.clone();
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(n)
-            .x_label_formatter(&move |x: &f64| {
-                let i = x.floor() as usize;
-                groups.get(i).cloned().unwrap_or_default()
-            })
+            .x_labels(0)
             .x_desc("variant")
             .y_desc(self.y_label.as_str())
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(e)?;
+        // One label under the centre of each group (tick labels would be thinned by plotters).
+        let label_style =
+            TextStyle::from(("sans-serif", 12).into_font()).pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            ));
+        for (g, name) in self.groups.iter().enumerate() {
+            let (px, py) = chart.backend_coord(&(g as f64 + 0.5, 0.0));
+            root.draw(&Text::new(name.clone(), (px, py + 6), label_style.clone())).map_err(e)?;
+        }
         let palette = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
         for (s, (name, values)) in self.series.iter().enumerate() {
             let col = palette[s % palette.len()];

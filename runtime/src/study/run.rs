@@ -20,16 +20,8 @@ use crate::study::plot::{self, Bars, ForceGrid, ForcePanel, Heatmap, PlotError, 
 use crate::study::report::Report;
 
 /// Every variant of the shipped rules, in the order of the file.
-pub const ALL_VARIANTS: &[&str] = &[
-    "faac",
-    "faac_m",
-    "aac1",
-    "aac2",
-    "faac_no_dmrfm",
-    "faac_no_rqsfm",
-    "faac_no_tank",
-    "faac_no_recovery",
-];
+pub const ALL_VARIANTS: &[&str] =
+    &["faac", "faac_m", "aac1", "aac2", "faac_no_dmrfm", "faac_no_rqsfm", "faac_no_tank", "faac_no_recovery"];
 
 /// Controllers of Figs. 4–6 (rows): AAC as `aac1`, FAAC-M, FAAC.
 pub const FIG_CONTROLLERS: &[&str] = &["aac1", "faac_m", "faac"];
@@ -359,7 +351,14 @@ pub fn polish_scenario(setup: &Setup, ts: f64) -> Scenario {
 
 /// The sweep scenario: flat surface, approach across `gap`, constant force.
 pub fn sweep_scenario(setup: &Setup, ts: f64, k_e: f64, case: SensingCase, seed: u64) -> Scenario {
-    Scenario::flat(steps(setup.sweep_duration, ts), k_e, setup.gap, vec![(0.0, setup.sweep_force)], case, seed)
+    Scenario::flat(
+        steps(setup.sweep_duration, ts),
+        k_e,
+        setup.gap,
+        vec![(0.0, setup.sweep_force)],
+        case,
+        seed,
+    )
 }
 
 fn spec(setup: &Setup, f_d: f64, f_contact: f64) -> SegmentSpec {
@@ -399,9 +398,8 @@ pub fn summarise(rows: &[SweepRow], variants: &[String]) -> Vec<SweepSummary> {
         .iter()
         .map(|v| {
             let mine: Vec<&SweepRow> = rows.iter().filter(|r| &r.controller == v).collect();
-            let by_case = ["A", "B", "C"].map(|c| {
-                median(mine.iter().filter(|r| r.case == c).map(|r| r.m.ss_std).collect())
-            });
+            let by_case = ["A", "B", "C"]
+                .map(|c| median(mine.iter().filter(|r| r.case == c).map(|r| r.m.ss_std).collect()));
             SweepSummary {
                 controller: v.clone(),
                 runs: mine.len(),
@@ -529,6 +527,12 @@ fn controller_label(name: &str) -> &str {
     }
 }
 
+/// Draws one figure at a stem.
+type PlotJob = Box<dyn Fn(&Path) -> Result<[PathBuf; 2], PlotError> + Send + Sync>;
+
+/// One Table 9 metric: name, how to print ours, decimals of the paper's.
+type Table9Metric = (&'static str, Box<dyn Fn(&SegmentMetrics) -> String>, usize);
+
 /// Paper Table 9 (hardware), columns AAC 1, AAC 2, FAAC-M, FAAC: min, max, STD, jumping.
 const PAPER_TABLE9: [[f64; 4]; 4] =
     [[0.7, 0.7, 7.5, 13.5], [32.7, 59.8, 38.5, 31.7], [4.08, 11.28, 3.37, 2.76], [2.0, 1.0, 0.0, 0.0]];
@@ -541,7 +545,8 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     for d in [out.clone(), out.join("traces"), out.join("plots")] {
         std::fs::create_dir_all(&d).map_err(io_err(&d))?;
     }
-    let program = crate::study::engine::compile_program(crate::study::SHIPPED_RULES_NAME, crate::study::SHIPPED_RULES)?;
+    let program =
+        crate::study::engine::compile_program(crate::study::SHIPPED_RULES_NAME, crate::study::SHIPPED_RULES)?;
     let mut files: Vec<PathBuf> = Vec::new();
 
     // Controllers, built once each.
@@ -567,28 +572,42 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
             }
         }
     }
-    let fig_traces: Vec<Trace> =
-        fig_jobs.par_iter().map(|(case, c, k)| simulate(cfg(c), &fig_scenario(&setup, ts, *k, *case))).collect();
+    let fig_traces: Vec<Trace> = fig_jobs
+        .par_iter()
+        .map(|(case, c, k)| simulate(cfg(c), &fig_scenario(&setup, ts, *k, *case)))
+        .collect();
     let half = steps(setup.fig_duration / 2.0, ts);
     let mut figs = Vec::new();
     for ((case, c, k), tr) in fig_jobs.iter().zip(&fig_traces) {
         let (f1, f2) = setup.fig_forces;
         for (seg, f_d, range) in [(1u8, f1, 0..half), (2, f2, half..tr.f_true.len())] {
             let m = segment(&tr.f_true[range], ts, &spec(&setup, f_d, f_contact));
-            figs.push(FigRow { case: case_letter(*case), controller: c.clone(), k_e: *k, segment: seg, f_d, m });
+            figs.push(FigRow {
+                case: case_letter(*case),
+                controller: c.clone(),
+                k_e: *k,
+                segment: seg,
+                f_d,
+                m,
+            });
         }
     }
 
     // Polishing.
     let polish_sc = polish_scenario(&setup, ts);
-    let polish_traces: Vec<Trace> = POLISH_CONTROLLERS.par_iter().map(|c| simulate(cfg(c), &polish_sc)).collect();
+    let polish_traces: Vec<Trace> =
+        POLISH_CONTROLLERS.par_iter().map(|c| simulate(cfg(c), &polish_sc)).collect();
     let window = steps(setup.polish_dwell, ts);
     let polish: Vec<PolishRow> = POLISH_CONTROLLERS
         .iter()
         .zip(&polish_traces)
         .map(|(c, tr)| PolishRow {
             controller: (*c).to_string(),
-            m: segment(&tr.f_true[window.min(tr.f_true.len())..], ts, &spec(&setup, setup.polish_force, f_contact)),
+            m: segment(
+                &tr.f_true[window.min(tr.f_true.len())..],
+                ts,
+                &spec(&setup, setup.polish_force, f_contact),
+            ),
         })
         .collect();
     let first_contacts: Vec<Option<f64>> = polish_traces
@@ -641,8 +660,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
 
     // Figures.
     let t_plot = Instant::now();
-    let mut plot_jobs: Vec<(PathBuf, Box<dyn Fn(&Path) -> Result<[PathBuf; 2], PlotError> + Send + Sync>)> =
-        Vec::new();
+    let mut plot_jobs: Vec<(PathBuf, PlotJob)> = Vec::new();
     for &case in &opts.cases {
         let mut panels = Vec::new();
         for c in &opts.controllers {
@@ -658,20 +676,34 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
             }
         }
         let grid = ForceGrid {
-            title: format!("Case {} ({}): contact force F and F_d", case_letter(case), case_description(case)),
+            title: format!(
+                "Case {} ({}): contact force F and F_d",
+                case_letter(case),
+                case_description(case)
+            ),
             rows: opts.controllers.iter().map(|c| controller_label(c).to_string()).collect(),
             cols: setup.fig_stiffness.iter().map(|k| k_label(*k)).collect(),
             panels,
             y_range: Some((0.0, 2.0 * setup.fig_forces.1)),
         };
-        plot_jobs.push((PathBuf::from(format!("plots/fig_case_{}", case_letter(case))), Box::new(move |p| plot::save(&grid, p))));
+        plot_jobs.push((
+            PathBuf::from(format!("plots/fig_case_{}", case_letter(case))),
+            Box::new(move |p| plot::save(&grid, p)),
+        ));
     }
     for (c, tr) in POLISH_CONTROLLERS.iter().zip(&polish_traces) {
         let prof = Profile {
-            title: format!("Polishing pass, {}: force and adapted parameters (simulation)", controller_label(c)),
+            title: format!(
+                "Polishing pass, {}: force and adapted parameters (simulation)",
+                controller_label(c)
+            ),
             t: tr.t.clone(),
             series: vec![
-                Series { label: "force F (N)".into(), values: tr.f_true.clone(), reference: Some(tr.f_d.clone()) },
+                Series {
+                    label: "force F (N)".into(),
+                    values: tr.f_true.clone(),
+                    reference: Some(tr.f_d.clone()),
+                },
                 Series {
                     label: "stiffness λ_K3 (N/m)".into(),
                     values: tr.out.iter().map(|o| o.lambda_k3).collect(),
@@ -709,7 +741,8 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
                     .collect()
             })
             .collect();
-        let unit = |v: &faac_dsl::ir::Variable| v.unit.as_deref().map_or(String::new(), |u| format!(" ({u})"));
+        let unit =
+            |v: &faac_dsl::ir::Variable| v.unit.as_deref().map_or(String::new(), |u| format!(" ({u})"));
         let hm = Heatmap {
             title: format!("{} surface ({} engine)", name.to_uppercase(), opts.engine.name()),
             x_label: format!("{}{}", vx.name, unit(vx)),
@@ -734,24 +767,37 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
                     SensingCase::Noisy => 1,
                     SensingCase::Filtered => 2,
                 };
-                (format!("Case {}", case_letter(c)), sweep.iter().map(|s| s.median_ss_std_by_case[idx]).collect())
+                (
+                    format!("Case {}", case_letter(c)),
+                    sweep.iter().map(|s| s.median_ss_std_by_case[idx]).collect(),
+                )
             })
             .collect(),
         y_label: "median STD of F (N)".into(),
     };
     plot_jobs.push((PathBuf::from("plots/sweep_std"), Box::new(move |p| plot::save(&std_bars, p))));
     let os_bars = Bars {
-        title: "Sweep: overshoot and contact losses".into(),
+        title: "Sweep: overshoot".into(),
         groups,
         series: vec![
             ("worst overshoot (%)".into(), sweep.iter().map(|s| s.worst_overshoot_pct).collect()),
             ("median overshoot (%)".into(), sweep.iter().map(|s| s.median_overshoot_pct).collect()),
-            #[allow(clippy::cast_precision_loss, reason = "small counts")]
-            ("runs with losses".into(), sweep.iter().map(|s| s.runs_with_losses as f64).collect()),
         ],
-        y_label: "overshoot (%) / runs".into(),
+        y_label: "overshoot (%)".into(),
     };
     plot_jobs.push((PathBuf::from("plots/sweep_overshoot"), Box::new(move |p| plot::save(&os_bars, p))));
+    #[allow(clippy::cast_precision_loss, reason = "small counts")]
+    let loss_bars = Bars {
+        title: "Sweep: runs with contact losses, diverged, without contact".into(),
+        groups: sweep.iter().map(|s| s.controller.clone()).collect(),
+        series: vec![
+            ("runs with losses".into(), sweep.iter().map(|s| s.runs_with_losses as f64).collect()),
+            ("diverged runs".into(), sweep.iter().map(|s| s.diverged as f64).collect()),
+            ("runs without contact".into(), sweep.iter().map(|s| s.no_contact as f64).collect()),
+        ],
+        y_label: "runs".into(),
+    };
+    plot_jobs.push((PathBuf::from("plots/sweep_losses"), Box::new(move |p| plot::save(&loss_bars, p))));
     let saved: Vec<Result<[PathBuf; 2], PlotError>> =
         plot_jobs.par_iter().map(|(stem, f)| f(&out.join(stem))).collect();
     for (r, (stem, _)) in saved.into_iter().zip(&plot_jobs) {
@@ -778,8 +824,13 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let rows = figs
         .iter()
         .map(|r| {
-            let mut v =
-                vec![r.case.to_string(), r.controller.clone(), r.k_e.to_string(), r.segment.to_string(), r.f_d.to_string()];
+            let mut v = vec![
+                r.case.to_string(),
+                r.controller.clone(),
+                r.k_e.to_string(),
+                r.segment.to_string(),
+                r.f_d.to_string(),
+            ];
             v.extend(metric_cells(&r.m));
             v
         })
@@ -811,7 +862,15 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     write_csv(&out.join("sweep.csv"), &header, rows)?;
     write_json(&out.join("sweep_summary.json"), &sweep)?;
     write_json(&out.join("setup.json"), &setup)?;
-    for f in ["metrics.csv", "metrics.json", "polishing.csv", "polishing.json", "sweep.csv", "sweep_summary.json", "setup.json"] {
+    for f in [
+        "metrics.csv",
+        "metrics.json",
+        "polishing.csv",
+        "polishing.json",
+        "sweep.csv",
+        "sweep_summary.json",
+        "setup.json",
+    ] {
         files.push(PathBuf::from(f));
     }
 
@@ -823,7 +882,17 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
         total: 0.0,
         threads: rayon::current_num_threads(),
     };
-    let report = build_report(opts, &setup, &program, &figs, &polish, &first_contacts, &sweep, sweep_rows.len(), &timing);
+    let report = build_report(
+        opts,
+        &setup,
+        &program,
+        &figs,
+        &polish,
+        &first_contacts,
+        &sweep,
+        sweep_rows.len(),
+        &timing,
+    );
     let report_md = out.join("report.md");
     write_file(&report_md, &report.to_markdown())?;
     let report_html = out.join("report.html");
@@ -894,17 +963,25 @@ fn build_report(
                 .map(|(n, _)| *n)
                 .collect::<Vec<_>>()
                 .join(", ");
-            let mech = [("tank", v.mechanisms.tank), ("recovery", v.mechanisms.recovery), ("stiffness adaptation", v.mechanisms.stiffness_adaptation)]
-                .iter()
-                .filter(|(_, on)| *on)
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", ");
+            let mech = [
+                ("tank", v.mechanisms.tank),
+                ("recovery", v.mechanisms.recovery),
+                ("stiffness adaptation", v.mechanisms.stiffness_adaptation),
+            ]
+            .iter()
+            .filter(|(_, on)| *on)
+            .map(|(n, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", ");
             let fixed = v.fixed.iter().map(|(n, x)| format!("{n} = {x}")).collect::<Vec<_>>().join(", ");
             vec![format!("`{}`", v.name), maps, mech, fixed]
         })
         .collect();
-    r.table("Controllers (variants of rules/faac.fz)", vec!["variant".into(), "maps".into(), "mechanisms".into(), "fixed".into()], ctrl_rows);
+    r.table(
+        "Controllers (variants of rules/faac.fz)",
+        vec!["variant".into(), "maps".into(), "mechanisms".into(), "fixed".into()],
+        ctrl_rows,
+    );
 
     r.heading(2, "Figs. 4–6: sensing cases A–C");
     for &case in &opts.cases {
@@ -930,22 +1007,39 @@ fn build_report(
             .collect();
         r.table(
             format!("Case {l} metrics (this project, simulation)"),
-            ["controller", "k_e (N/m)", "segment", "overshoot %", "settling (s)", "ss mean error (N)", "ss STD (N)", "max abs(F − F_d) (N)", "contact losses", "diverged"]
-                .iter()
-                .map(|s| (*s).to_string())
-                .collect(),
+            [
+                "controller",
+                "k_e (N/m)",
+                "segment",
+                "overshoot %",
+                "settling (s)",
+                "ss mean error (N)",
+                "ss STD (N)",
+                "max abs(F − F_d) (N)",
+                "contact losses",
+                "diverged",
+            ]
+            .iter()
+            .map(|s| (*s).to_string())
+            .collect(),
             rows,
         );
-        r.figure(format!("Case {l}: rows controllers, columns contact stiffness; F (blue) and F_d (red)."), format!("plots/fig_case_{l}"));
+        r.figure(
+            format!("Case {l}: rows controllers, columns contact stiffness; F (blue) and F_d (red)."),
+            format!("plots/fig_case_{l}"),
+        );
     }
 
     r.heading(2, "Table 9: polishing pass");
     let ours = |f: &dyn Fn(&SegmentMetrics) -> String| -> Vec<String> {
-        POLISH_CONTROLLERS.iter().map(|c| polish.iter().find(|p| p.controller == *c).map_or("—".into(), |p| f(&p.m))).collect()
+        POLISH_CONTROLLERS
+            .iter()
+            .map(|c| polish.iter().find(|p| p.controller == *c).map_or("—".into(), |p| f(&p.m)))
+            .collect()
     };
     let paper = |i: usize, d: usize| -> Vec<String> { PAPER_TABLE9[i].iter().map(|v| num(*v, d)).collect() };
     let mut rows = Vec::new();
-    let metrics: [(&str, Box<dyn Fn(&SegmentMetrics) -> String>, usize); 4] = [
+    let metrics: [Table9Metric; 4] = [
         ("Min. Force (N)", Box::new(|m| num(m.min_force, 1)), 1),
         ("Max. Force (N)", Box::new(|m| num(m.max_force, 1)), 1),
         ("Force STD (N)", Box::new(|m| num(m.force_std, 2)), 2),
@@ -973,7 +1067,13 @@ fn build_report(
         setup.polish_dwell
     ));
     for c in POLISH_CONTROLLERS {
-        r.figure(format!("Fig. 8-style profile, {}: force, λ_K3, λ_M3, λ_D3 over time (simulation).", controller_label(c)), format!("plots/fig8_{c}"));
+        r.figure(
+            format!(
+                "Fig. 8-style profile, {}: force, λ_K3, λ_M3, λ_D3 over time (simulation).",
+                controller_label(c)
+            ),
+            format!("plots/fig8_{c}"),
+        );
     }
 
     r.heading(2, "Ablation sweep");
@@ -999,18 +1099,35 @@ fn build_report(
         .collect();
     r.table(
         "Sweep summary per variant (this project, simulation)",
-        ["variant", "runs", "median ss STD (N)", "A", "B", "C", "median overshoot %", "worst overshoot %", "losses", "runs with losses", "diverged", "no contact"]
-            .iter()
-            .map(|s| (*s).to_string())
-            .collect(),
+        [
+            "variant",
+            "runs",
+            "median ss STD (N)",
+            "A",
+            "B",
+            "C",
+            "median overshoot %",
+            "worst overshoot %",
+            "losses",
+            "runs with losses",
+            "diverged",
+            "no contact",
+        ]
+        .iter()
+        .map(|s| (*s).to_string())
+        .collect(),
         rows,
     );
     r.figure("Sweep: median steady-state STD per case.", "plots/sweep_std");
-    r.figure("Sweep: overshoot and runs with contact losses.", "plots/sweep_overshoot");
+    r.figure("Sweep: worst and median overshoot.", "plots/sweep_overshoot");
+    r.figure("Sweep: runs with contact losses, diverged, without contact.", "plots/sweep_losses");
 
     r.heading(2, "Map surfaces");
     for m in ["mafm", "dmrfm", "rqsfm"] {
-        r.figure(format!("{} evaluated on a 60 × 60 grid of its input universes.", m.to_uppercase()), format!("plots/map_{m}"));
+        r.figure(
+            format!("{} evaluated on a 60 × 60 grid of its input universes.", m.to_uppercase()),
+            format!("plots/map_{m}"),
+        );
     }
 
     r.heading(2, "What the simulation shows against the paper's claims");
@@ -1030,23 +1147,35 @@ fn findings(figs: &[FigRow], polish: &[PolishRow], setup: &Setup) -> Vec<String>
     let mut out = Vec::new();
     let get = |c: &str| polish.iter().find(|p| p.controller == c).map(|p| p.m);
     if let Some(f) = get("faac") {
-        let lowest = polish.iter().all(|p| p.controller == "faac" || !(p.m.force_std < f.force_std));
+        let lowest = polish.iter().all(|p| p.controller == "faac" || p.m.force_std >= f.force_std);
         out.push(format!(
             "**Polishing, lowest force STD for FAAC (paper: yes, 2.76 N):** {} — FAAC {:.2} N; {}.",
             if lowest { "reproduced" } else { "NOT reproduced" },
             f.force_std,
-            polish.iter().filter(|p| p.controller != "faac").map(|p| format!("{} {:.2} N", controller_label(&p.controller), p.m.force_std)).collect::<Vec<_>>().join(", ")
+            polish
+                .iter()
+                .filter(|p| p.controller != "faac")
+                .map(|p| format!("{} {:.2} N", controller_label(&p.controller), p.m.force_std))
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
         out.push(format!(
             "**Polishing, no contact loss for FAAC (paper: 0):** {} — FAAC {} loss(es); {}.",
             if f.contact_losses == 0 { "reproduced" } else { "NOT reproduced" },
             f.contact_losses,
-            polish.iter().filter(|p| p.controller != "faac").map(|p| format!("{} {}", controller_label(&p.controller), p.m.contact_losses)).collect::<Vec<_>>().join(", ")
+            polish
+                .iter()
+                .filter(|p| p.controller != "faac")
+                .map(|p| format!("{} {}", controller_label(&p.controller), p.m.contact_losses))
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     let case_c: Vec<&FigRow> = figs.iter().filter(|f| f.case == "C").collect();
     if !case_c.is_empty() {
-        let worst = |c: &str| case_c.iter().filter(|f| f.controller == c).map(|f| f.m.overshoot_pct).fold(f64::NAN, f64::max);
+        let worst = |c: &str| {
+            case_c.iter().filter(|f| f.controller == c).map(|f| f.m.overshoot_pct).fold(f64::NAN, f64::max)
+        };
         let div = |c: &str| case_c.iter().filter(|f| f.controller == c && f.m.diverged).count();
         let (m, f) = (worst("faac_m"), worst("faac"));
         let claim = (m > f) || div("faac_m") > div("faac");
@@ -1059,8 +1188,16 @@ fn findings(figs: &[FigRow], polish: &[PolishRow], setup: &Setup) -> Vec<String>
             div("faac")
         ));
     }
-    let any_aac_noise = figs.iter().filter(|f| f.case == "B" && f.controller == "aac1" && f.segment == 2).map(|f| f.m.ss_std).fold(f64::NAN, f64::max);
-    let faac_noise = figs.iter().filter(|f| f.case == "B" && f.controller == "faac" && f.segment == 2).map(|f| f.m.ss_std).fold(f64::NAN, f64::max);
+    let any_aac_noise = figs
+        .iter()
+        .filter(|f| f.case == "B" && f.controller == "aac1" && f.segment == 2)
+        .map(|f| f.m.ss_std)
+        .fold(f64::NAN, f64::max);
+    let faac_noise = figs
+        .iter()
+        .filter(|f| f.case == "B" && f.controller == "faac" && f.segment == 2)
+        .map(|f| f.m.ss_std)
+        .fold(f64::NAN, f64::max);
     if any_aac_noise.is_finite() && faac_noise.is_finite() {
         out.push(format!(
             "**Case B, AAC more sensitive to noise than FAAC (paper: yes):** {} — worst steady-state STD at {} N: AAC {:.2} N, FAAC {:.2} N.",
