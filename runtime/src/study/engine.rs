@@ -94,8 +94,16 @@ pub fn reference_config(program: &Arc<Program>, name: &str) -> Result<Controller
     )?)
 }
 
-fn compiled_config(name: &str) -> Result<ControllerConfig, EngineError> {
-    // Until the generated maps land, the compiled engine interprets the shipped rules.
-    let program = Arc::new(compile_program(crate::study::SHIPPED_RULES_NAME, crate::study::SHIPPED_RULES)?);
-    reference_config(&program, name)
+/// A variant of the rules compiled into the binary (`crate::maps`).
+pub fn compiled_config(name: &str) -> Result<ControllerConfig, EngineError> {
+    let v = crate::maps::faac::variant(name).ok_or_else(|| EngineError::UnknownVariant(name.to_string()))?;
+    Ok(ControllerConfig::from_tables(
+        v.name,
+        v.mafm,
+        v.dmrfm,
+        v.rqsfm,
+        Mechanisms { tank: v.tank, recovery: v.recovery, stiffness_adaptation: v.stiffness_adaptation },
+        v.fixed,
+        v.values,
+    )?)
 }
