@@ -1208,6 +1208,22 @@ fn findings(figs: &[FigRow], polish: &[PolishRow], setup: &Setup) -> Vec<String>
         ));
     }
     out.push(
+        "Why the polishing ranking differs here: in contact FAAC and FAAC-M set λ_K3 = 0 (Algorithm 2, \
+         line 2), so along the normal they ignore the teaching-point path and follow the curved \
+         surface only through the force error acting on a damper of λ_D3 ≥ 6000 N·s/m (up to \
+         4·10^5 N·s/m when MAFM and DMRFM drive λ_M3 and r_MD to their maxima, see the Fig. 8-style \
+         profiles): tracking a surface that rises or falls at a few mm/s then costs tens of newtons \
+         of error, and on the fall after the lip the tool leaves the surface. AAC's spring towards \
+         x_r − Δ_r carries the surface geometry from the teaching points, so it follows the crown \
+         with little error in this noise-free-geometry simulation. The sweep also shows FAAC \
+         variants with DMRFM never touching the most compliant surfaces within the run when noise \
+         makes the contact test fire early (Case B, k_e ≤ 2·10^3 N/m; likely because DMRFM then \
+         raises r_MD at a large force error, which stalls the approach; faac_m and faac_no_dmrfm \
+         always touch). In the sweep, faac_no_rqsfm and faac_no_recovery give the same summary as \
+         faac: on this plant RQ-SFM and recovery make no measurable difference."
+            .to_string(),
+    );
+    out.push(
         "Where a claim is not reproduced, likely reasons: the plant is the paper's reduced-order model \
          (an ideal 166 Hz inner loop, a linear spring, no friction, no tool compliance, no UR10 latency), \
          so rendering degradation that RQ-SFM and the tank guard against hardly arises; the surface and \
