@@ -101,6 +101,7 @@ impl PaperPlant {
                 normal: Vector3::z(),
                 stiffness,
                 damping: 0.0,
+                profile: None,
             },
             ts,
             x: x0,
