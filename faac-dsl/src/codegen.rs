@@ -102,14 +102,14 @@ pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
 /// one error instead of a cascade. `maps` lists `(name, [input0, input1])` as far as they are known.
 pub fn stub(opts: &CodegenOptions, maps: &[(String, [String; 2])]) -> TokenStream {
     let header = header(&opts.module_name, &opts.source_path, opts.include_path.as_deref(), &[]);
-    let fns = maps.iter().map(|(name, [a0, a1])| {
+    // The parameters get fixed names: the scanned ones may repeat or clash in a broken file, and
+    // a caller only relies on the function's name and arity.
+    let fns = maps.iter().map(|(name, _)| {
         let name = format_ident!("{}", name);
-        let a0 = format_ident!("{}", a0);
-        let a1 = format_ident!("{}", a1);
         quote! {
             /// Stub: the `.fz` file did not compile.
-            pub fn #name(#a0: f64, #a1: f64) -> f64 {
-                let _ = (#a0, #a1);
+            pub fn #name(x0: f64, x1: f64) -> f64 {
+                let _ = (x0, x1);
                 f64::NAN
             }
         }

@@ -105,10 +105,44 @@ fn surface_errors() {
         assert_eq!(o.status.code(), Some(2), "{bad:?}");
         assert!(stderr(&o).contains("invalid value"), "{bad:?}: {}", stderr(&o));
     }
-    // The compiled engine is not wired yet: a clear error, not a panic.
-    let o = faac(&["surface", RULES, "--map", "mafm", "--grid", "3", "--engine", "compiled"]);
+    // The compiled engine (the include_fz! code inside the binary) prints the same grid as the
+    // reference evaluator, to 1e-12 of the output span, for every shipped map.
+    for (map, span) in [("mafm", 1.0), ("dmrfm", 5.0), ("rqsfm", 0.1)] {
+        let run = |engine: &str| {
+            stdout(&faac(&["surface", RULES, "--map", map, "--grid", "41", "--engine", engine]))
+        };
+        let (compiled, reference) = (run("compiled"), run("reference"));
+        assert_eq!(compiled.lines().count(), 41 * 41 + 1, "{map}");
+        for (c, r) in compiled.lines().zip(reference.lines()).skip(1) {
+            let out = |l: &str| l.rsplit(',').next().unwrap().parse::<f64>().unwrap();
+            assert!((out(c) - out(r)).abs() <= 1e-12 * span, "{map}: {c} vs {r}");
+        }
+    }
+    // It refuses what it cannot evaluate: another defuzzifier, or a file other than the shipped one.
+    let o = faac(&[
+        "surface",
+        RULES,
+        "--map",
+        "mafm",
+        "--grid",
+        "3",
+        "--engine",
+        "compiled",
+        "--defuzz",
+        "samples:101",
+    ]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("--engine compiled"));
+    assert!(stderr(&o).contains("declared defuzzifier"), "{}", stderr(&o));
+    let edited = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("edited.fz");
+    std::fs::write(
+        &edited,
+        std::fs::read_to_string(RULES).unwrap().replace("tau_base     = 1 s", "tau_base     = 2 s"),
+    )
+    .unwrap();
+    let o =
+        faac(&["surface", edited.to_str().unwrap(), "--map", "mafm", "--grid", "3", "--engine", "compiled"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("differs"), "{}", stderr(&o));
     // A file with errors: its diagnostics, exit status 1.
     let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("broken.fz");
     std::fs::write(&path, "scale NB NS ZE PS PB\ninput x in [1, 0] uniform\n").unwrap();
