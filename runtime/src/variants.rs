@@ -3,7 +3,7 @@
 //! Built from the compiled variants ([`crate::maps::faac::VARIANTS`], `include_fz!`): the maps
 //! are the generated branch-free functions, so a control step allocates nothing.
 
-use crate::config::{ConfigError, ControllerConfig, Mechanisms};
+use crate::config::{ConfigError, ControllerConfig};
 use crate::maps::faac;
 
 /// Why a variant cannot be configured.
@@ -29,12 +29,10 @@ pub fn names() -> Vec<&'static str> {
 
 /// The controller configuration of variant `name` of the shipped rules.
 pub fn config(name: &str) -> Result<ControllerConfig, VariantError> {
-    let Some(v) = faac::variant(name) else {
-        return Err(VariantError::Unknown { name: name.to_owned(), known: names().join(", ") });
-    };
-    let mechanisms =
-        Mechanisms { tank: v.tank, recovery: v.recovery, stiffness_adaptation: v.stiffness_adaptation };
-    Ok(ControllerConfig::from_tables(v.name, v.mafm, v.dmrfm, v.rqsfm, mechanisms, v.fixed, v.values)?)
+    match ControllerConfig::compiled(name) {
+        Some(config) => Ok(config?),
+        None => Err(VariantError::Unknown { name: name.to_owned(), known: names().join(", ") }),
+    }
 }
 
 #[cfg(test)]

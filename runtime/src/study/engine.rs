@@ -7,9 +7,9 @@
 
 use std::sync::Arc;
 
-use faac_dsl::ir::{MapId, Program};
+use faac_dsl::ir::Program;
 
-use crate::config::{ConfigError, ControllerConfig, MapFn, Mechanisms};
+use crate::config::{ConfigError, ControllerConfig};
 
 /// Why a controller of the study cannot be built.
 #[derive(Debug, thiserror::Error)]
@@ -66,44 +66,15 @@ impl Engine {
     }
 }
 
-fn mechanisms(m: faac_dsl::ir::Mechanisms) -> Mechanisms {
-    Mechanisms { tank: m.tank, recovery: m.recovery, stiffness_adaptation: m.stiffness_adaptation }
-}
-
 /// A variant of `program` with its maps interpreted by the reference evaluator.
 pub fn reference_config(program: &Arc<Program>, name: &str) -> Result<ControllerConfig, EngineError> {
-    let v = program
-        .variants
-        .iter()
-        .find(|v| v.name == name)
-        .ok_or_else(|| EngineError::UnknownVariant(name.to_string()))?;
-    let map = |id: Option<MapId>| -> Option<MapFn> {
-        id.map(|id| {
-            let p = Arc::clone(program);
-            Arc::new(move |a: f64, b: f64| faac_dsl::eval::eval(&p, id, a, b)) as MapFn
-        })
-    };
-    Ok(ControllerConfig::new(
-        &v.name,
-        map(v.mafm),
-        map(v.dmrfm),
-        map(v.rqsfm),
-        mechanisms(v.mechanisms),
-        &|n| v.fixed(n),
-        &|n| v.value(n),
-    )?)
+    crate::reference::config_from_program(program, name).map_err(|e| match e {
+        crate::reference::ReferenceError::UnknownVariant(n) => EngineError::UnknownVariant(n),
+        crate::reference::ReferenceError::Config(c) => EngineError::Config(c),
+    })
 }
 
 /// A variant of the rules compiled into the binary (`crate::maps`).
 pub fn compiled_config(name: &str) -> Result<ControllerConfig, EngineError> {
-    let v = crate::maps::faac::variant(name).ok_or_else(|| EngineError::UnknownVariant(name.to_string()))?;
-    Ok(ControllerConfig::from_tables(
-        v.name,
-        v.mafm,
-        v.dmrfm,
-        v.rqsfm,
-        Mechanisms { tank: v.tank, recovery: v.recovery, stiffness_adaptation: v.stiffness_adaptation },
-        v.fixed,
-        v.values,
-    )?)
+    Ok(ControllerConfig::compiled(name).ok_or_else(|| EngineError::UnknownVariant(name.to_string()))??)
 }
