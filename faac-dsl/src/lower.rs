@@ -207,6 +207,50 @@ impl Lowerer {
         }
     }
 
+    /// Reports a derivation from an unknown declaration (`map b : nope`, `variant b : nope`).
+    fn unknown_base<'n>(
+        &mut self,
+        code: &'static str,
+        kind: &str,
+        base: &Ident,
+        known: impl Iterator<Item = &'n str>,
+    ) {
+        let hint = near_names(kind, known);
+        let d = Diagnostic::error(
+            code,
+            format!("unknown {kind} `{}`", base.name),
+            base.span.clone(),
+            format!("no such {kind}"),
+        )
+        .with_hint(hint);
+        self.err(d);
+    }
+
+    /// Reports a derivation cycle: the declarations on `stack` from index `j` on, closed by the
+    /// reference `closing` back to `j`.
+    fn derive_cycle(
+        &mut self,
+        kinds: &str,
+        stack: &[usize],
+        j: usize,
+        name_of: impl Fn(usize) -> Option<String>,
+        closing: &Ident,
+        hint: &str,
+    ) {
+        let start = stack.iter().position(|&k| k == j).unwrap_or(0);
+        let mut names: Vec<String> =
+            stack.get(start..).unwrap_or(&[]).iter().filter_map(|&k| name_of(k)).collect();
+        names.push(closing.name.clone());
+        let d = Diagnostic::error(
+            "derive-cycle",
+            format!("{kinds} derive from each other in a cycle: {}", names.join(" -> ")),
+            closing.span.clone(),
+            "closes the cycle",
+        )
+        .with_hint(hint);
+        self.err(d);
+    }
+
     /// Reports a derivation chain longer than [`MAX_DERIVATION_DEPTH`].
     fn too_deep(&mut self, depth: usize, name: &Ident, kind: &str) -> bool {
         if depth < MAX_DERIVATION_DEPTH {
@@ -552,34 +596,13 @@ impl Lowerer {
             MapHead::Sig { inputs, output } => self.base_map(i, decl, inputs, output),
             MapHead::Base(base) => match index.get(&base.name).copied() {
                 None => {
-                    let hint = near_names("map", decls.iter().map(|m| m.name.name.as_str()));
-                    let d = Diagnostic::error(
-                        "unknown-map",
-                        format!("unknown map `{}`", base.name),
-                        base.span.clone(),
-                        "no such map",
-                    )
-                    .with_hint(hint);
-                    self.err(d);
+                    self.unknown_base("unknown-map", "map", base, decls.iter().map(|m| m.name.name.as_str()));
                     false
                 }
                 Some(j) if state.get(j) == Some(&Visit::Active) => {
-                    let start = stack.iter().position(|&k| k == j).unwrap_or(0);
-                    let mut names: Vec<String> = stack
-                        .get(start..)
-                        .unwrap_or(&[])
-                        .iter()
-                        .filter_map(|&k| decls.get(k).map(|m| m.name.name.clone()))
-                        .collect();
-                    names.push(base.name.clone());
-                    let d = Diagnostic::error(
-                        "derive-cycle",
-                        format!("maps derive from each other in a cycle: {}", names.join(" -> ")),
-                        base.span.clone(),
-                        "closes the cycle",
-                    )
-                    .with_hint("a derived map must start from a map with its own rule table");
-                    self.err(d);
+                    let name_of = |k: usize| decls.get(k).map(|m| m.name.name.clone());
+                    let hint = "a derived map must start from a map with its own rule table";
+                    self.derive_cycle("maps", stack, j, name_of, base, hint);
                     false
                 }
                 Some(j) => self.resolve_map(j, decls, index, state, stack) && self.derived_map(i, j, decl),
@@ -1420,34 +1443,18 @@ impl Lowerer {
             None => Some(VState::default()),
             Some(p) => match decls.iter().position(|d| d.name.name == p.name) {
                 None => {
-                    let hint = near_names("variant", decls.iter().map(|d| d.name.name.as_str()));
-                    let d = Diagnostic::error(
+                    self.unknown_base(
                         "unknown-variant",
-                        format!("unknown variant `{}`", p.name),
-                        p.span.clone(),
-                        "no such variant",
-                    )
-                    .with_hint(hint);
-                    self.err(d);
+                        "variant",
+                        p,
+                        decls.iter().map(|d| d.name.name.as_str()),
+                    );
                     None
                 }
                 Some(j) if state.get(j) == Some(&Visit::Active) => {
-                    let start = stack.iter().position(|&k| k == j).unwrap_or(0);
-                    let mut names: Vec<String> = stack
-                        .get(start..)
-                        .unwrap_or(&[])
-                        .iter()
-                        .filter_map(|&k| decls.get(k).map(|m| m.name.name.clone()))
-                        .collect();
-                    names.push(p.name.clone());
-                    let d = Diagnostic::error(
-                        "derive-cycle",
-                        format!("variants derive from each other in a cycle: {}", names.join(" -> ")),
-                        p.span.clone(),
-                        "closes the cycle",
-                    )
-                    .with_hint("one variant of the chain must start from nothing (no `: PARENT`)");
-                    self.err(d);
+                    let name_of = |k: usize| decls.get(k).map(|m| m.name.name.clone());
+                    let hint = "one variant of the chain must start from nothing (no `: PARENT`)";
+                    self.derive_cycle("variants", stack, j, name_of, p, hint);
                     None
                 }
                 Some(j) => {
