@@ -376,6 +376,15 @@ fn exact_uniform(v: &Variable, active: &[bool]) -> TokenStream {
         nums.push(mk);
         dens.push(ak);
     }
+    centroid_sums(&stmts, &nums, &dens)
+}
+
+/// The strip statements followed by `let num = Σ moments; let den = Σ areas;`.
+fn centroid_sums(
+    stmts: &[TokenStream],
+    nums: &[proc_macro2::Ident],
+    dens: &[proc_macro2::Ident],
+) -> TokenStream {
     let num = sum(nums.iter().map(|i| quote!(#i)));
     let den = sum(dens.iter().map(|i| quote!(#i)));
     quote! {
@@ -581,13 +590,7 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
             nums.push(mo);
         }
     }
-    let num = sum(nums.iter().map(|i| quote!(#i)));
-    let den = sum(dens.iter().map(|i| quote!(#i)));
-    quote! {
-        #(#stmts)*
-        let num = #num;
-        let den = #den;
-    }
+    centroid_sums(&stmts, &nums, &dens)
 }
 
 fn sum_max(terms: impl Iterator<Item = TokenStream>) -> TokenStream {

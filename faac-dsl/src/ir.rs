@@ -87,6 +87,17 @@ pub enum Defuzz {
     Midpoint(u32),
 }
 
+impl std::fmt::Display for Defuzz {
+    /// The defuzzifier as written in a `.fz` file (`centroid samples 101`).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Defuzz::Exact => f.write_str("centroid exact"),
+            Defuzz::Samples(n) => write!(f, "centroid samples {n}"),
+            Defuzz::Midpoint(n) => write!(f, "centroid midpoint {n}"),
+        }
+    }
+}
+
 /// What happens to an input outside its universe.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OutOfRange {

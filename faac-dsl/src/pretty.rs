@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use crate::ir::{Defuzz, OutOfRange, ParamValue, Program, Role};
+use crate::ir::{OutOfRange, ParamValue, Program, Role};
 use crate::schema;
 use crate::units::si_symbol;
 
@@ -45,11 +45,7 @@ pub fn program(p: &Program) -> String {
     }
     out.push_str("\nmaps\n");
     for m in &p.maps {
-        let defuzz = match m.defuzz {
-            Defuzz::Exact => "centroid exact".to_string(),
-            Defuzz::Samples(k) => format!("centroid samples {k}"),
-            Defuzz::Midpoint(k) => format!("centroid midpoint {k}"),
-        };
+        let defuzz = m.defuzz;
         let outside = match m.out_of_range {
             OutOfRange::Clamp => "clamp",
             OutOfRange::Extend => "extend",

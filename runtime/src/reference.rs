@@ -48,8 +48,8 @@ pub fn config_from_program(program: &Arc<Program>, name: &str) -> Result<Control
 /// The shipped rules, compiled (test support).
 #[cfg(test)]
 pub(crate) fn shipped() -> Arc<Program> {
-    let src = include_str!("../../rules/faac.fz");
-    Arc::new(faac_dsl::compile("rules/faac.fz", src).program.expect("the shipped rules compile"))
+    let (name, src) = (crate::study::SHIPPED_RULES_NAME, crate::study::SHIPPED_RULES);
+    Arc::new(faac_dsl::compile(name, src).program.expect("the shipped rules compile"))
 }
 
 #[cfg(test)]
@@ -60,16 +60,7 @@ mod tests {
     #[test]
     fn shipped_values_match_the_test_copy_and_maps_are_sign_correct() {
         let p = shipped();
-        for name in [
-            "faac",
-            "faac_m",
-            "aac1",
-            "aac2",
-            "faac_no_dmrfm",
-            "faac_no_rqsfm",
-            "faac_no_tank",
-            "faac_no_recovery",
-        ] {
+        for name in p.variants.iter().map(|v| v.name.as_str()) {
             let c = config_from_program(&p, name).unwrap();
             assert_eq!(c.params, test_values::config("faac").params, "{name}");
         }

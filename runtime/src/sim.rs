@@ -271,16 +271,7 @@ mod shipped_rules {
     #[test]
     fn shipped_variants_closed_loop() {
         let p = shipped();
-        for name in [
-            "faac",
-            "faac_m",
-            "aac1",
-            "aac2",
-            "faac_no_dmrfm",
-            "faac_no_rqsfm",
-            "faac_no_tank",
-            "faac_no_recovery",
-        ] {
+        for name in p.variants.iter().map(|v| v.name.as_str()) {
             let cfg = config_from_program(&p, name).unwrap();
             for k_e in [1e4, 1e6] {
                 for sensing in [SensingCase::Ideal, SensingCase::Noisy, SensingCase::Filtered] {

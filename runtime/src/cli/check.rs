@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context as _;
-use faac_dsl::ir::{Defuzz, Program};
+use faac_dsl::ir::Program;
 
 /// Arguments of `faac check`.
 #[derive(Debug, clap::Args)]
@@ -54,11 +54,7 @@ fn summary(name: &str, p: &Program, warnings: usize) -> String {
         p.variants.len()
     );
     for m in &p.maps {
-        let defuzz = match m.defuzz {
-            Defuzz::Exact => "centroid exact".to_string(),
-            Defuzz::Samples(n) => format!("centroid samples {n}"),
-            Defuzz::Midpoint(n) => format!("centroid midpoint {n}"),
-        };
+        let defuzz = m.defuzz;
         let rules = m.rules.iter().filter(|r| r.is_some()).count();
         let _ = writeln!(
             out,
