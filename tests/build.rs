@@ -1,5 +1,7 @@
 //! Generates, with `faac_dsl::codegen::generate`, the modules of the hand-built `skewed` program
-//! of `src/handbuilt.rs` (irregular geometry: the general exact form) in every defuzzifier mode, into `$OUT_DIR/generated.rs` (included by
+//! of `src/handbuilt.rs` (irregular geometry: the general exact form) and of `uniform_mix`
+//! (uniform-partition specialisations the shipped rules lack) in every defuzzifier mode, into
+//! `$OUT_DIR/generated.rs` (included by
 //! `src/lib.rs`). It tests the generator independently of the parser and of `include_fz!`
 //! (the shipped rules go through `include_fz!` in `src/lib.rs`).
 
@@ -13,7 +15,9 @@ use faac_dsl::ir::Defuzz;
 fn main() {
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     let mut code = String::new();
-    for (program_name, program) in [("skewed", handbuilt::skewed())] {
+    for (program_name, program) in
+        [("skewed", handbuilt::skewed()), ("uniform_mix", handbuilt::uniform_mix())]
+    {
         for (mode, defuzz) in
             [("exact", Defuzz::Exact), ("samples", Defuzz::Samples(101)), ("midpoint", Defuzz::Midpoint(100))]
         {

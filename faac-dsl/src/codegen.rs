@@ -17,11 +17,11 @@
 //!   `for i in 0..N { ... }` whose body is straight-line code. It is the only loop the generator
 //!   ever emits, and the branch-freedom check (`tests/tests/branch_free.rs`) allows exactly this
 //!   form;
-//! - the NaN rule and the empty-aggregate fallback are arithmetic, not selects:
-//!   `((num + fallback·e)·k) / ((den + e)·k)` with `e = (den == 0) as f64` and
-//!   `k = 1 − (an input is NaN) as f64` (0/0 is NaN). A select there would let LLVM branch around
-//!   the division (it did, with bit-mask selects); `.ci/steps/branch_free_asm.sh` checks the
-//!   machine code.
+//! - the NaN rule and the empty-aggregate fallback are arithmetic:
+//!   `(num + poison + fallback·e) / (den + e)` with `e = (den == 0) as f64` and `poison` NaN
+//!   (a bit mask of the inputs' `is_nan`) or +0.0. A select of the fallback would let LLVM branch
+//!   around the division (it did, with bit-mask selects); `.ci/steps/branch_free_asm.sh` checks
+//!   the machine code.
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -81,6 +81,7 @@ pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
     let params = params_module(program);
     let variants = variants_items(program);
     let module = format_ident!("{}", opts.module_name);
+    let lattice = lattice();
     quote! {
         #[doc = "Fuzzy maps, parameters and controller variants compiled from the `.fz` file."]
         #[allow(clippy::all, reason = "generated code")]
@@ -90,6 +91,7 @@ pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
             pub const VARIABLES: &[Variable] = &[#(#variables),*];
             /// Every map, in declaration order.
             pub const MAPS: &[Map] = &[#(#maps_meta),*];
+            #lattice
             #(#map_fns)*
             #params
             #variants
@@ -178,6 +180,51 @@ fn header(module: &str, source: &str, include: Option<&str>, scale: &[String]) -
     }
 }
 
+/// The private `Lattice` trait of the generated module: `fmin` / `fmax` as one compare and one
+/// select each (`minsd` / `maxsd` on x86-64), where `f64::min` / `f64::max` must also handle NaN
+/// operands and cost four to five instructions. The map functions never feed them a NaN they
+/// care about: clamped inputs are finite, memberships and strengths are finite, and the NaN rule
+/// is applied arithmetically at the end. `select_unpredictable` tells LLVM to use a select, not a
+/// branch.
+fn lattice() -> TokenStream {
+    quote! {
+        /// NaN-agnostic `min` / `max` for the map functions: one compare and one select each.
+        trait Lattice {
+            /// The smaller of `self` and `o` (`o` when they compare equal or one is NaN).
+            fn fmin(self, o: f64) -> f64;
+            /// The larger of `self` and `o` (`o` when they compare equal or one is NaN).
+            fn fmax(self, o: f64) -> f64;
+        }
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+        #[allow(unsafe_code, reason = "SSE2 scalar min/max intrinsics; SSE2 is enabled for this impl")]
+        impl Lattice for f64 {
+            #[inline(always)]
+            fn fmin(self, o: f64) -> f64 {
+                use ::core::arch::x86_64::{_mm_cvtsd_f64, _mm_min_sd, _mm_set_sd};
+                // SAFETY: the impl exists only when SSE2 is enabled (always, on x86-64).
+                unsafe { _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(self), _mm_set_sd(o))) }
+            }
+            #[inline(always)]
+            fn fmax(self, o: f64) -> f64 {
+                use ::core::arch::x86_64::{_mm_cvtsd_f64, _mm_max_sd, _mm_set_sd};
+                // SAFETY: as for `fmin`.
+                unsafe { _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(self), _mm_set_sd(o))) }
+            }
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+        impl Lattice for f64 {
+            #[inline(always)]
+            fn fmin(self, o: f64) -> f64 {
+                f64::min(self, o)
+            }
+            #[inline(always)]
+            fn fmax(self, o: f64) -> f64 {
+                f64::max(self, o)
+            }
+        }
+    }
+}
+
 /// A float literal (a negative value is `-` and a literal, valid wherever an operand is; never
 /// the receiver of a method call), non-finite values use the `f64` constants.
 fn lit(v: f64) -> TokenStream {
@@ -233,7 +280,7 @@ fn membership(t: &Triangle, x: &Ident, lo: f64, hi: f64, clamped: bool) -> Token
     let left_nonneg = clamped && t.a <= lo;
     let right_nonneg = clamped && t.c >= hi;
     let (expr, nonneg) = match (use_left, use_right) {
-        (true, true) => (quote!((#left).min(#right)), left_nonneg && right_nonneg),
+        (true, true) => (quote!((#left).fmin(#right)), left_nonneg && right_nonneg),
         (true, false) if left_nonneg => return left,
         (false, true) if right_nonneg => return right,
         (true, false) => (quote!((#left)), false),
@@ -243,8 +290,80 @@ fn membership(t: &Triangle, x: &Ident, lo: f64, hi: f64, clamped: bool) -> Token
     if nonneg {
         expr
     } else {
-        quote!(#expr.max(0.0f64))
+        quote!(#expr.fmax(0.0f64))
     }
+}
+
+/// The hat membership of term `k` of a uniform partition of `n` terms at the normalised input
+/// `t`, whose peaks lie at `t = offset + k`: the `min` of the two slopes `t − (offset + k − 1)`
+/// and `(offset + k + 1) − t` (two independent subtractions, then one `min`: a short dependency
+/// chain); it is negative outside the triangle and clamped later. On a clamped input
+/// `t ∈ [offset, offset + n − 1]`, so the end terms need no `abs`.
+fn hat(t: &Ident, k: usize, n: usize, offset: f64, clamped: bool) -> TokenStream {
+    match (clamped, k) {
+        (true, 0) => {
+            let one_above = lit(1.0 + offset);
+            quote!(#one_above - #t)
+        }
+        (true, k) if k == n - 1 => {
+            let one_below = lit(offset + (n - 2) as f64);
+            quote!(#t - #one_below)
+        }
+        _ => {
+            let (left_foot, right_foot) = (lit(offset + k as f64 - 1.0), lit(offset + k as f64 + 1.0));
+            quote!((#t - #left_foot).fmin(#right_foot - #t))
+        }
+    }
+}
+
+/// The strength of one output term: `max` over its rule cells `(i, j)` of `min(m0_i, m1_j)`, or
+/// `None` if no rule has that consequent.
+///
+/// Rules are factored by the distributive law `max(min(a, b), min(a, c)) = min(a, max(b, c))`:
+/// the cells are grouped by row (and, separately, by column), groups with the same set of
+/// partners are merged, and each group costs one `min` of two `max` chains. The cheaper of the
+/// two groupings is emitted. Min and max return one of their operands, so the factored form is
+/// bit-for-bit equal to the flat one.
+fn strength(cells: &[(usize, usize)]) -> Option<TokenStream> {
+    if cells.is_empty() {
+        return None;
+    }
+    // Groups `(own indices, partner indices)` when grouping on coordinate `axis`.
+    let groups = |axis: usize| {
+        let mut by_own: Vec<(usize, Vec<usize>)> = Vec::new();
+        for &(i, j) in cells {
+            let (own, other) = if axis == 0 { (i, j) } else { (j, i) };
+            match by_own.iter_mut().find(|(o, _)| *o == own) {
+                Some((_, partners)) => partners.push(other),
+                None => by_own.push((own, vec![other])),
+            }
+        }
+        let mut merged: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+        for (own, partners) in by_own {
+            match merged.iter_mut().find(|(_, p)| *p == partners) {
+                Some((owns, _)) => owns.push(own),
+                None => merged.push((vec![own], partners)),
+            }
+        }
+        merged
+    };
+    let cost = |g: &[(Vec<usize>, Vec<usize>)]| -> usize {
+        g.iter().map(|(o, p)| o.len() + p.len() - 1).sum::<usize>() + g.len() - 1
+    };
+    let (by_row, by_col) = (groups(0), groups(1));
+    let (axis, chosen) = if cost(&by_col) < cost(&by_row) { (1, by_col) } else { (0, by_row) };
+    let ident = |input: usize, k: usize| format_ident!("m{}_{}", input, k);
+    let terms = chosen.iter().map(|(owns, partners)| {
+        let own = max_chain(owns.iter().map(|&o| ident(axis, o)));
+        let other = max_chain(partners.iter().map(|&p| ident(1 - axis, p)));
+        quote!(#own.fmin(#other))
+    });
+    Some(sum_max(terms))
+}
+
+/// `a.fmax(b).fmax(c)…` of identifiers (a method chain: valid as receiver and as argument).
+fn max_chain(ids: impl Iterator<Item = Ident>) -> TokenStream {
+    sum_max(ids.map(|id| quote!(#id)))
 }
 
 /// The function of one map with defuzzifier `defuzz`.
@@ -256,17 +375,43 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
     let args = [format_ident!("{}", vars[0].name), format_ident!("{}", vars[1].name)];
     let xs = [format_ident!("x0"), format_ident!("x1")];
     let mut body = Vec::new();
+    // With a uniform input partition the memberships are the hats `1 − |t − k|` on the
+    // normalised input `t`, left unclamped below zero; `max(0, ·)` is then applied once per output
+    // strength instead of once per membership, which is exact because `max(0, ·)` commutes with
+    // min and max (see `strength`).
+    let mut raw = false;
     for j in 0..2 {
         let (arg, x) = (&args[j], &xs[j]);
         let (lo, hi) = (lit(vars[j].lo), lit(vars[j].hi));
-        body.push(if clamped { quote!(let #x = #arg.max(#lo).min(#hi);) } else { quote!(let #x = #arg;) });
-        for (k, t) in vars[j].terms.iter().enumerate() {
+        body.push(if clamped { quote!(let #x = #arg.fmax(#lo).fmin(#hi);) } else { quote!(let #x = #arg;) });
+        let uniform = uniform_partition(vars[j]);
+        // The normalised input t has its peaks at `offset + k`: `t = x·(1/h)` (offset lo/h)
+        // when the universe lies within 16 spacings of zero (one operation less, and
+        // the rounding of x/h stays below 16 ulp of a membership), else `(x − lo)·(1/h)` (offset 0).
+        let inv_h_value = (vars[j].terms.len() - 1) as f64 / (vars[j].hi - vars[j].lo);
+        let near_zero = vars[j].lo.abs().max(vars[j].hi.abs()) * inv_h_value <= 16.0;
+        let offset = if near_zero { vars[j].lo * inv_h_value } else { 0.0 };
+        if uniform {
+            let t = format_ident!("t{}", j);
+            let inv_h = lit(inv_h_value);
+            body.push(if near_zero {
+                quote!(let #t = #x * #inv_h;)
+            } else {
+                quote!(let #t = (#x - #lo) * #inv_h;)
+            });
+        }
+        for (k, tri) in vars[j].terms.iter().enumerate() {
             let used = (0..n * n).any(|cell| m.rules[cell].is_some() && [cell / n, cell % n][j] == k);
             if !used {
                 continue;
             }
             let mu = format_ident!("m{}_{}", j, k);
-            let e = membership(t, x, vars[j].lo, vars[j].hi, clamped);
+            let e = if uniform {
+                raw = true;
+                hat(&format_ident!("t{}", j), k, vars[j].terms.len(), offset, clamped)
+            } else {
+                membership(tri, x, vars[j].lo, vars[j].hi, clamped)
+            };
             body.push(quote!(let #mu = #e;));
         }
     }
@@ -274,15 +419,14 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
     let mut active = vec![false; n];
     for (k, is_active) in active.iter_mut().enumerate() {
         let w = format_ident!("w{}", k);
-        let terms: Vec<TokenStream> = (0..n * n)
-            .filter(|&cell| m.rules[cell] == Some(k))
-            .map(|cell| {
-                let (a, b) = (format_ident!("m0_{}", cell / n), format_ident!("m1_{}", cell % n));
-                quote!(#a.min(#b))
-            })
-            .collect();
-        *is_active = !terms.is_empty();
-        let e = terms.into_iter().reduce(|acc, t| quote!(#acc.max(#t))).unwrap_or_else(|| quote!(0.0f64));
+        let cells: Vec<(usize, usize)> =
+            (0..n * n).filter(|&cell| m.rules[cell] == Some(k)).map(|cell| (cell / n, cell % n)).collect();
+        *is_active = !cells.is_empty();
+        let e = match strength(&cells) {
+            Some(e) if raw => quote!(#e.fmax(0.0f64)),
+            Some(e) => e,
+            None => quote!(0.0f64),
+        };
         body.push(quote!(let #w = #e;));
     }
     body.push(match defuzz {
@@ -299,7 +443,13 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
             sampled(out, &active, (0..count).map(|i| out.lo + (i as f64 + 0.5) * step).collect())
         }
     });
-    let fallback = lit(m.default.unwrap_or((out.lo + out.hi) / 2.0));
+    let fallback_value = m.default.unwrap_or((out.lo + out.hi) / 2.0);
+    let result = if fallback_value == 0.0 {
+        quote!((num + poison) / (den + empty))
+    } else {
+        let fallback = lit(fallback_value);
+        quote!(((num + poison) + #fallback * empty) / (den + empty))
+    };
     let name = format_ident!("{}", m.name);
     let (a0, a1) = (&args[0], &args[1]);
     let doc = format!(
@@ -310,17 +460,18 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
         #[doc = #doc]
         #[allow(unused_variables, reason = "generated: an input may feed no rule")]
         pub fn #name(#a0: f64, #a1: f64) -> f64 {
-            // 1 if an input is NaN, else 0; read before clamping, which would swallow a NaN.
-            let nan = ((#a0.is_nan() | #a1.is_nan()) as u8) as f64;
+            // NaN if an input is NaN, else +0.0 (a bit mask, read before clamping, which would
+            // swallow a NaN); added to the numerator, so NaN in, NaN out.
+            let poison = f64::from_bits(
+                ((#a0.is_nan() | #a1.is_nan()) as u64).wrapping_neg() & f64::NAN.to_bits(),
+            );
             #(#body)*
-            // Both fallbacks are arithmetic, not selects, so that the compiler cannot turn them
-            // into branches around the division. Nothing fired iff den == 0 (then num == 0 too):
-            // (0 + fallback) / (0 + 1) is the fallback, otherwise (num + 0) / (den + 0) the
-            // centroid. A NaN input scales both by 0, and 0 / 0 is NaN.
+            // The empty-aggregate fallback is arithmetic, not a select, so that the compiler cannot
+            // turn it into a branch around the division. Nothing fired iff den == 0 (then num == 0
+            // too): (0 + fallback) / (0 + 1) is the fallback, otherwise (num + 0) / (den + 0) the
+            // centroid.
             let empty = ((den == 0.0f64) as u8) as f64;
-            let fallback: f64 = #fallback;
-            let keep = 1.0f64 - nan;
-            ((num + fallback * empty) * keep) / ((den + empty) * keep)
+            #result
         }
     }
 }
@@ -340,43 +491,77 @@ fn uniform_partition(v: &Variable) -> bool {
     })
 }
 
-/// `num` and `den` of the exact centroid over a uniform partition (`fuzzy.md` §3): on
-/// `[p_k, p_k+1]` only terms k and k+1 are non-zero; with `a = w_k`, `b = w_k+1`,
-/// `c = min(a, b, ½)` the normalised area is `A = (a − a²/2) + (b − b²/2) − (c − c²)` and the
-/// normalised first moment `M = (1 − (1 − a)³)/6 + (b/2 − b³/6) − (c − c²)/2`; the centroid is
-/// `Σ (p_k·A_k + h·M_k) / Σ A_k` (the common factor h cancels).
+/// `num` and `den` of the exact centroid over a uniform partition, in closed form per term.
+///
+/// Strip by strip (`fuzzy.md` §3): on `[p_k, p_k+1]` only terms k and k+1 are non-zero; with
+/// `a = w_k`, `b = w_k+1`, `c = min(a, b, ½)` the area in units of h is
+/// `(a − a²/2) + (b − b²/2) − (c − c²)` and the first moment `p_k·area + h·M` with
+/// `M = (1 − (1 − a)³)/6 + (b/2 − b³/6) − (c − c²)/2`. Summing the strips and collecting the
+/// terms of each w_k (with `q = w − w²/2`, `r = w/2 − w²/2 + w³/6`, `o_k = c_k − c_k²`):
+/// - an interior term contributes area `2q` and moment `2·p_k·q` (its clipped triangle is
+///   symmetric about p_k);
+/// - the first term area `q` and moment `p_0·q + h·r`, the last area `q` and moment
+///   `p_n−1·q − h·r` (the half triangles inside the universe);
+/// - each pair of neighbours removes its overlap: area `o_k`, moment `(p_k + h/2)·o_k`.
+///
+/// The common factor h cancels in the centroid.
 fn exact_uniform(v: &Variable, active: &[bool]) -> TokenStream {
     let n = v.terms.len();
     let h = (v.hi - v.lo) / (n - 1) as f64;
     let mut stmts = Vec::new();
-    let mut nums = Vec::new();
-    let mut dens = Vec::new();
-    for k in 0..n - 1 {
-        if !active[k] && !active[k + 1] {
-            continue;
+    let mut nums: Vec<TokenStream> = Vec::new();
+    let mut dens: Vec<TokenStream> = Vec::new();
+    // Every term is folded into one polynomial in w (or c) with compile-time coefficients, so
+    // that no leaf of the two sums needs a further multiplication.
+    for k in (0..n).filter(|&k| active[k]) {
+        let w = format_ident!("w{}", k);
+        let (area, moment) = (format_ident!("area{}", k), format_ident!("moment{}", k));
+        let p = v.terms[k].b;
+        if k == 0 || k == n - 1 {
+            // area q = (w/2)(2 − w); moment p·q ± h·r = A·w + w²·(B + C·w) (Estrin's scheme: the
+            // two leaves are 1 and 3 multiplications deep instead of 5 in Horner's).
+            let s = if k == 0 { 1.0 } else { -1.0 };
+            let (a, b, c) = (lit(p + s * h / 2.0), lit(-(p + s * h) / 2.0), lit(s * h / 6.0));
+            let linear = format_ident!("moment{}_linear", k);
+            stmts.push(quote! {
+                let #area = (0.5f64 * #w) * (2.0f64 - #w);
+                let #linear = #a * #w;
+                let #moment = (#w * #w) * (#b + #c * #w);
+            });
+            nums.push(quote!(#linear));
+            nums.push(quote!(#moment));
+        } else {
+            // area 2q = w(2 − w); moment 2p·q = (p·w)(2 − w).
+            stmts.push(quote!(let #area = #w * (2.0f64 - #w);));
+            if p != 0.0 {
+                let pl = lit(p);
+                stmts.push(quote!(let #moment = (#pl * #w) * (2.0f64 - #w);));
+                nums.push(quote!(#moment));
+            }
         }
-        let wa = if active[k] { format_ident!("w{}", k).into_token_stream() } else { quote!(0.0f64) };
-        let wb = if active[k + 1] { format_ident!("w{}", k + 1).into_token_stream() } else { quote!(0.0f64) };
-        let (ak, mk) = (format_ident!("area{}", k), format_ident!("moment{}", k));
-        let (pk, hl) = (lit(v.terms[k].b), lit(h));
-        stmts.push(quote! {
-            let #ak = {
-                let (a, b) = (#wa, #wb);
-                let c = a.min(b).min(0.5f64);
-                let overlap = c - c * c;
-                let fall = 1.0f64 - a;
-                let area = (a - 0.5f64 * a * a) + (b - 0.5f64 * b * b) - overlap;
-                let moment = (1.0f64 - fall * fall * fall) * (1.0f64 / 6.0f64)
-                    + (0.5f64 * b - b * b * b * (1.0f64 / 6.0f64))
-                    - 0.5f64 * overlap;
-                (area, #pk * area + #hl * moment)
-            };
-            let (#ak, #mk) = #ak;
-        });
-        nums.push(mk);
-        dens.push(ak);
+        dens.push(quote!(#area));
     }
-    centroid_sums(&stmts, &nums, &dens)
+    for k in (0..n - 1).filter(|&k| active[k] && active[k + 1]) {
+        let (a, b) = (format_ident!("w{}", k), format_ident!("w{}", k + 1));
+        let (c, area, moment) =
+            (format_ident!("c{}", k), format_ident!("cut{}", k), format_ident!("cut_moment{}", k));
+        // The overlap removes area c − c² = −c(c − 1) and moment (p_k + h/2)(c − c²).
+        let kl = lit(v.terms[k].b + 0.5 * h);
+        stmts.push(quote! {
+            let #c = #a.fmin(#b).fmin(0.5f64);
+            let #area = #c * (#c - 1.0f64);
+            let #moment = (#kl * #c) * (#c - 1.0f64);
+        });
+        dens.push(quote!(#area));
+        nums.push(quote!(#moment));
+    }
+    let num = sum(nums.into_iter());
+    let den = sum(dens.into_iter());
+    quote! {
+        #(#stmts)*
+        let num = #num;
+        let den = #den;
+    }
 }
 
 /// The strip statements followed by `let num = Σ moments; let den = Σ areas;`.
@@ -394,8 +579,39 @@ fn centroid_sums(
     }
 }
 
+/// `t1 + t2 + …` as a balanced tree `(t1 + t2) + (t3 + t4)`, so that the dependency chain is
+/// log₂ n additions deep instead of n − 1 (the compiler may not reassociate float additions).
 fn sum(terms: impl Iterator<Item = TokenStream>) -> TokenStream {
-    terms.reduce(|acc, t| quote!(#acc + #t)).unwrap_or_else(|| quote!(0.0f64))
+    let terms: Vec<TokenStream> = terms.collect();
+    balanced(&terms, &|l, r| quote!((#l + #r))).map_or_else(|| quote!(0.0f64), strip_parens)
+}
+
+/// Removes one pair of enclosing parentheses, if the tokens are exactly one parenthesised group.
+fn strip_parens(tokens: TokenStream) -> TokenStream {
+    let mut it = tokens.clone().into_iter();
+    match (it.next(), it.next()) {
+        (Some(proc_macro2::TokenTree::Group(g)), None)
+            if g.delimiter() == proc_macro2::Delimiter::Parenthesis =>
+        {
+            g.stream()
+        }
+        _ => tokens,
+    }
+}
+
+/// `join` applied as a balanced binary tree over `items` (`None` if empty).
+fn balanced(
+    items: &[TokenStream],
+    join: &dyn Fn(TokenStream, TokenStream) -> TokenStream,
+) -> Option<TokenStream> {
+    match items.len() {
+        0 => None,
+        1 => Some(items[0].clone()),
+        n => {
+            let (left, right) = items.split_at(n / 2);
+            Some(join(balanced(left, join)?, balanced(right, join)?))
+        }
+    }
 }
 
 use quote::ToTokens;
@@ -504,7 +720,7 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
                 .map(|(_, &(k, piece))| {
                     let w = format_ident!("w{}", k);
                     let l = piece.at_tokens(y);
-                    quote!(#w.min(#l))
+                    quote!(#w.fmin(#l))
                 })
                 .collect::<Vec<_>>()
         };
@@ -512,7 +728,7 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
             sum_max(pieces.iter().map(|&(k, piece)| {
                 let w = format_ident!("w{}", k);
                 let l = lit(piece.at(y).clamp(0.0, 1.0));
-                quote!(#w.min(#l))
+                quote!(#w.fmin(#l))
             }))
         };
         // Candidate breakpoints with the aggregate there. At the point where piece k meets level
@@ -528,9 +744,9 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
                 let wm = format_ident!("w{}", m).into_token_stream();
                 let (y, g) = (fresh("y"), fresh("g"));
                 let inv = piece.inverse_tokens(&wm);
-                let own = quote!(#wk.min(#wm.max(#lmin).min(#lmax)));
+                let own = quote!(#wk.fmin(#wm.fmax(#lmin).fmin(#lmax)));
                 let agg = sum_max(std::iter::once(own).chain(others_at(&y, Some(pi))));
-                stmts.push(quote!(let #y = #inv.max(#ul).min(#vl); let #g = #agg;));
+                stmts.push(quote!(let #y = #inv.fmax(#ul).fmin(#vl); let #g = #agg;));
                 points.push((y, g));
             }
         }
@@ -555,8 +771,8 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
             let ((yi, gi), (yj, gj)) = (&points[i], &points[j]);
             stmts.push(quote! {
                 let #swap = ((#yi > #yj) as u64).wrapping_neg();
-                let #ylo = #yi.min(#yj);
-                let #yhi = #yi.max(#yj);
+                let #ylo = #yi.fmin(#yj);
+                let #yhi = #yi.fmax(#yj);
                 let #glo = f64::from_bits((#gj.to_bits() & #swap) | (#gi.to_bits() & !#swap));
                 let #ghi = f64::from_bits((#gi.to_bits() & #swap) | (#gj.to_bits() & !#swap));
             });
@@ -593,8 +809,11 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
     centroid_sums(&stmts, &nums, &dens)
 }
 
+/// `max` of the terms as a balanced tree of `fmax` calls (exact in any order; the tree keeps the
+/// dependency chain short). Every term must be valid as a method receiver.
 fn sum_max(terms: impl Iterator<Item = TokenStream>) -> TokenStream {
-    terms.reduce(|acc, t| quote!(#acc.max(#t))).unwrap_or_else(|| quote!(0.0f64))
+    let terms: Vec<TokenStream> = terms.collect();
+    balanced(&terms, &|l, r| quote!(#l.fmax(#r))).unwrap_or_else(|| quote!(0.0f64))
 }
 
 /// Comparators `(i, j)`, `i < j`, of a sorting network for `n` elements: Batcher's odd–even
@@ -639,7 +858,7 @@ fn sampled(v: &Variable, active: &[bool], ys: Vec<f64>) -> TokenStream {
         let values = ys.iter().map(|&y| lit(((y - t.a) / (t.b - t.a)).min((t.c - y) / (t.c - t.b)).max(0.0)));
         tables.push(quote!(const #table: [f64; #count] = [#(#values),*];));
         let w = format_ident!("w{}", k);
-        aggs.push(quote!(#w.min(#table[i])));
+        aggs.push(quote!(#w.fmin(#table[i])));
     }
     let agg = sum_max(aggs.into_iter());
     quote! {

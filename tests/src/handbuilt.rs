@@ -137,3 +137,45 @@ pub fn skewed() -> Program {
         variants: vec![],
     }
 }
+
+/// A uniform 5-term partition of `[lo, hi]` (feet at the neighbouring peaks).
+fn uniform_variable(name: &str, role: Role, lo: f64, hi: f64) -> Variable {
+    let h = (hi - lo) / 4.0;
+    let terms = (0..5)
+        .map(|k| {
+            let p = lo + k as f64 * h;
+            Triangle { a: p - h, b: p, c: p + h }
+        })
+        .collect();
+    Variable { name: name.into(), role, lo, hi, unit: None, terms, uniform: true }
+}
+
+/// A program that exercises the uniform-partition specialisations of the generator on what the
+/// shipped rules do not contain: uniform inputs with `outside extend` (the hat memberships
+/// without clamping), a map mixing a uniform and an irregular input, and a uniform output with
+/// terms no rule uses (the per-term centroid with inactive terms).
+pub fn uniform_mix() -> Program {
+    let mut skew = skewed();
+    let x = skew.variables.remove(0);
+    let u = uniform_variable("u", Role::Input, -2.0, 2.0);
+    // Far from zero (the `(x − lo)/h` normalisation), unlike u.
+    let v = uniform_variable("v", Role::Input, 1000.0, 1010.0);
+    let out = uniform_variable("out", Role::Output, -1.0, 3.0);
+    let table = [
+        ["NB", "NS", "-", "NS", "NB"],
+        ["NS", "ZE", "NS", "-", "NS"],
+        ["-", "NS", "ZE", "PB", "PB"],
+        ["NB", "-", "PB", "ZE", "NS"],
+        ["NS", "NB", "PB", "NS", "-"],
+    ];
+    let mut extend = map("hat_extend", [0, 1], 3, table, 0);
+    extend.out_of_range = OutOfRange::Extend;
+    let mixed = map("mixed", [2, 0], 3, table, 1);
+    Program {
+        scale: SCALE.iter().map(|s| s.to_string()).collect(),
+        variables: vec![u, v, x, out],
+        maps: vec![extend, mixed],
+        param_blocks: vec![],
+        variants: vec![],
+    }
+}

@@ -60,18 +60,47 @@ fn shipped_maps_compiled_by_include_fz_match_eval_in_every_mode() {
     }
 }
 
-#[test]
-fn generated_skewed_maps_match_eval_in_every_mode() {
-    let program = handbuilt::skewed();
-    let tables: [Vec<MapFn>; 3] = [
-        generated::skewed_exact::MAPS.iter().map(|m| m.eval).collect(),
-        generated::skewed_samples::MAPS.iter().map(|m| m.eval).collect(),
-        generated::skewed_midpoint::MAPS.iter().map(|m| m.eval).collect(),
-    ];
+/// Checks every map of a hand-built `program` against its generated modules, one per mode.
+fn check_generated(label: &str, program: &Program, tables: [&[generated_maps::Map]; 3]) {
     for ((mode, defuzz), maps) in modes().into_iter().zip(tables) {
         assert_eq!(maps.len(), program.maps.len());
-        for (i, f) in maps.into_iter().enumerate() {
-            check(&format!("skewed {} {mode}", program.maps[i].name), &program, i, defuzz, f);
+        for (i, m) in maps.iter().enumerate() {
+            assert_eq!(m.name, program.maps[i].name);
+            check(&format!("{label} {} {mode}", m.name), program, i, defuzz, m.eval);
         }
     }
+}
+
+#[test]
+fn generated_skewed_maps_match_eval_in_every_mode() {
+    use generated::{skewed_exact, skewed_midpoint, skewed_samples};
+    let maps = [
+        maps_of(skewed_exact::MAPS.iter().map(|m| (m.name, m.eval))),
+        maps_of(skewed_samples::MAPS.iter().map(|m| (m.name, m.eval))),
+        maps_of(skewed_midpoint::MAPS.iter().map(|m| (m.name, m.eval))),
+    ];
+    check_generated("skewed", &handbuilt::skewed(), [&maps[0], &maps[1], &maps[2]]);
+}
+
+#[test]
+fn generated_uniform_mix_maps_match_eval_in_every_mode() {
+    use generated::{uniform_mix_exact, uniform_mix_midpoint, uniform_mix_samples};
+    let maps = [
+        maps_of(uniform_mix_exact::MAPS.iter().map(|m| (m.name, m.eval))),
+        maps_of(uniform_mix_samples::MAPS.iter().map(|m| (m.name, m.eval))),
+        maps_of(uniform_mix_midpoint::MAPS.iter().map(|m| (m.name, m.eval))),
+    ];
+    check_generated("uniform_mix", &handbuilt::uniform_mix(), [&maps[0], &maps[1], &maps[2]]);
+}
+
+/// Each generated module has its own `Map` type; the tests need only name and function.
+mod generated_maps {
+    pub struct Map {
+        pub name: &'static str,
+        pub eval: super::MapFn,
+    }
+}
+
+fn maps_of(it: impl Iterator<Item = (&'static str, MapFn)>) -> Vec<generated_maps::Map> {
+    it.map(|(name, eval)| generated_maps::Map { name, eval }).collect()
 }

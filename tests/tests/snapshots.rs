@@ -6,6 +6,17 @@ use faac_dsl::codegen::{generate, CodegenOptions};
 use faac_runtime::maps::faac as compiled;
 use faac_tests::handbuilt;
 
+/// One table cell, five decimals; a value that rounds to zero prints as `0.00000` whatever its
+/// sign, so that a rounding change of 1e-17 at a zero crossing does not show as a diff.
+fn cell(v: f64) -> String {
+    let text = format!("{v:>11.5}");
+    if text.trim() == "-0.00000" {
+        format!("{:>11.5}", 0.0)
+    } else {
+        text
+    }
+}
+
 /// The 21×21 table of `f` over `[lo0, hi0] × [lo1, hi1]`, fixed formatting.
 fn table(name: &str, inputs: [&compiled::Variable; 2], f: fn(f64, f64) -> f64) -> String {
     let n = 21;
@@ -19,7 +30,7 @@ fn table(name: &str, inputs: [&compiled::Variable; 2], f: fn(f64, f64) -> f64) -
     for i in 0..n {
         out.push_str(&format!("{:>11.4e}", at(inputs[0], i)));
         for j in 0..n {
-            out.push_str(&format!("{:>11.5}", f(at(inputs[0], i), at(inputs[1], j))));
+            out.push_str(&cell(f(at(inputs[0], i), at(inputs[1], j))));
         }
         out.push('\n');
     }
