@@ -1,50 +1,12 @@
 //! `Controller::step` allocates nothing: a counting global allocator watches a long run of steps
 //! for every mechanism combination, after construction.
-#![allow(unsafe_code, reason = "a counting #[global_allocator] must implement the unsafe GlobalAlloc trait")]
+mod counting_alloc;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use faac_runtime::config::{ControllerConfig, MapFn, Mechanisms};
 use faac_runtime::controller::{Controller, StepInput};
 use nalgebra::{Matrix3, Vector3};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-}
-
-// SAFETY: every call is forwarded unchanged to the system allocator; the counter is a side effect.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ARMED.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 /// Variant `faac`'s flattened values, as compiled from `rules/faac.fz`.
 fn lookup(name: &str) -> Option<f64> {
@@ -57,6 +19,7 @@ fn compiled(f: fn(f64, f64) -> f64) -> Option<MapFn> {
 
 #[test]
 fn step_allocates_nothing() {
+    counting_alloc::assert_counter_sees_allocations();
     for (tank, recovery, stiffness_adaptation) in
         [(true, true, false), (false, true, false), (true, false, false), (false, false, true)]
     {
@@ -72,7 +35,7 @@ fn step_allocates_nothing() {
         .expect("valid values");
         let mut c = Controller::new(cfg, Vector3::zeros(), Matrix3::identity());
         let mut sum = 0.0;
-        ARMED.with(|a| a.set(true));
+        counting_alloc::arm();
         for k in 0..20_000 {
             let kf = f64::from(k);
             let fd = if (k / 3000) % 2 == 0 { 20.0 } else { 0.0 };
@@ -85,12 +48,8 @@ fn step_allocates_nothing() {
             };
             sum += c.step(&input).x_c.z;
         }
-        ARMED.with(|a| a.set(false));
+        let allocations = counting_alloc::disarm();
         assert!(sum.is_finite());
-        assert_eq!(
-            ALLOCATIONS.load(Ordering::Relaxed),
-            0,
-            "tank {tank} recovery {recovery} aac {stiffness_adaptation}"
-        );
+        assert_eq!(allocations, 0, "tank {tank} recovery {recovery} aac {stiffness_adaptation}");
     }
 }

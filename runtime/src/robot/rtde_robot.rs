@@ -77,6 +77,8 @@ pub struct RtdeRobot {
     heartbeat: i32,
     last_target: Pose,
     controller: ControllerVersion,
+    /// The last data package's values (reused every cycle).
+    values: Vec<Value>,
 }
 
 impl std::fmt::Debug for RtdeRobot {
@@ -160,6 +162,7 @@ impl RtdeRobot {
             heartbeat: 0,
             last_target: [0.0; 6],
             controller,
+            values: Vec::with_capacity(names.len()),
         };
         // The first package may take longer than a cycle (setup just finished).
         let first = robot.read_with(config.client.reply_timeout)?;
@@ -197,8 +200,9 @@ impl RtdeRobot {
     }
 
     fn read_with(&mut self, timeout: Duration) -> Result<RobotState, RobotError> {
-        let values = self.client()?.receive(timeout)?;
-        let f = &self.fields;
+        let client = self.client.as_mut().ok_or(RobotError::Stopped)?;
+        client.receive_into(timeout, &mut self.values)?;
+        let (values, f) = (&self.values, &self.fields);
         let get = |i: usize| values.get(i).copied().unwrap_or(Value::Bool(false));
         let timestamp = match get(f.timestamp) {
             Value::Double(t) => t,
@@ -220,9 +224,8 @@ impl RtdeRobot {
 
     fn send_command(&mut self, pose: Pose, cmd: i32) -> Result<(), RobotError> {
         self.heartbeat = self.heartbeat.wrapping_add(1);
-        let mut values: Vec<Value> = pose.iter().map(|x| Value::Double(*x)).collect();
-        values.push(Value::Int32(cmd));
-        values.push(Value::Int32(self.heartbeat));
+        let [x, y, z, rx, ry, rz] = pose.map(Value::Double);
+        let values = [x, y, z, rx, ry, rz, Value::Int32(cmd), Value::Int32(self.heartbeat)];
         let id = self.input_id;
         self.client()?.send(id, &values)?;
         Ok(())

@@ -4,8 +4,10 @@
 //!
 //! One package, one cycle: [`run_task`] reads a state, takes the force from the configured
 //! [`ForceSource`], steps the [`Controller`] and writes the command back, through
-//! [`run_loop`]. The loop itself allocates nothing (its buffers are fixed-size and reused;
-//! the RTDE client and the reference evaluator's maps do allocate, see their modules).
+//! [`run_loop`]. Nothing is allocated per cycle, on the RTDE path included: the loop's state is
+//! fixed-size, the client reads and writes packages in buffers it keeps, and the compiled maps
+//! allocate nothing (`runtime/tests/rtde_no_alloc.rs` counts the loop thread's allocations
+//! against the virtual robot). The first cycle builds the controller and the segments.
 //!
 //! The log: every cycle sends one [`Record`] (a `Copy` struct) into a bounded crossbeam
 //! queue; a writer thread appends it to a CSV file, keeps it for the end-of-run metrics and,

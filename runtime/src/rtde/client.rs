@@ -16,8 +16,8 @@ use std::time::{Duration, Instant};
 use thiserror::Error;
 
 use super::codec::{
-    input_type, kind, output_type, CodecError, ControllerVersion, DataType, FieldType, Framer,
-    ProtocolVersion, RawPackage, Recipe, Reply, Request, TextMessage, Value,
+    encode_input_data_into, input_type, kind, output_type, split_output_data, CodecError, ControllerVersion,
+    DataType, FieldType, Framer, ProtocolVersion, RawPackage, Recipe, Reply, Request, TextMessage, Value,
 };
 
 /// Maximum output frequency of CB3 controllers (major version below 5).
@@ -172,6 +172,10 @@ pub struct Client {
     inputs: Vec<Recipe>,
     started: bool,
     last_message: Option<TextMessage>,
+    /// Payload of the last package read (reused: the streaming path allocates nothing).
+    rx: Vec<u8>,
+    /// The input data package being sent (reused).
+    tx: Vec<u8>,
 }
 
 impl Client {
@@ -213,6 +217,8 @@ impl Client {
             inputs: Vec::new(),
             started: false,
             last_message: None,
+            rx: Vec::with_capacity(usize::from(u16::MAX)),
+            tx: Vec::with_capacity(1024),
         };
         client.negotiate()?;
         client.controller = client.query_controller_version()?;
@@ -329,35 +335,47 @@ impl Client {
 
     /// The next output data package, decoded with the output recipe, within `timeout`.
     pub fn receive(&mut self, timeout: Duration) -> Result<Vec<Value>, ClientError> {
-        let recipe = self.outputs.as_ref().ok_or(ClientError::NoRecipe("output"))?;
-        let (id, fields) = (recipe.id, recipe.payload_len());
+        let mut values = Vec::new();
+        self.receive_into(timeout, &mut values)?;
+        Ok(values)
+    }
+
+    /// Like [`Client::receive`], into `values` (cleared first). Text messages on the way are
+    /// kept as [`Client::last_message`]. Allocates nothing for a data package once `values` has
+    /// the recipe's length as capacity: the payload is read into a buffer the client keeps.
+    pub fn receive_into(&mut self, timeout: Duration, values: &mut Vec<Value>) -> Result<(), ClientError> {
+        let id = self.outputs.as_ref().ok_or(ClientError::NoRecipe("output"))?.id;
         let deadline = Instant::now() + timeout;
         loop {
-            let raw = self.read_package(deadline, timeout, "a data package")?;
-            match Reply::decode(self.protocol, &raw)? {
-                Reply::Data { recipe_id, payload } => {
-                    if let Some(got) = recipe_id {
-                        if got != id {
-                            return Err(CodecError::RecipeMismatch { expected: id, got }.into());
-                        }
+            let kind = self.read_package_into(deadline, timeout, "a data package")?;
+            if kind == kind::DATA_PACKAGE {
+                let (recipe_id, fields) = split_output_data(self.protocol, &self.rx)?;
+                if let Some(got) = recipe_id {
+                    if got != id {
+                        return Err(CodecError::RecipeMismatch { expected: id, got }.into());
                     }
-                    let recipe = self.outputs.as_ref().ok_or(ClientError::NoRecipe("output"))?;
-                    debug_assert_eq!(recipe.payload_len(), fields);
-                    return Ok(recipe.decode(&payload)?);
                 }
+                let recipe = self.outputs.as_ref().ok_or(ClientError::NoRecipe("output"))?;
+                return Ok(recipe.decode_into(fields, values)?);
+            }
+            let raw = RawPackage { kind, payload: self.rx.clone() };
+            match Reply::decode(self.protocol, &raw)? {
                 Reply::Text(m) => self.last_message = Some(m),
                 other => return Err(unexpected(other.kind(), "a data package")),
             }
         }
     }
 
-    /// Sends one input data package for input recipe `recipe_id`.
+    /// Sends one input data package for input recipe `recipe_id`. Allocates nothing: the
+    /// package is built in a buffer the client keeps.
     pub fn send(&mut self, recipe_id: u8, values: &[Value]) -> Result<(), ClientError> {
         let recipe =
             self.inputs.iter().find(|r| r.id == recipe_id).ok_or(ClientError::UnknownRecipe(recipe_id))?;
-        let payload = recipe.encode(values)?;
-        let bytes = Request::Data { recipe_id, payload }.encode(self.protocol)?;
-        self.write_all(&bytes, "sending an input data package")
+        self.tx.clear();
+        encode_input_data_into(&mut self.tx, recipe_id, |out| recipe.encode_into(values, out))?;
+        self.stream
+            .write_all(&self.tx)
+            .map_err(|source| ClientError::Io { during: "sending an input data package".into(), source })
     }
 
     /// Pauses (if streaming) and closes the connection, ignoring errors of a broken link.
@@ -402,10 +420,21 @@ impl Client {
         timeout: Duration,
         waiting_for: &str,
     ) -> Result<RawPackage, ClientError> {
+        let kind = self.read_package_into(deadline, timeout, waiting_for)?;
+        Ok(RawPackage { kind, payload: self.rx.clone() })
+    }
+
+    /// Reads until a whole package is framed; its payload is left in `self.rx`.
+    fn read_package_into(
+        &mut self,
+        deadline: Instant,
+        timeout: Duration,
+        waiting_for: &str,
+    ) -> Result<u8, ClientError> {
         let mut buf = [0u8; 4096];
         loop {
-            if let Some(raw) = self.framer.next_package()? {
-                return Ok(raw);
+            if let Some(kind) = self.framer.next_package_into(&mut self.rx)? {
+                return Ok(kind);
             }
             let now = Instant::now();
             if now >= deadline {

@@ -549,13 +549,38 @@ impl RawPackage {
 
 /// Prefixes `payload` with the header for package `kind`.
 pub fn frame(kind: u8, payload: &[u8]) -> Result<Vec<u8>, CodecError> {
-    let size = HEADER_SIZE + payload.len();
-    let size16 = u16::try_from(size).map_err(|_| CodecError::TooLarge { package: char::from(kind), size })?;
-    let mut out = Vec::with_capacity(size);
-    out.extend_from_slice(&size16.to_be_bytes());
-    out.push(kind);
-    out.extend_from_slice(payload);
+    let mut out = Vec::with_capacity(HEADER_SIZE + payload.len());
+    frame_into(&mut out, kind, |out| {
+        out.extend_from_slice(payload);
+        Ok(())
+    })?;
     Ok(out)
+}
+
+/// Appends one package of type `kind` to `out`: the header, then whatever `body` appends, with
+/// the size field patched afterwards. On an error `out` is left as it was. Allocates nothing
+/// once `out` has the capacity (the control loop reuses one buffer per connection).
+pub fn frame_into(
+    out: &mut Vec<u8>,
+    kind: u8,
+    body: impl FnOnce(&mut Vec<u8>) -> Result<(), CodecError>,
+) -> Result<(), CodecError> {
+    let start = out.len();
+    out.extend_from_slice(&[0, 0, kind]);
+    let size = body(out).and_then(|()| {
+        let size = out.len() - start;
+        u16::try_from(size).map_err(|_| CodecError::TooLarge { package: char::from(kind), size })
+    });
+    match size {
+        Ok(size) => {
+            out[start..start + 2].copy_from_slice(&size.to_be_bytes());
+            Ok(())
+        }
+        Err(e) => {
+            out.truncate(start);
+            Err(e)
+        }
+    }
 }
 
 /// Splits a byte stream into packages. Feed it whatever `read` returned; take packages out.
@@ -593,6 +618,13 @@ impl Framer {
 
     /// The next complete package, `Ok(None)` if more bytes are needed.
     pub fn next_package(&mut self) -> Result<Option<RawPackage>, CodecError> {
+        let mut payload = Vec::new();
+        Ok(self.next_package_into(&mut payload)?.map(|kind| RawPackage { kind, payload }))
+    }
+
+    /// Like [`Framer::next_package`], but copies the payload into `payload` (cleared first) and
+    /// returns the type byte: no allocation once `payload` has the capacity.
+    pub fn next_package_into(&mut self, payload: &mut Vec<u8>) -> Result<Option<u8>, CodecError> {
         let pending = &self.buf[self.start..];
         let Some(&[hi, lo, kind]) = pending.first_chunk::<3>() else {
             return Ok(None);
@@ -605,9 +637,10 @@ impl Framer {
         if pending.len() < size {
             return Ok(None);
         }
-        let payload = pending[HEADER_SIZE..size].to_vec();
+        payload.clear();
+        payload.extend_from_slice(&pending[HEADER_SIZE..size]);
         self.start += size;
-        Ok(Some(RawPackage { kind, payload }))
+        Ok(Some(kind))
     }
 }
 
@@ -860,11 +893,41 @@ fn empty(package: u8, payload: &[u8]) -> Result<(), CodecError> {
 }
 
 fn split_id(package: u8, payload: &[u8]) -> Result<(u8, &[u8]), CodecError> {
-    payload.split_first().map(|(id, rest)| (*id, rest)).ok_or(CodecError::PayloadLength {
+    // `ok_or_else`: the error names its field in a String, built only when it is needed (the
+    // streaming path must not allocate).
+    payload.split_first().map(|(id, rest)| (*id, rest)).ok_or_else(|| CodecError::PayloadLength {
         package: char::from(package),
         expected: "at least 1".into(),
         got: 0,
     })
+}
+
+/// Appends an input data package ('U', client → controller) for `recipe_id` to `out`; `fields`
+/// appends the field bytes. The recipe id is sent in both protocol versions.
+pub fn encode_input_data_into(
+    out: &mut Vec<u8>,
+    recipe_id: u8,
+    fields: impl FnOnce(&mut Vec<u8>) -> Result<(), CodecError>,
+) -> Result<(), CodecError> {
+    frame_into(out, kind::DATA_PACKAGE, |out| {
+        out.push(recipe_id);
+        fields(out)
+    })
+}
+
+/// Splits the payload of an output data package ('U', controller → client) into its recipe id
+/// (v2 only) and the field bytes.
+pub fn split_output_data(
+    version: ProtocolVersion,
+    payload: &[u8],
+) -> Result<(Option<u8>, &[u8]), CodecError> {
+    match version {
+        ProtocolVersion::V2 => {
+            let (id, rest) = split_id(kind::DATA_PACKAGE, payload)?;
+            Ok((Some(id), rest))
+        }
+        ProtocolVersion::V1 => Ok((None, payload)),
+    }
 }
 
 impl Request {
@@ -899,8 +962,12 @@ impl Request {
             }
             Self::SetupInputs { names } => join_names(k, "names", names, &mut p)?,
             Self::Data { recipe_id, payload } => {
-                p.push(*recipe_id);
-                p.extend_from_slice(payload);
+                let mut out = Vec::with_capacity(HEADER_SIZE + 1 + payload.len());
+                encode_input_data_into(&mut out, *recipe_id, |out| {
+                    out.extend_from_slice(payload);
+                    Ok(())
+                })?;
+                return Ok(out);
             }
             Self::Text(m) => p = m.encode(version)?,
         }
@@ -939,11 +1006,12 @@ impl Request {
                     Self::SetupOutputs { frequency: None, names: split_names(k, "names", p)? }
                 }
                 ProtocolVersion::V2 => {
-                    let (freq, names) = p.split_first_chunk::<8>().ok_or(CodecError::PayloadLength {
-                        package: 'O',
-                        expected: "at least 8".into(),
-                        got: p.len(),
-                    })?;
+                    let (freq, names) =
+                        p.split_first_chunk::<8>().ok_or_else(|| CodecError::PayloadLength {
+                            package: 'O',
+                            expected: "at least 8".into(),
+                            got: p.len(),
+                        })?;
                     Self::SetupOutputs {
                         frequency: Some(f64::from_be_bytes(*freq)),
                         names: split_names(k, "names", names)?,
@@ -1053,12 +1121,8 @@ impl Reply {
                 Self::SetupInputs { recipe_id, types: split_types(k, rest)? }
             }
             kind::DATA_PACKAGE => {
-                if v2 {
-                    let (id, rest) = split_id(k, p)?;
-                    Self::Data { recipe_id: Some(id), payload: rest.to_vec() }
-                } else {
-                    Self::Data { recipe_id: None, payload: p.to_vec() }
-                }
+                let (recipe_id, rest) = split_output_data(version, p)?;
+                Self::Data { recipe_id, payload: rest.to_vec() }
             }
             kind::TEXT_MESSAGE => Self::Text(TextMessage::decode(version, p)?),
             other => return Err(CodecError::UnknownPackage { kind: other }),
@@ -1088,6 +1152,14 @@ impl Recipe {
 
     /// Encodes one value per field, checking each value's type.
     pub fn encode(&self, values: &[Value]) -> Result<Vec<u8>, CodecError> {
+        let mut out = Vec::with_capacity(self.payload_len());
+        self.encode_into(values, &mut out)?;
+        Ok(out)
+    }
+
+    /// Like [`Recipe::encode`], appending to `out`; checks every value before writing any, so
+    /// `out` is unchanged on an error.
+    pub fn encode_into(&self, values: &[Value], out: &mut Vec<u8>) -> Result<(), CodecError> {
         if values.len() != self.fields.len() {
             return Err(CodecError::ValueCount {
                 recipe_id: self.id,
@@ -1095,38 +1167,45 @@ impl Recipe {
                 got: values.len(),
             });
         }
-        let mut out = Vec::with_capacity(self.payload_len());
-        for ((name, t), v) in self.fields.iter().zip(values) {
-            if v.data_type() != *t {
-                return Err(CodecError::ValueType {
-                    field: name.clone(),
-                    expected: t.name(),
-                    got: v.data_type().name(),
-                });
-            }
-            v.encode_into(&mut out);
+        if let Some(((name, t), v)) = self.fields.iter().zip(values).find(|((_, t), v)| v.data_type() != *t) {
+            return Err(CodecError::ValueType {
+                field: name.clone(),
+                expected: t.name(),
+                got: v.data_type().name(),
+            });
         }
-        Ok(out)
+        for v in values {
+            v.encode_into(out);
+        }
+        Ok(())
     }
 
     /// Decodes a data package payload (the id byte excluded) into one value per field.
     pub fn decode(&self, payload: &[u8]) -> Result<Vec<Value>, CodecError> {
+        let mut values = Vec::with_capacity(self.fields.len());
+        self.decode_into(payload, &mut values)?;
+        Ok(values)
+    }
+
+    /// Like [`Recipe::decode`], into `values` (cleared first): no allocation once `values` has
+    /// the capacity.
+    pub fn decode_into(&self, payload: &[u8], values: &mut Vec<Value>) -> Result<(), CodecError> {
         let length_error = || CodecError::DataLength {
             recipe_id: self.id,
             expected: self.payload_len(),
             got: payload.len(),
         };
+        values.clear();
         if payload.len() != self.payload_len() {
             return Err(length_error());
         }
         let mut offset = 0;
-        let mut values = Vec::with_capacity(self.fields.len());
         for (_, t) in &self.fields {
             let bytes = payload.get(offset..offset + t.size()).ok_or_else(length_error)?;
             values.push(Value::decode(*t, bytes).ok_or_else(length_error)?);
             offset += t.size();
         }
-        Ok(values)
+        Ok(())
     }
 }
 
@@ -1160,6 +1239,57 @@ mod tests {
             Reply::decode(ProtocolVersion::V2, &one(&hex("00 04 56 00"))).unwrap(),
             Reply::ProtocolVersion { accepted: false }
         );
+    }
+
+    /// The buffer-reusing forms used by the control loop give the same bytes and values as the
+    /// allocating ones, and leave their buffer as it was on an error.
+    #[test]
+    fn into_forms_match_and_are_atomic() {
+        let recipe = Recipe {
+            id: 3,
+            fields: vec![
+                ("input_double_register_24".into(), DataType::Double),
+                ("x".into(), DataType::Int32),
+            ],
+        };
+        let values = [Value::Double(1.5), Value::Int32(-2)];
+        let mut tx = vec![0xaa];
+        encode_input_data_into(&mut tx, 3, |out| recipe.encode_into(&values, out)).unwrap();
+        let want = Request::Data { recipe_id: 3, payload: recipe.encode(&values).unwrap() };
+        assert_eq!(&tx[1..], want.encode(ProtocolVersion::V1).unwrap().as_slice());
+        assert_eq!(&tx[..4], &[0xaa, 0x00, 0x10, b'U'], "3 + 1 + 8 + 4 bytes, big-endian");
+        // A type error writes nothing: neither a header nor part of a payload.
+        let bad = [Value::Double(1.5), Value::Double(2.0)];
+        let before = tx.clone();
+        assert!(encode_input_data_into(&mut tx, 3, |out| recipe.encode_into(&bad, out)).is_err());
+        assert_eq!(tx, before);
+        // A body too long for the size field is refused and rolled back.
+        let err = frame_into(&mut tx, b'U', |out| {
+            out.resize(out.len() + MAX_PACKAGE_SIZE, 0);
+            Ok(())
+        });
+        assert!(matches!(err, Err(CodecError::TooLarge { .. })));
+        assert_eq!(tx, before);
+        // Framing into a reused payload buffer, and decoding into a reused value buffer.
+        let mut f = Framer::new();
+        f.push(&tx[1..]);
+        f.push(&tx[1..]);
+        let mut payload = vec![9; 40];
+        assert_eq!(f.next_package_into(&mut payload).unwrap(), Some(b'U'));
+        assert_eq!(payload, want_payload(&want));
+        assert_eq!(f.next_package().unwrap(), Some(RawPackage { kind: b'U', payload: payload.clone() }));
+        let mut decoded = vec![Value::Bool(true); 5];
+        recipe.decode_into(&payload[1..], &mut decoded).unwrap();
+        assert_eq!(decoded, values);
+        assert!(recipe.decode_into(&payload[2..], &mut decoded).is_err());
+        assert!(decoded.is_empty(), "cleared, not left half-filled");
+    }
+
+    fn want_payload(r: &Request) -> Vec<u8> {
+        match r {
+            Request::Data { recipe_id, payload } => [&[*recipe_id][..], payload].concat(),
+            _ => unreachable!("only data requests"),
+        }
     }
 
     #[test]
