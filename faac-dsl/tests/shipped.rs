@@ -16,7 +16,7 @@ fn shipped_rules_compile_with_warnings_only() {
     let p = c.program.expect("program");
     assert_eq!(p.scale, ["NB", "NS", "ZE", "PS", "PB"]);
     assert_eq!(p.maps.len(), 3);
-    assert_eq!(p.variants.len(), 8);
+    assert_eq!(p.variants.len(), 9);
     // Units are converted to SI.
     let op = p.variant("faac").expect("faac");
     assert_eq!(op.value("sample_time"), Some(0.002));

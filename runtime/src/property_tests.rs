@@ -51,7 +51,7 @@ fn randomised_closed_loop_with_the_shipped_rules() {
     let p = crate::reference::shipped();
     let configs: Vec<_> =
         p.variants.iter().map(|v| crate::reference::config_from_program(&p, &v.name).unwrap()).collect();
-    assert_eq!(configs.len(), 8);
+    assert_eq!(configs.len(), 9);
     check_runs(&configs, 800, 0x5eed_0001);
 }
 

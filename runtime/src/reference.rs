@@ -62,7 +62,12 @@ mod tests {
         let p = shipped();
         for name in p.variants.iter().map(|v| v.name.as_str()) {
             let c = config_from_program(&p, name).unwrap();
-            assert_eq!(c.params, test_values::config("faac").params, "{name}");
+            let mut want = test_values::config("faac").params;
+            if name == "faac_cb3" {
+                // The CB3 variant: 8 ms steps, the window kept at 0.4 s.
+                (want.sample_time, want.n_w) = (0.008, 50);
+            }
+            assert_eq!(c.params, want, "{name}");
         }
         let c = config_from_program(&p, "faac").unwrap();
         let mafm = c.mafm.unwrap();

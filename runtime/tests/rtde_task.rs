@@ -22,13 +22,23 @@ fn phase(name: &str, cycles: u64, contact: bool) -> Phase {
 }
 
 /// Approach and contact at F_d (0.8 s), hold (2 s), retract with F_d = 0 (0.8 s); x_r stays at
-/// the start, 1 mm above a 10 kN/m plane.
+/// the start, 1 mm above a 10 kN/m plane: on a UR10e (500 Hz, variant `faac`) and on a CB3 UR10
+/// (125 Hz, variant `faac_cb3`).
 #[test]
 fn lockstep_run_matches_the_simulation() {
-    let cfg = faac_runtime::variants::config("faac").unwrap();
+    lockstep_run(Model::Ur10e, "faac");
+}
+
+#[test]
+fn lockstep_run_matches_the_simulation_on_a_cb3_at_125_hz() {
+    lockstep_run(Model::Ur10, "faac_cb3");
+}
+
+fn lockstep_run(model: Model, variant: &str) {
+    let cfg = faac_runtime::variants::config(variant).unwrap();
     let ts = cfg.params.sample_time;
-    assert_eq!(ts, 1.0 / Model::Ur10e.rate(), "one package per control step");
-    let mut sc = ServerConfig::new(Model::Ur10e);
+    assert_eq!(ts, 1.0 / model.rate(), "one package per control step");
+    let mut sc = ServerConfig::new(model);
     sc.lockstep = true;
     let surface_z = START[2] - GAP;
     sc.plant = Box::new(PaperPlant::new(START, ts, InnerLoopParams::paper(), surface_z, K_E));
@@ -36,12 +46,18 @@ fn lockstep_run_matches_the_simulation() {
     let limits = Limits { max_force: 100.0, ..Limits::default() };
     let (mut robot, _stop, safety_log) = rtde_common::safe_robot(&vr, limits);
 
+    let cycles = |seconds: f64| (seconds / ts).round() as u64;
+    let (approach, hold, retract) = (cycles(0.8), cycles(2.0), cycles(0.8));
     let task = Task {
-        phases: vec![phase("approach", 400, true), phase("hold", 1000, true), phase("retract", 400, false)],
+        phases: vec![
+            phase("approach", approach, true),
+            phase("hold", hold, true),
+            phase("retract", retract, false),
+        ],
         f_d: Vector3::new(0.0, 0.0, F_D),
         rotation: None,
     };
-    let dir = std::env::temp_dir().join(format!("faac-rtde-task-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("faac-rtde-task-{variant}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("trace.csv");
     let log = LogConfig { csv: Some(csv.clone()), capacity: None, status_every: 0, phase_names: vec![] };
@@ -64,7 +80,7 @@ fn lockstep_run_matches_the_simulation() {
     let start = Vector3::from(first.x);
     let scenario = Scenario {
         steps: task.cycles() as usize,
-        f_d_schedule: vec![(0.0, F_D), (1400.0 * ts, 0.0)],
+        f_d_schedule: vec![(0.0, F_D), ((approach + hold) as f64 * ts, 0.0)],
         surface: Plane {
             point: Vector3::new(0.0, 0.0, surface_z),
             normal: Vector3::z(),
@@ -87,13 +103,15 @@ fn lockstep_run_matches_the_simulation() {
     let max_diff = run_f.iter().zip(&tr.f_true).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     let identical = run_f == tr.f_true;
     eprintln!(
-        "rtde vs sim over {} cycles: max |ΔF| = {max_diff:e} N, bit-identical {identical}; start offset from the home pose {:e} m",
+        "{variant} at {} Hz: rtde vs sim over {} cycles: max |ΔF| = {max_diff:e} N, bit-identical {identical}; start offset from the home pose {:e} m",
+        model.rate(),
         run_f.len(),
         (start.z - START[2]).abs()
     );
     assert!(max_diff <= 1e-9, "max |ΔF| = {max_diff} N");
     // The scenario does what it says: contact at F_d during the hold, lift-off after the retract.
-    let hold = &run_f[1300..1400];
+    let hold_end = (approach + hold) as usize;
+    let hold = &run_f[hold_end - cycles(0.2) as usize..hold_end];
     let mean = hold.iter().sum::<f64>() / hold.len() as f64;
     // The shipped-rules closed-loop test (sim.rs) allows 1 N on this surface.
     assert!((mean - F_D).abs() < 1.0, "hold mean {mean} N");

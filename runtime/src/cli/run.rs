@@ -472,8 +472,12 @@ pub fn execute(
     let period = robot.servo.map_or(cfg.params.sample_time, |s| s.t);
     if (period - cfg.params.sample_time).abs() > 1e-12 {
         bail!(
-            "the robot's period {period} s differs from the variant's sample_time {} s",
-            cfg.params.sample_time
+            "the robot's period {period} s differs from variant `{}`'s sample_time {} s (one control step \
+             per data package); use a variant with `set sample_time = {} ms`, such as `faac_cb3` for a \
+             CB3 at 125 Hz",
+            config.controller,
+            cfg.params.sample_time,
+            period * 1e3
         );
     }
     let task = config.task(period);
