@@ -10,7 +10,8 @@
 //! against the virtual robot). The first cycle builds the controller and the segments.
 //!
 //! The log: every cycle sends one [`Record`] (a `Copy` struct) into a bounded crossbeam
-//! queue; a writer thread appends it to a CSV file, keeps it for the end-of-run metrics and,
+//! queue; a writer thread, which drains the queue every few milliseconds (so the loop never
+//! wakes it), appends it to a CSV file, keeps it for the end-of-run metrics and,
 //! every `status_every` records, refreshes one status line on the terminal. The queue holds
 //! [`LogConfig::capacity`] records (the whole run by default, allocated before the loop), so
 //! a full queue means the writer has stalled for the whole run. If it is full anyway the loop
@@ -25,7 +26,7 @@ use std::path::PathBuf;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{bounded, Receiver, SendTimeoutError, Sender, TrySendError};
+use crossbeam_channel::{bounded, Receiver, SendTimeoutError, Sender, TryRecvError, TrySendError};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::{run_loop, LoopReport, Pose, Robot, RobotError, RobotState};
@@ -287,7 +288,15 @@ pub enum TaskError {
     },
 }
 
-fn writer(rx: Receiver<Record>, config: LogConfig, capacity: usize) -> std::io::Result<LogSummary> {
+/// Drains the log queue every `poll` (records are never waited for one by one, so the control
+/// loop's `try_send` never has to wake this thread: no futex call in the loop, and one wake-up
+/// here per `poll` instead of one per cycle).
+fn writer(
+    rx: Receiver<Record>,
+    config: LogConfig,
+    capacity: usize,
+    poll: Duration,
+) -> std::io::Result<LogSummary> {
     let mut out = match &config.csv {
         Some(p) => {
             let mut w = std::io::BufWriter::new(std::fs::File::create(p)?);
@@ -298,7 +307,15 @@ fn writer(rx: Receiver<Record>, config: LogConfig, capacity: usize) -> std::io::
     };
     let mut summary = LogSummary { written: 0, records: Vec::with_capacity(capacity) };
     let mut err = std::io::stderr();
-    for r in rx {
+    loop {
+        let r = match rx.try_recv() {
+            Ok(r) => r,
+            Err(TryRecvError::Empty) => {
+                std::thread::sleep(poll);
+                continue;
+            }
+            Err(TryRecvError::Disconnected) => break,
+        };
         if let Some(w) = out.as_mut() {
             write_csv(w, &r)?;
         }
@@ -356,9 +373,12 @@ pub fn run_task<R: Robot>(
     let total = task.cycles();
     let capacity = log.capacity.unwrap_or(usize::try_from(total).unwrap_or(usize::MAX)).max(1);
     let (tx, rx): (Sender<Record>, Receiver<Record>) = bounded(capacity);
-    let handle: JoinHandle<std::io::Result<LogSummary>> =
-        std::thread::Builder::new().name("faac-log".into()).spawn(move || writer(rx, log, capacity))?;
     let period = robot.period();
+    // The writer drains the queue at least four times while it could fill, and every 10 ms at most.
+    #[allow(clippy::cast_precision_loss, reason = "a queue capacity")]
+    let poll = Duration::from_secs_f64((capacity as f64 * period / 4.0).min(0.01));
+    let handle: JoinHandle<std::io::Result<LogSummary>> =
+        std::thread::Builder::new().name("faac-log".into()).spawn(move || writer(rx, log, capacity, poll))?;
     let wait = Duration::from_secs_f64(period);
     let n = task.f_d.try_normalize(1e-12).unwrap_or_else(Vector3::z);
     let f_d_norm = task.f_d.norm();

@@ -8,7 +8,8 @@
 //!
 //! Time is a controller tick counter: `timestamp = tick / rate` (125 Hz for the CB3 UR10,
 //! 500 Hz for the UR10e). In real-time mode a ticker thread advances it at the model's rate
-//! and each started connection streams every `rate / frequency` ticks. In lockstep mode
+//! and sends each started connection its package every `rate / frequency` ticks, right after
+//! the advance (one wake-up per cycle; a late ticker catches up tick by tick). In lockstep mode
 //! (tests) there is no ticker: every input data package advances one tick and is answered by
 //! one output data package, so tests synchronise on packages, never on sleeps.
 //!
@@ -21,7 +22,7 @@ use std::collections::HashMap;
 use std::io::{BufRead, BufReader, ErrorKind, Read, Write};
 use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -480,7 +481,8 @@ impl World {
 
 struct Shared {
     world: Mutex<World>,
-    ticked: Condvar,
+    /// The streaming (real-time mode) RTDE connections; the ticker sends their packages.
+    links: Mutex<Vec<Arc<Link>>>,
     shutdown: AtomicBool,
     lockstep: bool,
     max_protocol: u16,
@@ -491,6 +493,10 @@ impl Shared {
     fn world(&self) -> MutexGuard<'_, World> {
         // A poisoned lock means a server thread panicked; the data is still usable.
         self.world.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn links(&self) -> MutexGuard<'_, Vec<Arc<Link>>> {
+        self.links.lock().unwrap_or_else(|e| e.into_inner())
     }
 }
 
@@ -569,7 +575,7 @@ impl VirtualRobot {
         };
         let shared = Arc::new(Shared {
             world: Mutex::new(world),
-            ticked: Condvar::new(),
+            links: Mutex::new(Vec::new()),
             shutdown: AtomicBool::new(false),
             lockstep: config.lockstep,
             max_protocol: config.max_protocol,
@@ -649,7 +655,6 @@ impl VirtualRobot {
                 let _ = s.shutdown(Shutdown::Both);
             }
         }
-        self.shared.ticked.notify_all();
         // Wake the accept loops; if one cannot be woken, leave its thread detached rather
         // than block here (it ends with the process).
         let woken = [self.rtde_addr, self.script_addr, self.dashboard_addr]
@@ -680,23 +685,51 @@ fn accept_loop(shared: &Arc<Shared>, listener: TcpListener, serve: fn(Arc<Shared
     }
 }
 
+/// How long before each tick the ticker stops sleeping and spins.
+const SPIN: Duration = Duration::from_micros(300);
+
 fn ticker(shared: &Arc<Shared>) {
     let period = Duration::from_secs_f64(1.0 / shared.world().model.rate());
     let mut next = Instant::now() + period;
     while !shared.shutdown.load(Ordering::SeqCst) {
         let now = Instant::now();
         if next > now {
-            std::thread::sleep(next - now);
+            // Sleep to shortly before the tick, then spin: a sleeping thread wakes up late by
+            // tens to hundreds of µs (more on a virtual machine), a controller's clock does not.
+            if next - now > SPIN {
+                std::thread::sleep(next - now - SPIN);
+            }
+            while Instant::now() < next {
+                std::hint::spin_loop();
+            }
         } else if now - next > period * 20 {
             next = now;
         }
         next += period;
-        shared.world().advance();
-        shared.ticked.notify_all();
+        let tick = {
+            let mut world = shared.world();
+            world.advance();
+            world.tick
+        };
+        // Every due connection gets this tick's package from this thread, right after the
+        // advance: one wake-up per cycle, and a package per tick even when the thread was late
+        // (it then catches up tick by tick, as the controller's real-time loop does).
+        let links: Vec<Arc<Link>> = shared.links().clone();
+        for link in links {
+            let due = {
+                let c = link.conn();
+                c.started && !c.closed && tick % c.decimation == 0
+            };
+            if due && !send_data(shared, &link) {
+                // A client that does not read is cut off, as a controller does.
+                link.conn().closed = true;
+                let _ = link.writer.lock().unwrap_or_else(|e| e.into_inner()).shutdown(Shutdown::Both);
+            }
+        }
     }
 }
 
-/// Per-connection RTDE state shared by the reader and the streamer.
+/// Per-connection RTDE state shared by the connection's reader and the ticker (which streams).
 struct Conn {
     id: u64,
     protocol: ProtocolVersion,
@@ -710,7 +743,6 @@ struct Conn {
 struct Link {
     conn: Mutex<Conn>,
     writer: Mutex<TcpStream>,
-    changed: Condvar,
 }
 
 impl Link {
@@ -754,64 +786,24 @@ fn serve_rtde(shared: Arc<Shared>, stream: TcpStream) {
             closed: false,
         }),
         writer: Mutex::new(writer),
-        changed: Condvar::new(),
     });
-    let streamer = if shared.lockstep {
-        None
-    } else {
-        let (s, l) = (Arc::clone(&shared), Arc::clone(&link));
-        std::thread::Builder::new().name("vr-stream".into()).spawn(move || stream_loop(&s, &l)).ok()
-    };
+    if !shared.lockstep {
+        // A client that stops reading must not block the ticker for long.
+        let _ = link.writer.lock().unwrap_or_else(|e| e.into_inner()).set_write_timeout(Some(WRITE_TIMEOUT));
+        shared.links().push(Arc::clone(&link));
+    }
     read_loop(&shared, &link, stream);
     link.conn().closed = true;
-    link.changed.notify_all();
-    shared.ticked.notify_all();
+    shared.links().retain(|l| l.conn().id != id);
     {
         let mut w = shared.world();
         w.owners.retain(|_, owner| *owner != id);
         w.rtde_streams.retain(|(i, _)| *i != id);
     }
-    if let Some(t) = streamer {
-        let _ = t.join();
-    }
 }
 
-fn stream_loop(shared: &Shared, link: &Link) {
-    let mut next_tick = 0u64;
-    loop {
-        let (protocol, decimation) = {
-            let mut conn = link.conn();
-            while !conn.started && !conn.closed && !shared.shutdown.load(Ordering::SeqCst) {
-                conn = link.changed.wait(conn).unwrap_or_else(|e| e.into_inner());
-            }
-            if conn.closed || shared.shutdown.load(Ordering::SeqCst) {
-                return;
-            }
-            (conn.protocol, conn.decimation)
-        };
-        let package = {
-            let mut world = shared.world();
-            while world.tick < next_tick && !shared.shutdown.load(Ordering::SeqCst) && !link.conn().closed {
-                world = shared
-                    .ticked
-                    .wait_timeout(world, Duration::from_millis(50))
-                    .unwrap_or_else(|e| e.into_inner())
-                    .0;
-            }
-            next_tick = world.tick + decimation;
-            let conn = link.conn();
-            if !conn.started || conn.closed {
-                continue;
-            }
-            data_package(&world, &conn)
-        };
-        if let Some(p) = package {
-            if !link.send(&p, protocol) {
-                return;
-            }
-        }
-    }
-}
+/// How long the ticker waits for a client's socket to take a package before cutting it off.
+const WRITE_TIMEOUT: Duration = Duration::from_millis(100);
 
 fn read_loop(shared: &Shared, link: &Link, mut stream: TcpStream) {
     let mut framer = Framer::new();
@@ -921,7 +913,6 @@ fn handle(shared: &Shared, link: &Link, req: Request) -> bool {
             }
             if accepted {
                 link.conn().started = true;
-                link.changed.notify_all();
                 if shared.lockstep {
                     return send_data(shared, link);
                 }
