@@ -18,8 +18,9 @@
 //!   ever emits, and the branch-freedom check (`tests/tests/branch_free.rs`) allows exactly this
 //!   form;
 //! - the NaN rule and the empty-aggregate fallback are arithmetic:
-//!   `(num + poison + fallback·e) / (den + e)` with `e = (den == 0) as f64` and `poison` NaN
-//!   (a bit mask of the inputs' `is_nan`) or +0.0. A select of the fallback would let LLVM branch
+//!   `(num + poison + fallback·e) / (den + e)` with `e` = 1 if nothing fired (`den == 0`; the
+//!   uniform closed form tests `max_k w_k == 0`, equivalent and off the path to the division)
+//!   and `poison` NaN (a bit mask of the inputs' `is_nan`) or +0.0. A select of the fallback would let LLVM branch
 //!   around the division (it did, with bit-mask selects); `.ci/steps/branch_free_asm.sh` checks
 //!   the machine code.
 
@@ -429,6 +430,9 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
         };
         body.push(quote!(let #w = #e;));
     }
+    // Every defuzzifier body defines `num`, `empty` (1 if nothing fired, else 0) and
+    // `divisor = den + empty`; the uniform closed form computes `empty` from the strengths and
+    // folds it into its sum of areas, which keeps the compare off the path to the division.
     body.push(match defuzz {
         Defuzz::Exact if uniform_partition(out) => exact_uniform(out, &active),
         Defuzz::Exact => exact_general(out, &active),
@@ -445,10 +449,10 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
     });
     let fallback_value = m.default.unwrap_or((out.lo + out.hi) / 2.0);
     let result = if fallback_value == 0.0 {
-        quote!((num + poison) / (den + empty))
+        quote!((num + poison) / divisor)
     } else {
         let fallback = lit(fallback_value);
-        quote!(((num + poison) + #fallback * empty) / (den + empty))
+        quote!(((num + poison) + #fallback * empty) / divisor)
     };
     let name = format_ident!("{}", m.name);
     let (a0, a1) = (&args[0], &args[1]);
@@ -470,7 +474,6 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
             // turn it into a branch around the division. Nothing fired iff den == 0 (then num == 0
             // too): (0 + fallback) / (0 + 1) is the fallback, otherwise (num + 0) / (den + 0) the
             // centroid.
-            let empty = ((den == 0.0f64) as u8) as f64;
             #result
         }
     }
@@ -555,12 +558,20 @@ fn exact_uniform(v: &Variable, active: &[bool]) -> TokenStream {
         dens.push(quote!(#area));
         nums.push(quote!(#moment));
     }
+    // Nothing fired iff every strength is 0 (then every area is 0); the maximum is known long
+    // before the sum of areas, and `empty` joins that sum as one more leaf.
+    let strongest = sum_max((0..n).filter(|&k| active[k]).map(|k| {
+        let w = format_ident!("w{}", k);
+        quote!(#w)
+    }));
+    dens.push(quote!(empty));
     let num = sum(nums.into_iter());
-    let den = sum(dens.into_iter());
+    let divisor = sum(dens.into_iter());
     quote! {
         #(#stmts)*
+        let empty = ((#strongest == 0.0f64) as u8) as f64;
         let num = #num;
-        let den = #den;
+        let divisor = #divisor;
     }
 }
 
@@ -572,10 +583,20 @@ fn centroid_sums(
 ) -> TokenStream {
     let num = sum(nums.iter().map(|i| quote!(#i)));
     let den = sum(dens.iter().map(|i| quote!(#i)));
+    let empty = empty_from_den();
     quote! {
         #(#stmts)*
         let num = #num;
         let den = #den;
+        #empty
+    }
+}
+
+/// `empty` and `divisor` from a computed `den` (see `map_fn`).
+fn empty_from_den() -> TokenStream {
+    quote! {
+        let empty = ((den == 0.0f64) as u8) as f64;
+        let divisor = den + empty;
     }
 }
 
@@ -861,6 +882,7 @@ fn sampled(v: &Variable, active: &[bool], ys: Vec<f64>) -> TokenStream {
         aggs.push(quote!(#w.fmin(#table[i])));
     }
     let agg = sum_max(aggs.into_iter());
+    let empty = empty_from_den();
     quote! {
         const YS: [f64; #count] = [#(#y_lits),*];
         #(#tables)*
@@ -871,6 +893,7 @@ fn sampled(v: &Variable, active: &[bool], ys: Vec<f64>) -> TokenStream {
             num += YS[i] * g;
             den += g;
         }
+        #empty
     }
 }
 
