@@ -13,28 +13,14 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use faac_dsl::eval::eval_with;
-use faac_dsl::ir::{Defuzz, Program, Variable};
+use faac_dsl::ir::{Defuzz, Program};
+use faac_tests::probes::{bench_classes, CLASS_POINTS};
 use faac_tests::{exact, midpoint100, samples101, shipped_program};
-use rand::{Rng, SeedableRng};
 
 /// A compiled map.
 type MapFn = fn(f64, f64) -> f64;
 
-/// Points per input class.
-const POINTS: usize = 16;
-
-fn classes(v0: &Variable, v1: &Variable) -> [(&'static str, Vec<(f64, f64)>); 3] {
-    let corners: Vec<(f64, f64)> = [v0.lo, v0.hi, v0.lo - 1.0, v0.hi + 1.0]
-        .iter()
-        .flat_map(|&a| [v1.lo, v1.hi, v1.lo - 1.0, v1.hi + 1.0].map(|b| (a, b)))
-        .collect();
-    let peaks: Vec<(f64, f64)> =
-        v0.terms.iter().flat_map(|t| v1.terms.iter().map(move |u| (t.b, u.b))).take(POINTS).collect();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    let random: Vec<(f64, f64)> =
-        (0..POINTS).map(|_| (rng.gen_range(v0.lo..v0.hi), rng.gen_range(v1.lo..v1.hi))).collect();
-    [("corners", corners), ("peaks", peaks), ("random", random)]
-}
+const POINTS: usize = CLASS_POINTS;
 
 fn bench_maps(c: &mut Criterion) {
     let program: Program = shipped_program();
@@ -48,7 +34,7 @@ fn bench_maps(c: &mut Criterion) {
             let (v0, v1) = (&program.variables[m.inputs[0]], &program.variables[m.inputs[1]]);
             let mut group = c.benchmark_group(format!("{}/{mode}", m.name));
             group.throughput(Throughput::Elements(POINTS as u64));
-            for (class, points) in classes(v0, v1) {
+            for (class, points) in bench_classes(v0, v1) {
                 assert_eq!(points.len(), POINTS);
                 let f = fns[id];
                 group.bench_with_input(BenchmarkId::new("compiled", class), &points, |b, pts| {

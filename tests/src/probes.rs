@@ -74,3 +74,22 @@ pub fn points(v0: &Variable, v1: &Variable, grid: usize, random: usize, seed: u6
     out.extend([(f64::NAN, v1.lo), (v0.lo, f64::NAN), (f64::NAN, f64::NAN)]);
     out
 }
+
+/// Points per benchmark input class.
+pub const CLASS_POINTS: usize = 16;
+
+/// The three input classes of the map benchmarks, [`CLASS_POINTS`] points each: universe
+/// corners and points 1 beyond them (clamped), pairs of term peaks, seeded uniform interior
+/// points. Similar timings across classes show constant time.
+pub fn bench_classes(v0: &Variable, v1: &Variable) -> [(&'static str, Vec<(f64, f64)>); 3] {
+    let corners: Vec<(f64, f64)> = [v0.lo, v0.hi, v0.lo - 1.0, v0.hi + 1.0]
+        .iter()
+        .flat_map(|&a| [v1.lo, v1.hi, v1.lo - 1.0, v1.hi + 1.0].map(|b| (a, b)))
+        .collect();
+    let peaks: Vec<(f64, f64)> =
+        v0.terms.iter().flat_map(|t| v1.terms.iter().map(move |u| (t.b, u.b))).take(CLASS_POINTS).collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let random: Vec<(f64, f64)> =
+        (0..CLASS_POINTS).map(|_| (rng.gen_range(v0.lo..v0.hi), rng.gen_range(v1.lo..v1.hi))).collect();
+    [("corners", corners), ("peaks", peaks), ("random", random)]
+}
