@@ -60,47 +60,33 @@ fn shipped_maps_compiled_by_include_fz_match_eval_in_every_mode() {
     }
 }
 
-/// Checks every map of a hand-built `program` against its generated modules, one per mode.
-fn check_generated(label: &str, program: &Program, tables: [&[generated_maps::Map]; 3]) {
+/// Checks every map of a hand-built `program` against its generated modules, one per mode
+/// (name and function of each map, in the order of [`modes`]).
+fn check_generated(label: &str, program: &Program, tables: [Vec<(&str, MapFn)>; 3]) {
     for ((mode, defuzz), maps) in modes().into_iter().zip(tables) {
         assert_eq!(maps.len(), program.maps.len());
-        for (i, m) in maps.iter().enumerate() {
-            assert_eq!(m.name, program.maps[i].name);
-            check(&format!("{label} {} {mode}", m.name), program, i, defuzz, m.eval);
+        for (i, (name, f)) in maps.into_iter().enumerate() {
+            assert_eq!(name, program.maps[i].name);
+            check(&format!("{label} {name} {mode}"), program, i, defuzz, f);
         }
     }
 }
 
+/// The `(name, eval)` lists of three generated modules (each module has its own `Map` type).
+macro_rules! tables {
+    ($($module:ident),+) => {
+        [$(generated::$module::MAPS.iter().map(|m| (m.name, m.eval as MapFn)).collect::<Vec<_>>()),+]
+    };
+}
+
 #[test]
 fn generated_skewed_maps_match_eval_in_every_mode() {
-    use generated::{skewed_exact, skewed_midpoint, skewed_samples};
-    let maps = [
-        maps_of(skewed_exact::MAPS.iter().map(|m| (m.name, m.eval))),
-        maps_of(skewed_samples::MAPS.iter().map(|m| (m.name, m.eval))),
-        maps_of(skewed_midpoint::MAPS.iter().map(|m| (m.name, m.eval))),
-    ];
-    check_generated("skewed", &handbuilt::skewed(), [&maps[0], &maps[1], &maps[2]]);
+    let tables = tables!(skewed_exact, skewed_samples, skewed_midpoint);
+    check_generated("skewed", &handbuilt::skewed(), tables);
 }
 
 #[test]
 fn generated_uniform_mix_maps_match_eval_in_every_mode() {
-    use generated::{uniform_mix_exact, uniform_mix_midpoint, uniform_mix_samples};
-    let maps = [
-        maps_of(uniform_mix_exact::MAPS.iter().map(|m| (m.name, m.eval))),
-        maps_of(uniform_mix_samples::MAPS.iter().map(|m| (m.name, m.eval))),
-        maps_of(uniform_mix_midpoint::MAPS.iter().map(|m| (m.name, m.eval))),
-    ];
-    check_generated("uniform_mix", &handbuilt::uniform_mix(), [&maps[0], &maps[1], &maps[2]]);
-}
-
-/// Each generated module has its own `Map` type; the tests need only name and function.
-mod generated_maps {
-    pub struct Map {
-        pub name: &'static str,
-        pub eval: super::MapFn,
-    }
-}
-
-fn maps_of(it: impl Iterator<Item = (&'static str, MapFn)>) -> Vec<generated_maps::Map> {
-    it.map(|(name, eval)| generated_maps::Map { name, eval }).collect()
+    let tables = tables!(uniform_mix_exact, uniform_mix_samples, uniform_mix_midpoint);
+    check_generated("uniform_mix", &handbuilt::uniform_mix(), tables);
 }
