@@ -18,14 +18,19 @@ fn main() {
     for (program_name, program) in
         [("skewed", handbuilt::skewed()), ("uniform_mix", handbuilt::uniform_mix())]
     {
-        for (mode, defuzz) in
-            [("exact", Defuzz::Exact), ("samples", Defuzz::Samples(101)), ("midpoint", Defuzz::Midpoint(100))]
-        {
+        // `portable`: the exact mode without the SSE2 intrinsics (`intrinsics = false`).
+        for (mode, defuzz, intrinsics) in [
+            ("exact", Defuzz::Exact, true),
+            ("samples", Defuzz::Samples(101), true),
+            ("midpoint", Defuzz::Midpoint(100), true),
+            ("portable", Defuzz::Exact, false),
+        ] {
             let opts = CodegenOptions {
                 module_name: format!("{program_name}_{mode}"),
                 source_path: format!("handbuilt::{program_name}"),
                 include_path: None,
                 defuzz: Some(defuzz),
+                intrinsics,
             };
             code.push_str(&generate(&program, &opts).to_string());
             code.push('\n');

@@ -42,6 +42,10 @@ pub struct CodegenOptions {
     pub include_path: Option<String>,
     /// Replaces the defuzzifier of every map when set.
     pub defuzz: Option<Defuzz>,
+    /// Use the SSE2 `minsd`/`maxsd` intrinsics on x86-64 (one `unsafe` block in the generated
+    /// module, under `#[allow(unsafe_code)]`). `false` emits `f64::min`/`max` only, for crates
+    /// that `#![forbid(unsafe_code)]`; the maps are then slower but still branch-free.
+    pub intrinsics: bool,
 }
 
 /// Why a defuzzifier override string was refused.
@@ -82,7 +86,7 @@ pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
     let params = params_module(program);
     let variants = variants_items(program);
     let module = format_ident!("{}", opts.module_name);
-    let lattice = lattice();
+    let lattice = lattice(opts.intrinsics);
     quote! {
         #[doc = "Fuzzy maps, parameters and controller variants compiled from the `.fz` file."]
         #[allow(clippy::all, reason = "generated code")]
@@ -181,14 +185,16 @@ fn header(module: &str, source: &str, include: Option<&str>, scale: &[String]) -
     }
 }
 
-/// The private `Lattice` trait of the generated module: `fmin` / `fmax` as one compare and one
-/// select each (`minsd` / `maxsd` on x86-64), where `f64::min` / `f64::max` must also handle NaN
-/// operands and cost four to five instructions. The map functions never feed them a NaN they
+/// The private `Lattice` trait of the generated module: `fmin` / `fmax` as one `minsd` / `maxsd`
+/// each on x86-64 (unless `intrinsics` is off), where `f64::min` / `f64::max` must also handle
+/// NaN operands and cost four to five instructions. The map functions never feed them a NaN they
 /// care about: clamped inputs are finite, memberships and strengths are finite, and the NaN rule
-/// is applied arithmetically at the end. `select_unpredictable` tells LLVM to use a select, not a
-/// branch.
-fn lattice() -> TokenStream {
-    quote! {
+/// is applied arithmetically at the end. A plain `if a < b { a } else { b }` (or
+/// `select_unpredictable`) would be the same instruction in isolation, but after SLP
+/// vectorisation LLVM turned some of them into conditional jumps; the intrinsics are opaque to
+/// it.
+fn lattice(intrinsics: bool) -> TokenStream {
+    let declaration = quote! {
         /// NaN-agnostic `min` / `max` for the map functions: one compare and one select each.
         trait Lattice {
             /// The smaller of `self` and `o` (`o` when they compare equal or one is NaN).
@@ -196,6 +202,24 @@ fn lattice() -> TokenStream {
             /// The larger of `self` and `o` (`o` when they compare equal or one is NaN).
             fn fmax(self, o: f64) -> f64;
         }
+    };
+    let portable = quote! {
+        impl Lattice for f64 {
+            #[inline(always)]
+            fn fmin(self, o: f64) -> f64 {
+                f64::min(self, o)
+            }
+            #[inline(always)]
+            fn fmax(self, o: f64) -> f64 {
+                f64::max(self, o)
+            }
+        }
+    };
+    if !intrinsics {
+        return quote!(#declaration #portable);
+    }
+    quote! {
+        #declaration
         #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
         #[allow(unsafe_code, reason = "SSE2 scalar min/max intrinsics; SSE2 is enabled for this impl")]
         impl Lattice for f64 {
@@ -213,16 +237,7 @@ fn lattice() -> TokenStream {
             }
         }
         #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
-        impl Lattice for f64 {
-            #[inline(always)]
-            fn fmin(self, o: f64) -> f64 {
-                f64::min(self, o)
-            }
-            #[inline(always)]
-            fn fmax(self, o: f64) -> f64 {
-                f64::max(self, o)
-            }
-        }
+        #portable
     }
 }
 

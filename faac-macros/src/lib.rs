@@ -20,10 +20,14 @@ use syn::{Ident, LitStr, Token};
 /// ```ignore
 /// faac_macros::include_fz!("../rules/faac.fz");                        // declared defuzzifiers
 /// faac_macros::include_fz!("../rules/faac.fz", defuzz = "samples:101"); // every map overridden
+/// faac_macros::include_fz!("../rules/faac.fz", intrinsics = false);     // no unsafe code
 /// ```
 ///
 /// The path is relative to the invoking crate's `Cargo.toml` directory. `defuzz` is one of
-/// `"exact"`, `"samples:N"` (N ≥ 2) or `"midpoint:N"` (N ≥ 1). The expansion is
+/// `"exact"`, `"samples:N"` (N ≥ 2) or `"midpoint:N"` (N ≥ 1). By default the generated module
+/// uses the SSE2 scalar min/max intrinsics on x86-64 in one `#[allow(unsafe_code)]` block; a crate
+/// that has `#![forbid(unsafe_code)]` passes `intrinsics = false` (plain `f64::min`/`max`: slower,
+/// still branch-free). The expansion is
 /// `pub mod <stem> { ... }` with the items listed in the generated-code contract; editing the
 /// file rebuilds the invoking crate.
 #[proc_macro]
@@ -34,32 +38,44 @@ pub fn include_fz(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
     }
 }
 
-/// `"path"` optionally followed by `, defuzz = "mode"` and a trailing comma.
+/// `"path"` optionally followed by `, defuzz = "mode"` and/or `, intrinsics = true|false` (in
+/// any order) and a trailing comma.
 struct Args {
     path: LitStr,
     defuzz: Option<LitStr>,
+    intrinsics: bool,
 }
 
 impl Parse for Args {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let path: LitStr = input.parse()?;
-        let mut defuzz = None;
-        if input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
+        let mut args = Args { path, defuzz: None, intrinsics: true };
+        let mut seen: Vec<String> = Vec::new();
+        while input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
             let key: Ident = input.parse()?;
-            if key != "defuzz" {
+            let name = key.to_string();
+            if seen.contains(&name) {
+                return Err(syn::Error::new(key.span(), format!("`{name}` is given twice")));
+            }
+            if name != "defuzz" && name != "intrinsics" {
                 return Err(syn::Error::new(
                     key.span(),
-                    "expected `defuzz = \"exact\" | \"samples:N\" | \"midpoint:N\"`",
+                    "expected `defuzz = \"exact\" | \"samples:N\" | \"midpoint:N\"` or \
+                     `intrinsics = true | false`",
                 ));
             }
             input.parse::<Token![=]>()?;
-            defuzz = Some(input.parse()?);
-            input.parse::<Option<Token![,]>>()?;
+            if name == "defuzz" {
+                args.defuzz = Some(input.parse()?);
+            } else {
+                args.intrinsics = input.parse::<syn::LitBool>()?.value;
+            }
+            seen.push(name);
         }
         if !input.is_empty() {
             return Err(input.error("unexpected tokens after the arguments of `include_fz!`"));
         }
-        Ok(Args { path, defuzz })
+        Ok(args)
     }
 }
 
@@ -82,6 +98,7 @@ fn expand(args: &Args) -> TokenStream {
         source_path: rel.clone(),
         include_path: None,
         defuzz: None,
+        intrinsics: args.intrinsics,
     };
     let fail = |span: Span, message: String, opts: &CodegenOptions, maps: &[(String, [String; 2])]| {
         let stub = codegen::stub(opts, maps);

@@ -72,6 +72,7 @@ fn check(program: &Program, defuzz: Defuzz) -> (usize, usize) {
         source_path: "checked.fz".into(),
         include_path: None,
         defuzz: Some(defuzz),
+        intrinsics: true,
     };
     let file: syn::File =
         syn::parse2(generate(program, &opts)).expect("generated code parses as a Rust file");

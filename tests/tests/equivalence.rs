@@ -90,3 +90,21 @@ fn generated_uniform_mix_maps_match_eval_in_every_mode() {
     let tables = tables!(uniform_mix_exact, uniform_mix_samples, uniform_mix_midpoint);
     check_generated("uniform_mix", &handbuilt::uniform_mix(), tables);
 }
+
+/// The generated code without the SSE2 intrinsics (`intrinsics = false`, for crates that forbid
+/// unsafe code) agrees with the reference too.
+#[test]
+fn generated_portable_maps_match_eval() {
+    let exact = [("exact", Defuzz::Exact)];
+    for (label, program, maps) in [
+        ("skewed portable", handbuilt::skewed(), tables!(skewed_portable)),
+        ("uniform_mix portable", handbuilt::uniform_mix(), tables!(uniform_mix_portable)),
+    ] {
+        for ((mode, defuzz), maps) in exact.into_iter().zip(maps) {
+            for (i, (name, f)) in maps.into_iter().enumerate() {
+                assert_eq!(name, program.maps[i].name);
+                check(&format!("{label} {name} {mode}"), &program, i, defuzz, f);
+            }
+        }
+    }
+}

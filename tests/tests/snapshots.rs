@@ -59,6 +59,7 @@ fn generated_code_of_mafm() {
         source_path: "rules/faac.fz".into(),
         include_path: None,
         defuzz: None,
+        intrinsics: true,
     };
     let file: syn::File = syn::parse2(generate(&program, &opts)).expect("generated code parses");
     let syn::Item::Mod(module) = &file.items[0] else { panic!("one module") };

@@ -33,7 +33,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .and_then(|s| s.to_str())
         .unwrap_or("fz")
         .replace(|c: char| !c.is_ascii_alphanumeric() && c != '_', "_");
-    let opts = CodegenOptions { module_name, source_path: name, include_path: None, defuzz };
+    let opts =
+        CodegenOptions { module_name, source_path: name, include_path: None, defuzz, intrinsics: true };
     let file: syn::File =
         syn::parse2(codegen::generate(&program, &opts)).context("generated code does not parse")?;
     print!("{}", prettyplease::unparse(&file));
