@@ -252,6 +252,64 @@ impl Lowerer {
     }
 
     /// Reports a derivation chain longer than [`MAX_DERIVATION_DEPTH`].
+    /// One node of a derivation graph (a map derived from a map, a variant from a variant),
+    /// resolved depth first: a node already done returns its result, a node on the stack is a
+    /// cycle (reported by [`Self::find_base`]), a chain deeper than the limit is an error;
+    /// otherwise `body` resolves the node (recursing into its base) with the node on the stack.
+    fn resolve_node(
+        &mut self,
+        i: usize,
+        name: &Ident,
+        kind: &Derivation,
+        state: &mut [Visit],
+        stack: &mut Vec<usize>,
+        body: impl FnOnce(&mut Self, &mut [Visit], &mut Vec<usize>) -> bool,
+    ) -> bool {
+        match state.get(i) {
+            Some(Visit::Done(ok)) => return *ok,
+            Some(Visit::Active) => return false,
+            _ => {}
+        }
+        if self.too_deep(stack.len(), name, kind.kind) {
+            state[i] = Visit::Done(false);
+            return false;
+        }
+        state[i] = Visit::Active;
+        stack.push(i);
+        let ok = body(self, state, stack);
+        stack.pop();
+        state[i] = Visit::Done(ok);
+        ok
+    }
+
+    /// The base `base` of a derived node, found at `found` among `count` declarations named by
+    /// `name_of`: reports an unknown base or a cycle (the base is on the stack) and returns `None`
+    /// then, else the base's index.
+    #[allow(clippy::too_many_arguments, reason = "one call per derivation kind, all by name")]
+    fn find_base(
+        &mut self,
+        kind: &Derivation,
+        base: &Ident,
+        found: Option<usize>,
+        state: &[Visit],
+        stack: &[usize],
+        count: usize,
+        name_of: impl Fn(usize) -> Option<String>,
+    ) -> Option<usize> {
+        match found {
+            None => {
+                let known: Vec<String> = (0..count).filter_map(&name_of).collect();
+                self.unknown_base(kind.unknown_code, kind.kind, base, known.iter().map(String::as_str));
+                None
+            }
+            Some(j) if state.get(j) == Some(&Visit::Active) => {
+                self.derive_cycle(kind.plural, stack, j, name_of, base, kind.cycle_hint);
+                None
+            }
+            Some(j) => Some(j),
+        }
+    }
+
     fn too_deep(&mut self, depth: usize, name: &Ident, kind: &str) -> bool {
         if depth < MAX_DERIVATION_DEPTH {
             return false;
@@ -580,37 +638,22 @@ impl Lowerer {
         state: &mut [Visit],
         stack: &mut Vec<usize>,
     ) -> bool {
-        match state.get(i) {
-            Some(Visit::Done(ok)) => return *ok,
-            Some(Visit::Active) => return false,
-            _ => {}
-        }
         let Some(decl) = decls.get(i).copied() else { return false };
-        if self.too_deep(stack.len(), &decl.name, "map") {
-            state[i] = Visit::Done(false);
-            return false;
-        }
-        state[i] = Visit::Active;
-        stack.push(i);
-        let ok = match &decl.head {
-            MapHead::Sig { inputs, output } => self.base_map(i, decl, inputs, output),
-            MapHead::Base(base) => match index.get(&base.name).copied() {
-                None => {
-                    self.unknown_base("unknown-map", "map", base, decls.iter().map(|m| m.name.name.as_str()));
-                    false
-                }
-                Some(j) if state.get(j) == Some(&Visit::Active) => {
+        self.resolve_node(i, &decl.name, &MAP_DERIVATION, state, stack, |this, state, stack| {
+            match &decl.head {
+                MapHead::Sig { inputs, output } => this.base_map(i, decl, inputs, output),
+                MapHead::Base(base) => {
                     let name_of = |k: usize| decls.get(k).map(|m| m.name.name.clone());
-                    let hint = "a derived map must start from a map with its own rule table";
-                    self.derive_cycle("maps", stack, j, name_of, base, hint);
-                    false
+                    let found = index.get(&base.name).copied();
+                    match this.find_base(&MAP_DERIVATION, base, found, state, stack, decls.len(), name_of) {
+                        Some(j) => {
+                            this.resolve_map(j, decls, index, state, stack) && this.derived_map(i, j, decl)
+                        }
+                        None => false,
+                    }
                 }
-                Some(j) => self.resolve_map(j, decls, index, state, stack) && self.derived_map(i, j, decl),
-            },
-        };
-        stack.pop();
-        state[i] = Visit::Done(ok);
-        ok
+            }
+        })
     }
 
     fn base_map(&mut self, i: usize, decl: &ast::MapDecl, inputs: &[Ident; 2], output: &Ident) -> bool {
@@ -1427,52 +1470,26 @@ impl Lowerer {
         state: &mut [Visit],
         stack: &mut Vec<usize>,
     ) -> bool {
-        match state.get(i) {
-            Some(Visit::Done(ok)) => return *ok,
-            Some(Visit::Active) => return false,
-            _ => {}
-        }
         let Some(decl) = decls.get(i).copied() else { return false };
-        if self.too_deep(stack.len(), &decl.name, "variant") {
-            state[i] = Visit::Done(false);
-            return false;
-        }
-        state[i] = Visit::Active;
-        stack.push(i);
-        let parent_state = match &decl.parent {
-            None => Some(VState::default()),
-            Some(p) => match decls.iter().position(|d| d.name.name == p.name) {
-                None => {
-                    self.unknown_base(
-                        "unknown-variant",
-                        "variant",
-                        p,
-                        decls.iter().map(|d| d.name.name.as_str()),
-                    );
-                    None
-                }
-                Some(j) if state.get(j) == Some(&Visit::Active) => {
-                    let name_of = |k: usize| decls.get(k).map(|m| m.name.name.clone());
-                    let hint = "one variant of the chain must start from nothing (no `: PARENT`)";
-                    self.derive_cycle("variants", stack, j, name_of, p, hint);
-                    None
-                }
-                Some(j) => {
-                    if self.resolve_variant(j, decls, state, stack) {
-                        self.variants.get(j).and_then(|v| v.state.clone())
-                    } else {
-                        None
+        self.resolve_node(i, &decl.name, &VARIANT_DERIVATION, state, stack, |this, state, stack| {
+            let parent_state = match &decl.parent {
+                None => Some(VState::default()),
+                Some(p) => {
+                    let name_of = |k: usize| decls.get(k).map(|d| d.name.name.clone());
+                    let found = decls.iter().position(|d| d.name.name == p.name);
+                    match this.find_base(&VARIANT_DERIVATION, p, found, state, stack, decls.len(), name_of) {
+                        Some(j) if this.resolve_variant(j, decls, state, stack) => {
+                            this.variants.get(j).and_then(|v| v.state.clone())
+                        }
+                        _ => None,
                     }
                 }
-            },
-        };
-        let ok = match parent_state {
-            Some(ps) => self.variant(i, decl, ps),
-            None => false,
-        };
-        stack.pop();
-        state[i] = Visit::Done(ok);
-        ok
+            };
+            match parent_state {
+                Some(ps) => this.variant(i, decl, ps),
+                None => false,
+            }
+        })
     }
 
     fn variant(&mut self, i: usize, decl: &ast::VariantDecl, mut st: VState) -> bool {
@@ -1891,6 +1908,28 @@ enum Visit {
     Active,
     Done(bool),
 }
+
+/// What differs between the two derivation graphs: names and hints of their diagnostics.
+struct Derivation {
+    kind: &'static str,
+    plural: &'static str,
+    unknown_code: &'static str,
+    cycle_hint: &'static str,
+}
+
+const MAP_DERIVATION: Derivation = Derivation {
+    kind: "map",
+    plural: "maps",
+    unknown_code: "unknown-map",
+    cycle_hint: "a derived map must start from a map with its own rule table",
+};
+
+const VARIANT_DERIVATION: Derivation = Derivation {
+    kind: "variant",
+    plural: "variants",
+    unknown_code: "unknown-variant",
+    cycle_hint: "one variant of the chain must start from nothing (no `: PARENT`)",
+};
 
 fn slot_name(s: ast::Slot) -> &'static str {
     match s {
