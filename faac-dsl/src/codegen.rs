@@ -472,8 +472,9 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
     let name = format_ident!("{}", m.name);
     let (a0, a1) = (&args[0], &args[1]);
     let doc = format!(
-        "Map `{}({}, {}) -> {}`, defuzzifier `{:?}`; branch-free and constant-time. NaN in, NaN out.",
-        m.name, vars[0].name, vars[1].name, out.name, defuzz
+        "Map `{}`, defuzzifier `{:?}`; branch-free and constant-time. NaN in, NaN out.",
+        p.signature(m),
+        defuzz
     );
     quote! {
         #[doc = #doc]

@@ -261,4 +261,10 @@ impl Program {
     pub fn variant(&self, name: &str) -> Option<&Variant> {
         self.variants.iter().find(|v| v.name == name)
     }
+
+    /// A map's signature as written, `mafm(fe, dfe) -> d_lambda_m3` (`?` for an unknown id).
+    pub fn signature(&self, m: &Map) -> String {
+        let var = |v: VarId| self.variables.get(v).map_or("?", |x| x.name.as_str());
+        format!("{}({}, {}) -> {}", m.name, var(m.inputs[0]), var(m.inputs[1]), var(m.output))
+    }
 }

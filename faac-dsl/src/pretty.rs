@@ -51,14 +51,7 @@ pub fn program(p: &Program) -> String {
             OutOfRange::Extend => "extend",
         };
         let base = m.base.as_deref().map(|b| format!(" (derived from {b})")).unwrap_or_default();
-        let _ = writeln!(
-            out,
-            "  map {}({}, {}) -> {}{base}",
-            m.name,
-            var_name(m.inputs[0]),
-            var_name(m.inputs[1]),
-            var_name(m.output)
-        );
+        let _ = writeln!(out, "  map {}{base}", p.signature(m));
         let _ = writeln!(
             out,
             "    ops: and {:?}, implication {:?}, aggregation {:?}",

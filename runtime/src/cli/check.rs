@@ -46,7 +46,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The short summary of a clean program: maps and variants.
 fn summary(name: &str, p: &Program, warnings: usize) -> String {
     let mut out = String::new();
-    let var = |v: usize| p.variables.get(v).map_or("?", |x| x.name.as_str());
     let _ = writeln!(
         out,
         "{name}: ok ({warnings} warning(s)); {} maps, {} variants",
@@ -56,14 +55,7 @@ fn summary(name: &str, p: &Program, warnings: usize) -> String {
     for m in &p.maps {
         let defuzz = m.defuzz;
         let rules = m.rules.iter().filter(|r| r.is_some()).count();
-        let _ = writeln!(
-            out,
-            "map {}({}, {}) -> {}: {defuzz}, {rules} rules",
-            m.name,
-            var(m.inputs[0]),
-            var(m.inputs[1]),
-            var(m.output)
-        );
+        let _ = writeln!(out, "map {}: {defuzz}, {rules} rules", p.signature(m));
     }
     for v in &p.variants {
         let slot = |s: Option<usize>| s.and_then(|m| p.maps.get(m)).map(|m| m.name.as_str());
