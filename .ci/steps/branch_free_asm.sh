@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Checks that the compiled shipped maps are branch-free in machine code.
 #
-# How it works: the runtime library (which expands `include_fz!("../rules/faac.fz")` in
-# runtime/src/maps.rs, the declared `centroid exact` defuzzifiers) is compiled in release mode
+# How it works: the controller library (which expands `include_fz!("../../rules/faac.fz")` in
+# runtime/control/src/maps.rs, the declared `centroid exact` defuzzifiers) is compiled in release mode
 # for x86-64 with `--emit asm`. The map functions are public, non-generic and not `#[inline]`, so
-# each is emitted as its own symbol `faac_runtime::maps::faac::<map>`; for every map named in the
+# each is emitted as its own symbol `faac_control::maps::faac::<map>`; for every map named in the
 # rules file, the script demangles the assembly, cuts out the function's body (from its label to
 # `.cfi_endproc`), counts its instructions and fails if any conditional jump (j<cc>, jcxz/jecxz/
 # jrcxz, loop<cc>) occurs. It fails too if a map's symbol is missing (inlined away or renamed) or
@@ -20,8 +20,8 @@ if [ "$arch" != "x86_64" ]; then
 fi
 
 target_dir="${CARGO_TARGET_DIR:-target}"
-cargo rustc -p faac-runtime --lib --release --quiet -- --emit asm -C debuginfo=0 >/dev/null
-asm="$(ls -t "$target_dir"/release/deps/faac_runtime-*.s | head -n 1)"
+cargo rustc -p faac-control --lib --release --quiet -- --emit asm -C debuginfo=0 >/dev/null
+asm="$(ls -t "$target_dir"/release/deps/faac_control-*.s | head -n 1)"
 [ -f "$asm" ] || { echo "branch_free_asm: no assembly produced"; exit 1; }
 
 demangle() { if command -v rustfilt >/dev/null 2>&1; then rustfilt; elif command -v c++filt >/dev/null 2>&1; then c++filt; else cat; fi; }
@@ -32,10 +32,10 @@ maps="$(sed -n 's/^map[[:space:]]\+\([A-Za-z_][A-Za-z0-9_]*\)[[:space:]]*(.*/\1/
 found=0
 failed=0
 for map in $maps; do
-    # The mangled label of faac_runtime::maps::faac::<map> contains "4maps4faac<len><map>17h".
+    # The mangled label of faac_control::maps::faac::<map> contains "4maps4faac<len><map>17h".
     label="$(grep -E "^_ZN[0-9A-Za-z_]*4maps4faac${#map}${map}17h[0-9a-f]+E:" "$asm" | head -n 1 | tr -d ':')"
     if [ -z "$label" ]; then
-        echo "FAIL $map: symbol faac_runtime::maps::faac::$map not found in $asm"
+        echo "FAIL $map: symbol faac_control::maps::faac::$map not found in $asm"
         failed=1
         continue
     fi

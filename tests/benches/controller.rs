@@ -6,19 +6,16 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
-use faac_runtime::config::ControllerConfig;
-use faac_runtime::controller::{Controller, StepInput};
-use faac_runtime::plant::SensingCase;
-use faac_runtime::sim::{simulate, Scenario};
-use faac_runtime::window::SlidingStd;
+use faac_control::config::ControllerConfig;
+use faac_control::controller::{Controller, StepInput};
+use faac_control::plant::SensingCase;
+use faac_control::sim::{simulate, Scenario};
+use faac_control::window::SlidingStd;
 use nalgebra::{Matrix3, Vector3};
 
-/// A hard-coded copy of `rules/faac.fz`'s flattened values (bench code only, until the generated
 /// The shipped `faac` variant with its compiled, branch-free maps.
 fn faac_config() -> ControllerConfig {
-    ControllerConfig::compiled("faac")
-        .expect("rules/faac.fz has a variant faac")
-        .expect("its values are valid")
+    faac_control::variants::config("faac").expect("rules/faac.fz has a valid variant faac")
 }
 
 fn inputs() -> Vec<StepInput> {

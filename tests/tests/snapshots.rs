@@ -1,9 +1,9 @@
-//! Snapshots (insta) of the shipped maps as compiled into the runtime (`faac_runtime::maps`): for each map a 21×21 table of its output over
+//! Snapshots (insta) of the shipped maps as compiled into the runtime (`faac_control::maps`): for each map a 21×21 table of its output over
 //! its input universes (rows: first signature input, columns: second), and the generated code of
 //! one map, pretty-printed with prettyplease.
 
+use faac_control::maps::faac as compiled;
 use faac_dsl::codegen::{generate, CodegenOptions};
-use faac_runtime::maps::faac as compiled;
 use faac_tests::handbuilt;
 
 /// One table cell, five decimals; a value that rounds to zero prints as `0.00000` whatever its

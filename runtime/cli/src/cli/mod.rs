@@ -1,0 +1,12 @@
+//! Subcommands of the `faac` command line, one module each.
+
+pub mod check;
+pub mod emit;
+pub mod export;
+pub mod run;
+pub mod source;
+pub mod study;
+pub mod surface;
+pub mod virtual_robot;
+
+pub use faac_cli::study::{SHIPPED_RULES, SHIPPED_RULES_NAME};

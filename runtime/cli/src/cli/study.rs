@@ -1,0 +1,115 @@
+//! `faac study`: the comparative simulation study (Figs. 4–6, Table 9, Fig. 8, ablation sweep).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use faac_cli::study::engine::{compile_program, Engine};
+use faac_cli::study::run::{self, parse_case, Options, ALL_VARIANTS, FIG_CONTROLLERS};
+use faac_control::plant::SensingCase;
+
+/// Which evaluator provides the maps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EngineArg {
+    /// The maps compiled into the binary (`include_fz!`).
+    Compiled,
+    /// The reference evaluator interpreting `--rules`.
+    Reference,
+}
+
+/// Arguments of `faac study`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Sensing cases, comma-separated (A, B, C).
+    #[arg(long, value_delimiter = ',', value_parser = parse_case_arg, default_value = "A,B,C")]
+    pub cases: Vec<SensingCase>,
+    /// Controllers of Figs. 4–6, comma-separated variant names.
+    #[arg(long, value_delimiter = ',', value_parser = parse_controller, default_value = "aac1,faac_m,faac")]
+    pub controllers: Vec<String>,
+    /// Short runs and a thin sweep (for a quick look and the tests).
+    #[arg(long)]
+    pub quick: bool,
+    /// Rules file for `--engine reference`.
+    #[arg(long, requires = "engine")]
+    pub rules: Option<PathBuf>,
+    /// Map evaluator.
+    #[arg(long, value_enum, default_value_t = EngineArg::Compiled)]
+    pub engine: EngineArg,
+}
+
+fn parse_case_arg(s: &str) -> Result<SensingCase, String> {
+    parse_case(s).ok_or_else(|| format!("unknown sensing case `{s}` (expected A, B or C)"))
+}
+
+fn parse_controller(s: &str) -> Result<String, String> {
+    let s = s.trim();
+    if ALL_VARIANTS.contains(&s) {
+        Ok(s.to_string())
+    } else {
+        Err(format!("unknown controller `{s}` (expected one of {})", ALL_VARIANTS.join(", ")))
+    }
+}
+
+/// Runs `faac study`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let engine = match args.engine {
+        EngineArg::Compiled => {
+            if args.rules.is_some() {
+                anyhow::bail!(
+                    "--rules needs --engine reference (the compiled engine uses the shipped rules)"
+                );
+            }
+            Engine::Compiled
+        }
+        EngineArg::Reference => {
+            let (name, source) = match &args.rules {
+                Some(p) => (
+                    p.display().to_string(),
+                    std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+                ),
+                None => (super::SHIPPED_RULES_NAME.to_string(), super::SHIPPED_RULES.to_string()),
+            };
+            Engine::Reference(Arc::new(compile_program(&name, &source)?))
+        }
+    };
+    let mut cases = args.cases;
+    cases.dedup();
+    let opts = Options {
+        out: args.out,
+        cases,
+        controllers: args.controllers,
+        quick: args.quick,
+        engine,
+        progress: true,
+    };
+    let o = run::run(&opts)?;
+    println!("report: {}", o.report_md.display());
+    println!("        {}", o.report_html.display());
+    println!(
+        "{} files; simulation {:.2} s, sweep {:.2} s, plotting {:.2} s, writing {:.2} s, total {:.2} s ({} threads)",
+        o.files.len(),
+        o.timing.simulation,
+        o.timing.sweep,
+        o.timing.plotting,
+        o.timing.writing,
+        o.timing.total,
+        o.timing.threads
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The main job (`faac` with no subcommand): the full study into `out/`.
+pub fn run_default() -> anyhow::Result<ExitCode> {
+    run(Args {
+        out: PathBuf::from("out"),
+        cases: vec![SensingCase::Ideal, SensingCase::Noisy, SensingCase::Filtered],
+        controllers: FIG_CONTROLLERS.iter().map(|s| (*s).to_string()).collect(),
+        quick: false,
+        rules: None,
+        engine: EngineArg::Compiled,
+    })
+}

@@ -1,0 +1,13 @@
+//! `faac-cli`: the tooling behind the `faac` command, as a library so that tests reach it.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
+//! | [`study`] | the comparative study (paper §4.8 and §5): scenarios, metrics, figures, report |
+//!
+//! The subcommands themselves live in the binary (`src/cli/`). This package may use the
+//! compiler (`faac-dsl`) and any tooling crate; the controller library (`faac-control`) and the
+//! UR driver (`faac-ur`) may not.
+
+pub mod reference;
+pub mod study;

@@ -1,0 +1,65 @@
+//! Where the study's controllers come from: the compiled maps (`include_fz!`, the default) or
+//! the reference evaluator interpreting a `.fz` file (`--engine reference`).
+//!
+//! Both build a [`ControllerConfig`] through the same constructor from a variant's maps,
+//! mechanisms, fixed values and flattened schema values, so the controllers differ only by
+//! where their map functions are evaluated.
+
+use std::sync::Arc;
+
+use faac_dsl::ir::Program;
+
+use faac_control::config::ControllerConfig;
+use faac_control::variants::VariantError;
+
+/// A rules file that does not compile, with its rendered diagnostics.
+#[derive(Debug, thiserror::Error)]
+#[error("{file} does not compile:\n{rendered}")]
+pub struct CompileError {
+    /// The file's display name.
+    pub file: String,
+    /// Every diagnostic, rendered.
+    pub rendered: String,
+}
+
+/// A source of controller configurations.
+#[derive(Clone)]
+pub enum Engine {
+    /// The maps compiled into the binary by `include_fz!` (`faac_control::maps`).
+    Compiled,
+    /// The reference evaluator `faac_dsl::eval::eval` over a compiled program.
+    Reference(Arc<Program>),
+}
+
+impl std::fmt::Debug for Engine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Compiles a `.fz` source into its IR program, rendering diagnostics into the error.
+pub fn compile_program(file_name: &str, source: &str) -> Result<Program, CompileError> {
+    let c = faac_dsl::compile(file_name, source);
+    c.program.ok_or_else(|| CompileError {
+        file: file_name.to_string(),
+        rendered: faac_dsl::diag::render(file_name, source, &c.diagnostics),
+    })
+}
+
+impl Engine {
+    /// Short name for reports: `compiled` or `reference`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Engine::Compiled => "compiled",
+            Engine::Reference(_) => "reference",
+        }
+    }
+
+    /// The controller configuration of variant `name`.
+    pub fn config(&self, name: &str) -> Result<ControllerConfig, VariantError> {
+        match self {
+            Engine::Compiled => faac_control::variants::config(name),
+            Engine::Reference(program) => crate::reference::config_from_program(program, name),
+        }
+    }
+}

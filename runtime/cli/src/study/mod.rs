@@ -1,0 +1,15 @@
+//! The comparative study (paper §4.8 and §5): scenarios, metrics, figures and the report.
+//!
+//! Tooling only (feature `tooling`): it uses plotting and serialisation crates that the
+//! controller library must not link.
+
+pub mod engine;
+pub mod metrics;
+pub mod plot;
+pub mod report;
+pub mod run;
+
+/// The shipped rules file, as compiled into the library.
+pub const SHIPPED_RULES: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rules/faac.fz"));
+/// Display name of the shipped rules file.
+pub const SHIPPED_RULES_NAME: &str = "rules/faac.fz";

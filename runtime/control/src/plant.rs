@@ -1,0 +1,397 @@
+//! The plant of the simulations: the reduced-order inner position loop (paper §4.2.1, Eqs.
+//! 17–22, Table 2), a unilateral contact plane, and the sensing chain of §4.8 (Cases A–C).
+
+use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Physical parameters of the reduced-order inner loop (§4.2.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InnerLoopParams {
+    /// Equivalent inertia J (kg·m²).
+    pub inertia: f64,
+    /// Viscous coefficient B (N·m·s).
+    pub viscous: f64,
+    /// Closed-loop natural frequency ω_n (rad/s).
+    pub omega_n: f64,
+    /// Closed-loop damping ratio ζ.
+    pub zeta: f64,
+}
+
+impl InnerLoopParams {
+    /// The paper's values: J = 1, B = 10, ω_n = 2π·166 Hz, ζ = 1 (§4.2.1).
+    pub fn paper() -> Self {
+        InnerLoopParams {
+            inertia: 1.0,
+            viscous: 10.0,
+            omega_n: 2.0 * std::f64::consts::PI * 166.0,
+            zeta: 1.0,
+        }
+    }
+
+    /// PD gains `k_P = ω_n² J`, `k_D = 2ζω_n J − B` (§4.2.1).
+    pub fn gains(&self) -> (f64, f64) {
+        (
+            self.omega_n * self.omega_n * self.inertia,
+            2.0 * self.zeta * self.omega_n * self.inertia - self.viscous,
+        )
+    }
+}
+
+/// Coefficients of Eq. (21): `x[t] = Σ α_i x_c[t−i] − Σ β_j x[t−j]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InnerLoopCoefficients {
+    /// α_0, α_1, α_2.
+    pub alpha: [f64; 3],
+    /// β_1, β_2.
+    pub beta: [f64; 2],
+}
+
+/// Computes α, β from J, B, k_P, k_D and T_s. Paper Table 2 (A_pos … F_pos), Eq. (21).
+pub fn inner_loop_coefficients(p: &InnerLoopParams, ts: f64) -> InnerLoopCoefficients {
+    let (kp, kd) = p.gains();
+    let (j, b) = (p.inertia, p.viscous);
+    let t2 = ts * ts;
+    let a_pos = 4.0 * j + kp * t2 - 2.0 * ts * (b + kd);
+    let b_pos = 2.0 * kp * t2 - 8.0 * j;
+    let c_pos = 4.0 * j + kp * t2 + 2.0 * ts * (b + kd);
+    let d_pos = kp * t2 - 2.0 * ts * kd;
+    let e_pos = 2.0 * kp * t2;
+    let f_pos = kp * t2 + 2.0 * ts * kd;
+    InnerLoopCoefficients {
+        alpha: [f_pos / c_pos, e_pos / c_pos, d_pos / c_pos],
+        beta: [b_pos / c_pos, a_pos / c_pos],
+    }
+}
+
+/// Coefficients of Eq. (22): `x_c[t] = Σ γ_i A[t−i] − Σ δ_j x_c[t−j]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdmittanceCoefficients {
+    /// γ_0, γ_1, γ_2.
+    pub gamma: [f64; 3],
+    /// δ_1, δ_2.
+    pub delta: [f64; 2],
+}
+
+/// Tustin coefficients of `m ẍ + d ẋ + k x = A`. Paper Table 2 (u_Ad, v_Ad, w_Ad), Eq. (22).
+pub fn admittance_coefficients(m: f64, d: f64, k: f64, ts: f64) -> AdmittanceCoefficients {
+    let t2 = ts * ts;
+    let u = 4.0 * m - 2.0 * d * ts + k * t2;
+    let v = 2.0 * k * t2 - 8.0 * m;
+    let w = 4.0 * m + 2.0 * d * ts + k * t2;
+    AdmittanceCoefficients { gamma: [t2 / w, 2.0 * t2 / w, t2 / w], delta: [v / w, u / w] }
+}
+
+/// The inner position loop, Eq. (21) on each translational axis, with an optional pure delay of
+/// `delay` samples on the command.
+#[derive(Debug, Clone)]
+pub struct InnerLoop {
+    c: InnerLoopCoefficients,
+    xc: [Vector3<f64>; 3],
+    x: [Vector3<f64>; 2],
+    delay: Vec<Vector3<f64>>,
+    head: usize,
+}
+
+impl InnerLoop {
+    /// At rest at `x0`; the delay line (allocated here, once) holds `x0`.
+    pub fn new(c: InnerLoopCoefficients, x0: Vector3<f64>, delay: usize) -> Self {
+        InnerLoop { c, xc: [x0; 3], x: [x0; 2], delay: vec![x0; delay], head: 0 }
+    }
+
+    /// Current position x[t−1] (the last output).
+    pub fn position(&self) -> Vector3<f64> {
+        self.x[0]
+    }
+
+    /// Feeds the command x_c[t] and returns x[t]. Paper Eq. (21).
+    pub fn step(&mut self, x_c: Vector3<f64>) -> Vector3<f64> {
+        let cmd = if self.delay.is_empty() {
+            x_c
+        } else {
+            let out = self.delay[self.head];
+            self.delay[self.head] = x_c;
+            self.head = (self.head + 1) % self.delay.len();
+            out
+        };
+        self.xc = [cmd, self.xc[0], self.xc[1]];
+        let a = self.c.alpha;
+        let b = self.c.beta;
+        let x =
+            a[0] * self.xc[0] + a[1] * self.xc[1] + a[2] * self.xc[2] - b[0] * self.x[0] - b[1] * self.x[1];
+        self.x = [x, self.x[0]];
+        x
+    }
+}
+
+/// A height and stiffness profile along one tangential direction of a [`Plane`]: piecewise
+/// linear between knots `(s, height, stiffness factor)`, `s = (x − point)·tangent`, held constant
+/// beyond the first and last knot. Heights raise the surface along its normal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceProfile {
+    /// Unit tangent along which `s` is measured.
+    pub tangent: Vector3<f64>,
+    /// Knots `(s m, height m, stiffness factor)`, sorted by `s`, at least one.
+    pub knots: Vec<(f64, f64, f64)>,
+}
+
+impl SurfaceProfile {
+    /// Height (m) and stiffness factor at arc length `s`.
+    pub fn at(&self, s: f64) -> (f64, f64) {
+        let k = &self.knots;
+        let Some(&(s0, h0, f0)) = k.first() else {
+            return (0.0, 1.0);
+        };
+        if s <= s0 {
+            return (h0, f0);
+        }
+        let i = k.partition_point(|&(si, _, _)| si <= s);
+        if i >= k.len() {
+            let (_, h, f) = k[k.len() - 1];
+            return (h, f);
+        }
+        let ((sa, ha, fa), (sb, hb, fb)) = (k[i - 1], k[i]);
+        let u = if sb > sa { (s - sa) / (sb - sa) } else { 1.0 };
+        (ha + u * (hb - ha), fa + u * (fb - fa))
+    }
+}
+
+/// A contact surface: the half-space behind `point` along `-normal`, raised by an optional
+/// height profile, is solid. Without a profile it is a flat plane of uniform stiffness.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plane {
+    /// A point on the surface.
+    pub point: Vector3<f64>,
+    /// Unit normal pointing out of the surface.
+    pub normal: Vector3<f64>,
+    /// Contact stiffness k_e (N/m).
+    pub stiffness: f64,
+    /// Contact damping c_e (N·s/m), may be 0.
+    pub damping: f64,
+    /// Height and stiffness profile; `None` is flat and uniform. The contact force stays along
+    /// `normal` (the profile's slopes are taken as small).
+    pub profile: Option<SurfaceProfile>,
+}
+
+impl Plane {
+    /// Force the surface exerts on the tool at position `x` moving with velocity `xdot`:
+    /// `max(0, k_e(s) δ − c_e ẋ·n)·n` for penetration `δ = (p − x)·n + h(s) > 0`, zero otherwise
+    /// (`h = 0`, `k_e(s) = k_e` without a profile).
+    /// Unilateral: it pushes, never pulls (Eq. 18 restricted to contact).
+    pub fn force(&self, x: &Vector3<f64>, xdot: &Vector3<f64>) -> Vector3<f64> {
+        let (height, factor) =
+            self.profile.as_ref().map_or((0.0, 1.0), |p| p.at((x - self.point).dot(&p.tangent)));
+        let depth = (self.point - x).dot(&self.normal) + height;
+        if depth <= 0.0 {
+            return Vector3::zeros();
+        }
+        (factor * self.stiffness * depth - self.damping * xdot.dot(&self.normal)).max(0.0) * self.normal
+    }
+}
+
+/// Sensing conditions of §4.8, Table 8.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SensingCase {
+    /// Case A: ideal force feedback.
+    Ideal,
+    /// Case B: additive noise.
+    Noisy,
+    /// Case C: Case B followed by a first-order low-pass.
+    Filtered,
+}
+
+/// Sensor parameters (§4.8).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorParams {
+    /// Noise amplitude a: every axis gets independent noise uniform on [−a, a] (N).
+    pub noise_amplitude: f64,
+    /// Low-pass cut-off f_c (Hz).
+    pub cutoff_hz: f64,
+}
+
+impl SensorParams {
+    /// The paper's "2 N magnitude" (read as uniform on ±2 N per axis) and 50 Hz cut-off (§4.8).
+    pub fn paper() -> Self {
+        SensorParams { noise_amplitude: 2.0, cutoff_hz: 50.0 }
+    }
+}
+
+/// The sensing chain. Case C's filter is `y[k] = y[k−1] + a (u[k] − y[k−1])` with
+/// `a = 1 − exp(−2π f_c T_s)`, the exact (pole-matched) discretisation of `1/(1 + s/(2π f_c))`
+/// for a sample-and-hold input; at 50 Hz and 2 ms, a = 0.4665.
+#[derive(Debug, Clone)]
+pub struct Sensor {
+    case: SensingCase,
+    amplitude: f64,
+    a: f64,
+    y: Vector3<f64>,
+    primed: bool,
+    rng: ChaCha8Rng,
+}
+
+impl Sensor {
+    /// A seeded sensor: the same seed gives the same noise, bit for bit.
+    pub fn new(case: SensingCase, p: SensorParams, ts: f64, seed: u64) -> Self {
+        let a = 1.0 - (-2.0 * std::f64::consts::PI * p.cutoff_hz * ts).exp();
+        Sensor {
+            case,
+            amplitude: p.noise_amplitude,
+            a,
+            y: Vector3::zeros(),
+            primed: false,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// The filter coefficient a.
+    pub fn filter_coefficient(&self) -> f64 {
+        self.a
+    }
+
+    /// Measures the true force.
+    pub fn measure(&mut self, f: &Vector3<f64>) -> Vector3<f64> {
+        if self.case == SensingCase::Ideal {
+            return *f;
+        }
+        let amp = self.amplitude;
+        let noisy = if amp > 0.0 { f + Vector3::from_fn(|_, _| self.rng.gen_range(-amp..=amp)) } else { *f };
+        if self.case == SensingCase::Noisy {
+            return noisy;
+        }
+        if !self.primed {
+            self.y = noisy;
+            self.primed = true;
+        } else {
+            self.y += self.a * (noisy - self.y);
+        }
+        self.y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table2_coefficients_match_the_derivation() {
+        let c = inner_loop_coefficients(&InnerLoopParams::paper(), 0.002);
+        let want_a = [0.7580, 0.5213, -0.2367];
+        for (g, w) in c.alpha.iter().zip(want_a) {
+            assert!((g - w).abs() < 5e-5, "{g} vs {w}");
+        }
+        assert!((c.beta[0] - 0.04210).abs() < 5e-6, "{}", c.beta[0]);
+        assert!((c.beta[1] - 0.000443).abs() < 5e-7, "{}", c.beta[1]);
+        let (kp, kd) = InnerLoopParams::paper().gains();
+        assert!((kp - 1.0879e6).abs() < 1e2);
+        assert!((kd - 2076.018).abs() < 1e-3);
+        // Unity DC gain: Σα = 1 + Σβ.
+        assert!((c.alpha.iter().sum::<f64>() - 1.0 - c.beta[0] - c.beta[1]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn admittance_coefficients_hand_computed() {
+        // m = 1, d = 1000, k = 5000, T = 2 ms: u = 4 − 4 + 0.02 = 0.02, v = 0.04 − 8, w = 8.02.
+        let a = admittance_coefficients(1.0, 1000.0, 5000.0, 0.002);
+        assert!((a.gamma[0] - 4e-6 / 8.02).abs() < 1e-18);
+        assert!((a.gamma[1] - 8e-6 / 8.02).abs() < 1e-18);
+        assert!((a.delta[0] - (-7.96 / 8.02)).abs() < 1e-14);
+        assert!((a.delta[1] - 0.02 / 8.02).abs() < 1e-14);
+        // Steady-state gain 1/k.
+        let g = a.gamma.iter().sum::<f64>() / (1.0 + a.delta[0] + a.delta[1]);
+        assert!((g - 1.0 / 5000.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn inner_loop_tracks_a_step_and_delay_shifts_it() {
+        let c = inner_loop_coefficients(&InnerLoopParams::paper(), 0.002);
+        let mut p = InnerLoop::new(c, Vector3::zeros(), 0);
+        let mut d = InnerLoop::new(c, Vector3::zeros(), 2);
+        let step = Vector3::new(1e-3, 0.0, 0.0);
+        let mut xs = Vec::new();
+        let mut ds = Vec::new();
+        for _ in 0..50 {
+            xs.push(p.step(step));
+            ds.push(d.step(step));
+        }
+        assert!((xs[0].x - 0.7580e-3).abs() < 1e-7, "direct feed-through α0");
+        assert!((xs[49] - step).norm() < 1e-12);
+        assert_eq!(ds[0], Vector3::zeros());
+        assert_eq!(ds[1], Vector3::zeros());
+        assert_eq!(ds[2], xs[0]);
+    }
+
+    #[test]
+    fn plane_is_unilateral() {
+        let pl = Plane {
+            point: Vector3::zeros(),
+            normal: Vector3::z(),
+            stiffness: 1e4,
+            damping: 50.0,
+            profile: None,
+        };
+        assert_eq!(pl.force(&Vector3::new(0.0, 0.0, 1e-3), &Vector3::zeros()), Vector3::zeros());
+        let f = pl.force(&Vector3::new(0.3, 0.0, -1e-3), &Vector3::zeros());
+        assert!((f - Vector3::new(0.0, 0.0, 10.0)).norm() < 1e-12);
+        // Leaving fast: the damper would pull; the contact force is clipped at zero.
+        assert_eq!(pl.force(&Vector3::new(0.0, 0.0, -1e-3), &Vector3::new(0.0, 0.0, 1.0)), Vector3::zeros());
+        // A profile raising the surface by 1 mm and doubling k_e at s = 0.2 m (mid-way between knots).
+        let prof = SurfaceProfile { tangent: Vector3::x(), knots: vec![(0.1, 0.0, 1.0), (0.3, 2e-3, 3.0)] };
+        let pl = Plane { profile: Some(prof), damping: 0.0, ..pl };
+        let f = pl.force(&Vector3::new(0.2, 0.0, 0.0), &Vector3::zeros());
+        assert!((f.z - 2e4 * 1e-3).abs() < 1e-9, "{f}");
+        assert_eq!(pl.force(&Vector3::new(0.0, 0.0, 1e-4), &Vector3::zeros()), Vector3::zeros());
+        let f = pl.force(&Vector3::new(9.0, 0.0, 0.0), &Vector3::zeros());
+        assert!((f.z - 3e4 * 2e-3).abs() < 1e-9, "held beyond the last knot: {f}");
+    }
+
+    #[test]
+    fn sensing_chain_cases() {
+        let f = Vector3::new(1.0, 2.0, 20.0);
+        let mut a = Sensor::new(SensingCase::Ideal, SensorParams::paper(), 0.002, 1);
+        assert_eq!(a.measure(&f), f);
+        let mut b = Sensor::new(SensingCase::Noisy, SensorParams::paper(), 0.002, 1);
+        let mut b2 = Sensor::new(SensingCase::Noisy, SensorParams::paper(), 0.002, 1);
+        let mut max_dev: f64 = 0.0;
+        let mut sum = 0.0;
+        for _ in 0..20000 {
+            let m = b.measure(&f);
+            assert_eq!(m, b2.measure(&f), "same seed, same noise");
+            max_dev = max_dev.max((m - f).amax());
+            sum += m.z - f.z;
+        }
+        assert!(max_dev <= 2.0 && max_dev > 1.99);
+        assert!((sum / 20000.0).abs() < 0.05);
+        let mut c = Sensor::new(
+            SensingCase::Filtered,
+            SensorParams { noise_amplitude: 0.0, cutoff_hz: 50.0 },
+            0.002,
+            1,
+        );
+        assert!((c.filter_coefficient() - 0.46651).abs() < 1e-4);
+        c.measure(&Vector3::zeros());
+        let y = c.measure(&f);
+        assert!((y - c.filter_coefficient() * f).norm() < 1e-12);
+    }
+
+    /// §3.1 with the paper's own discretisation (Eq. 22): the steady-state force error of the
+    /// Tustin admittance filter against a linear spring is −A k_d/(k_d + k_e), Eq. (13).
+    #[test]
+    fn tustin_admittance_steady_state_eq_13() {
+        for (k_d, k_e) in [(5000.0, 10000.0), (1000.0, 1e5)] {
+            let c = admittance_coefficients(1.0, 1000.0, k_d, 0.002);
+            let (f_d, mut xc, mut a) = (20.0, [0.0f64; 3], [0.0f64; 3]);
+            for _ in 0..20000 {
+                // Eq. (20) with x_d = 0 and Eq. (7), the force of the previous command.
+                let a_t = -k_e * xc[0] - f_d;
+                a = [a_t, a[0], a[1]];
+                let x = c.gamma[0] * a[0] + c.gamma[1] * a[1] + c.gamma[2] * a[2]
+                    - c.delta[0] * xc[0]
+                    - c.delta[1] * xc[1];
+                xc = [x, xc[0], xc[1]];
+            }
+            let err = -k_e * xc[0] - f_d; // f_ext,ss − A, Eqs. (7), (12)
+            let want = -f_d * k_d / (k_d + k_e);
+            assert!((err - want).abs() < 1e-9, "{err} vs {want}");
+        }
+    }
+}

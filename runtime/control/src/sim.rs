@@ -1,0 +1,262 @@
+//! Closed-loop simulation: controller + inner position loop + contact plane + sensing, with the
+//! passivity audit alongside. Deterministic: a scenario and a seed give the same trace, bit for bit.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::audit::Audit;
+use crate::config::ControllerConfig;
+use crate::controller::{Controller, StepInput, StepOutput};
+use crate::plant::{
+    inner_loop_coefficients, InnerLoop, InnerLoopParams, Plane, SensingCase, Sensor, SensorParams,
+};
+
+/// A simulation scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Number of control steps.
+    pub steps: usize,
+    /// Desired-force schedule `(from time s, magnitude N)`, sorted by time; F_d points along the
+    /// surface normal (the force the surface should exert on the tool). Before the first entry F_d = 0.
+    pub f_d_schedule: Vec<(f64, f64)>,
+    /// The contact surface.
+    pub surface: Plane,
+    /// Initial tool position (robot and command at rest).
+    pub start: Vector3<f64>,
+    /// Reference position x_r (used when `path` is empty).
+    pub x_r: Vector3<f64>,
+    /// Time-stamped reference waypoints `(t s, x_r)`, sorted by time: x_r is interpolated
+    /// linearly between them and held beyond the ends (teaching points of §5.1).
+    pub path: Vec<(f64, Vector3<f64>)>,
+    /// Tool rotation R_EE.
+    pub r_ee: Matrix3<f64>,
+    /// Sensing case.
+    pub sensing: SensingCase,
+    /// Sensor parameters.
+    pub sensor: SensorParams,
+    /// Inner-loop parameters.
+    pub inner: InnerLoopParams,
+    /// Extra command delay of the inner loop, in samples.
+    pub delay: usize,
+    /// Noise seed.
+    pub seed: u64,
+}
+
+impl Scenario {
+    /// A tool pointing down (tool z = −normal) `gap` above a horizontal plane of stiffness `k_e`
+    /// through the origin, reference at the start, with the paper's inner loop and sensor values.
+    pub fn flat(
+        steps: usize,
+        k_e: f64,
+        gap: f64,
+        f_d_schedule: Vec<(f64, f64)>,
+        sensing: SensingCase,
+        seed: u64,
+    ) -> Self {
+        let start = Vector3::new(0.0, 0.0, gap);
+        Scenario {
+            steps,
+            f_d_schedule,
+            surface: Plane {
+                point: Vector3::zeros(),
+                normal: Vector3::z(),
+                stiffness: k_e,
+                damping: 0.0,
+                profile: None,
+            },
+            start,
+            x_r: start,
+            path: Vec::new(),
+            r_ee: Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
+            sensing,
+            sensor: SensorParams::paper(),
+            inner: InnerLoopParams::paper(),
+            delay: 0,
+            seed,
+        }
+    }
+
+    fn x_r_at(&self, t: f64) -> Vector3<f64> {
+        let p = &self.path;
+        let Some(&(t0, x0)) = p.first() else {
+            return self.x_r;
+        };
+        if t <= t0 {
+            return x0;
+        }
+        let i = p.partition_point(|&(ti, _)| ti <= t);
+        if i >= p.len() {
+            return p[p.len() - 1].1;
+        }
+        let ((ta, xa), (tb, xb)) = (p[i - 1], p[i]);
+        let u = if tb > ta { (t - ta) / (tb - ta) } else { 1.0 };
+        xa + u * (xb - xa)
+    }
+
+    fn f_d_at(&self, t: f64) -> f64 {
+        self.f_d_schedule.iter().take_while(|(t0, _)| *t0 <= t).last().map_or(0.0, |(_, f)| *f)
+    }
+}
+
+/// Per-step traces of a simulation.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trace {
+    /// Time (s).
+    pub t: Vec<f64>,
+    /// Desired force magnitude (N).
+    pub f_d: Vec<f64>,
+    /// True normal contact force (N).
+    pub f_true: Vec<f64>,
+    /// Measured force along the normal (N).
+    pub f_meas: Vec<f64>,
+    /// Robot position along the normal (m).
+    pub x: Vec<f64>,
+    /// Command position along the normal (m).
+    pub x_c: Vec<f64>,
+    /// Controller outputs.
+    pub out: Vec<StepOutput>,
+    /// Contact losses: falling crossings of the true force below F_contact after first contact.
+    pub contact_losses: usize,
+    /// The passivity audit.
+    pub audit: Audit,
+}
+
+/// Runs a scenario.
+pub fn simulate(cfg: &ControllerConfig, sc: &Scenario) -> Trace {
+    let ts = cfg.params.sample_time;
+    let f_contact = cfg.params.f_contact;
+    let mut ctl = Controller::new(cfg.clone(), sc.start, sc.r_ee);
+    let mut plant = InnerLoop::new(inner_loop_coefficients(&sc.inner, ts), sc.start, sc.delay);
+    let mut sensor = Sensor::new(sc.sensing, sc.sensor, ts, sc.seed);
+    let mut tr = Trace { audit: Audit::new(), ..Default::default() };
+    for v in [&mut tr.t, &mut tr.f_d, &mut tr.f_true, &mut tr.f_meas, &mut tr.x, &mut tr.x_c] {
+        v.reserve_exact(sc.steps);
+    }
+    tr.out.reserve_exact(sc.steps);
+    let n = sc.surface.normal;
+    let mut x = sc.start;
+    let mut x_prev = sc.start;
+    let mut touched = false;
+    let mut above = false;
+    for k in 0..sc.steps {
+        #[allow(clippy::cast_precision_loss, reason = "step counts are far below 2^52")]
+        let t = k as f64 * ts;
+        let xdot = (x - x_prev) / ts;
+        let f_true = sc.surface.force(&x, &xdot);
+        let f_meas = sensor.measure(&f_true);
+        let fd = sc.f_d_at(t);
+        let input = StepInput { f_ext: f_meas, x, r_ee: sc.r_ee, f_d: fd * n, x_r: sc.x_r_at(t) };
+        let (v0, t0, xc0) = (ctl.storage(), ctl.tank(), ctl.x_c());
+        let out = ctl.step(&input);
+        tr.audit.record(v0, ctl.storage(), t0, ctl.tank(), (out.x_c - xc0).dot(&f_meas));
+        let fn_true = f_true.dot(&n);
+        if fn_true > f_contact {
+            touched = true;
+            above = true;
+        } else if above && touched {
+            tr.contact_losses += 1;
+            above = false;
+        }
+        tr.t.push(t);
+        tr.f_d.push(fd);
+        tr.f_true.push(fn_true);
+        tr.f_meas.push(f_meas.dot(&n));
+        tr.x.push(x.dot(&n));
+        tr.x_c.push(out.x_c.dot(&n));
+        tr.out.push(out);
+        x_prev = x;
+        x = plant.step(out.x_c);
+    }
+    tr
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::test_values::{config, lookup, FAAC};
+    use crate::config::Mechanisms;
+
+    fn mean_tail(v: &[f64], n: usize) -> f64 {
+        v[v.len() - n..].iter().sum::<f64>() / n as f64
+    }
+
+    #[test]
+    fn faac_tracks_the_desired_force_and_stays_passive() {
+        // The contact-axis time constant is about λ_D,3/k_e (6 s at 1e3 N/m), so tracking is
+        // checked on the stiffer surfaces only; passivity on all.
+        for k_e in [1e3, 1e4, 1e5, 1e6] {
+            let sc = Scenario::flat(2000, k_e, 2e-3, vec![(0.0, 20.0)], SensingCase::Ideal, 1);
+            let tr = simulate(&config("faac"), &sc);
+            let f = mean_tail(&tr.f_true, 100);
+            eprintln!(
+                "k_e {k_e}: f {f:.3} max {:.2} losses {} tank {:.3} lm {:.2} ls {:.2} r {:.2} audit {:?}",
+                tr.f_true.iter().cloned().fold(0.0, f64::max),
+                tr.contact_losses,
+                tr.out.last().unwrap().tank,
+                tr.out.last().unwrap().lambda_m3,
+                tr.out.last().unwrap().lambda_s,
+                tr.out.last().unwrap().r_md,
+                tr.audit
+            );
+            if k_e >= 1e4 {
+                assert!((f - 20.0).abs() < 0.5, "k_e {k_e}: {f}");
+            }
+            assert!(tr.audit.passive(), "{:?}", tr.audit);
+        }
+    }
+
+    #[test]
+    fn same_seed_same_trace() {
+        let sc = Scenario::flat(600, 3e4, 1e-3, vec![(0.0, 20.0), (0.8, 0.0)], SensingCase::Filtered, 42);
+        let a = simulate(&config("faac"), &sc);
+        let b = simulate(&config("faac"), &sc);
+        assert_eq!(a, b);
+        let c = simulate(&config("faac"), &Scenario { seed: 43, ..sc });
+        assert_ne!(a.f_meas, c.f_meas);
+    }
+
+    /// §3.1: with admittance stiffness k_d > 0 the steady-state force error is −A k_d/(k_d + k_e),
+    /// Eq. (13); with k_d = 0 it vanishes. Ideal plant tracking (the inner loop has unity DC gain).
+    #[test]
+    fn scalar_steady_state_error_eq_13() {
+        for (k_d, k_e) in [(5000.0, 10000.0), (2000.0, 1e5), (0.0, 10000.0), (0.0, 1e5)] {
+            let cfg = ControllerConfig::new(
+                "scalar",
+                None,
+                None,
+                None,
+                Mechanisms { tank: false, recovery: false, stiffness_adaptation: false },
+                &|n| (n == "lambda_k3").then_some(k_d),
+                &|n| lookup(FAAC, n),
+            )
+            .unwrap();
+            let mut sc = Scenario::flat(6000, k_e, 0.0, vec![(0.0, 20.0)], SensingCase::Ideal, 0);
+            // Reference on the surface (x_r = 0 of Eq. 7), contact at the start.
+            sc.start = Vector3::zeros();
+            sc.x_r = Vector3::zeros();
+            let tr = simulate(&cfg, &sc);
+            let err = mean_tail(&tr.f_true, 50) - 20.0;
+            let want = -20.0 * k_d / (k_d + k_e);
+            assert!((err - want).abs() < 1e-3, "k_d {k_d} k_e {k_e}: {err} vs {want}");
+        }
+    }
+
+    #[test]
+    fn aac_adapts_stiffness_to_the_force_and_release_lifts_off() {
+        let sc = Scenario::flat(1900, 1e4, 1e-3, vec![(0.0, 20.0), (4.0, 0.0)], SensingCase::Ideal, 0);
+        let tr = simulate(&config("aac1"), &sc);
+        let f = mean_tail(&tr.f_true, 100);
+        assert!((f - 20.0).abs() < 0.5, "{f}");
+        // K* = F_d k_e/(k_e Δ_r − F_d) = 20·1e4/(500 − 20) on a flat surface (docs/runtime.md, "AAC"),
+        // with Δ_r measured from x_r, 1 mm above the surface.
+        let k_star = 20.0 * 1e4 / (1e4 * (0.05 - 1e-3) - 20.0);
+        let k = tr.out.last().unwrap().lambda_k3;
+        assert!((k - k_star).abs() / k_star < 0.02, "{k} vs {k_star}");
+        assert_eq!(tr.contact_losses, 0);
+
+        let sc = Scenario::flat(3000, 1e5, 1e-3, vec![(0.0, 20.0), (3.0, 0.0)], SensingCase::Ideal, 0);
+        assert_eq!(sc.steps as f64 * 0.002, 6.0);
+        let tr = simulate(&config("faac"), &sc);
+        assert_eq!(tr.contact_losses, 1, "the release at 3 s (of 6) lifts the tool off once");
+        assert!(tr.f_true.last().unwrap().abs() < 1e-12, "unilateral contact: no force after lift-off");
+    }
+}
