@@ -1,0 +1,198 @@
+//! Lowering: [`ast::File`] to [`ir::Program`], with every check of the language.
+//!
+//! Every check runs and every finding is collected; a program is produced only when no error
+//! was found. Checks that depend on a part that failed are skipped, so one fault gives one
+//! error, not a cascade.
+//!
+//! Semantics decided here:
+//! - Declaration order does not matter (a map may derive from one declared later, a variant
+//!   from a later parent); the scale is read first.
+//! - A derived map copies its base (signature, table, settings) and replaces the cells its
+//!   `rule` lines name and the settings it writes.
+//! - A variant starts from its parent's resolved state (a root variant: no blocks, every map
+//!   slot and mechanism off, nothing fixed) and applies its statements: `use` replaces the list
+//!   of blocks; a slot, switch, `fixed NAME` or `set NAME` replaces the inherited one.
+//! - A schema parameter comes from a `set` (the nearest in the chain), else from exactly one of
+//!   the used blocks; defined in two used blocks is an error.
+//! - Cross checks run on the flattened values; `fixed` values replace adaptation and are not
+//!   checked against the adaptive ranges.
+
+mod checks;
+mod derive;
+mod maps;
+mod names;
+mod params;
+mod tables;
+#[cfg(test)]
+mod tests;
+mod variables;
+mod variants;
+
+use crate::ast::{self, Ident, Span};
+use crate::diag::Diagnostic;
+use crate::ir::{self, MapId, ParamValue, TermId};
+use crate::schema::Dim;
+use crate::units::{self, SiUnit};
+
+pub use checks::uncovered_point;
+pub use variables::uniform_partition;
+
+/// Longest chain of derived maps or variants (`a : b : c ...`) followed; longer chains are
+/// reported, which also bounds the recursion of their resolution.
+pub const MAX_DERIVATION_DEPTH: usize = 64;
+
+/// Largest sample count accepted for `centroid samples N` / `centroid midpoint N`.
+pub const MAX_SAMPLES: f64 = 1_000_000.0;
+
+/// Lowers a parsed file; returns the program (if no error) and every diagnostic.
+pub fn lower(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
+    let mut lw = Lowerer::default();
+    lw.scale(file);
+    lw.variables(file);
+    lw.maps(file);
+    lw.post_map_checks();
+    lw.params(file);
+    lw.variants(file);
+    let diags = dedupe(lw.diags);
+    let failed = diags.iter().any(Diagnostic::is_error);
+    let program = if failed {
+        None
+    } else {
+        Some(ir::Program {
+            scale: lw.scale,
+            variables: lw.vars.into_iter().map(|v| v.var).collect(),
+            maps: lw.maps.into_iter().filter_map(|m| m.lowered).collect(),
+            param_blocks: lw.blocks.into_iter().map(|b| b.block).collect(),
+            variants: lw.variants.into_iter().filter_map(|v| v.lowered).collect(),
+        })
+    };
+    (program, diags)
+}
+
+/// Drops repeated diagnostics (same code, span and message), e.g. a cross check failing in
+/// several variants that use the same blocks.
+fn dedupe(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let mut seen = std::collections::HashSet::new();
+    diags.into_iter().filter(|d| seen.insert((d.code, d.span.clone(), d.message.clone()))).collect()
+}
+
+/// A variable with what lowering knows about it.
+struct VarInfo {
+    var: ir::Variable,
+    /// Dimension of the unit; `None` if the unit was invalid (dimension checks are skipped).
+    dim: Option<Dim>,
+    /// SI factor of the unit (to print points in the author's unit).
+    factor: f64,
+    /// False if the universe or the terms are broken (checks on maps reading it are skipped).
+    ok: bool,
+    /// Terms whose support misses the universe, with the span of their definition.
+    outside_terms: Vec<(TermId, Span)>,
+    name_span: Span,
+}
+
+/// A map during lowering.
+struct MapInfo {
+    name: Ident,
+    /// The fully built map, once every check on it passed.
+    lowered: Option<ir::Map>,
+    /// Where each rule (signature order) is written.
+    cell_spans: Vec<Option<Span>>,
+    /// Span of the `outside` setting, if written.
+    outside_span: Option<Span>,
+}
+
+struct BlockInfo {
+    block: ir::ParamBlock,
+    /// Entry spans, parallel to `block.entries`.
+    spans: Vec<Span>,
+    name_span: Span,
+    /// Names of entries that failed their checks (already reported).
+    failed: Vec<String>,
+}
+
+/// Resolved state of a variant (inheritance applied).
+#[derive(Clone, Default)]
+struct VState {
+    uses: Vec<(usize, Span)>,
+    use_span: Option<Span>,
+    slots: [Option<MapId>; 3],
+    mechanisms: [bool; 3],
+    fixed: Vec<(String, f64)>,
+    sets: Vec<(String, ParamValue, Span)>,
+}
+
+struct VariantInfo {
+    state: Option<VState>,
+    lowered: Option<ir::Variant>,
+}
+
+#[derive(Default)]
+struct Lowerer {
+    diags: Vec<Diagnostic>,
+    scale: Vec<String>,
+    scale_ok: bool,
+    vars: Vec<VarInfo>,
+    maps: Vec<MapInfo>,
+    blocks: Vec<BlockInfo>,
+    variants: Vec<VariantInfo>,
+}
+
+fn fmt_num(x: f64) -> String {
+    format!("{x}")
+}
+
+/// A hint listing the declared names of a kind (`map`, `variant`, ...).
+fn near_names<'a>(kind: &str, candidates: impl Iterator<Item = &'a str>) -> String {
+    let all: Vec<&str> = candidates.collect();
+    if all.is_empty() {
+        format!("no {kind} is declared")
+    } else {
+        format!("declared {kind}s: {}", all.join(", "))
+    }
+}
+
+impl Lowerer {
+    fn err(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    fn finite(&mut self, n: &ast::Number) -> Option<f64> {
+        if n.value.is_finite() {
+            Some(n.value)
+        } else {
+            let d = Diagnostic::error(
+                "non-finite-number",
+                format!("`{}` is not a finite number", n.text),
+                n.span.clone(),
+                "not finite",
+            )
+            .with_hint(
+                "write a finite decimal number such as `2.5` or `1e-6` (magnitude below about 1.8e308)",
+            );
+            self.err(d);
+            None
+        }
+    }
+
+    fn unit(&mut self, u: Option<&ast::Unit>) -> Option<SiUnit> {
+        let Some(u) = u else { return Some(SiUnit::ONE) };
+        match units::eval(&u.expr) {
+            Ok(si) => Some(si),
+            Err(e) => {
+                let (code, hint) = match &e {
+                    units::UnitError::Unknown(..) => (
+                        "unknown-unit",
+                        format!(
+                            "known units: {} (combine with `*`, `·`, `/`, `^`)",
+                            units::UNITS.iter().map(|u| u.0).collect::<Vec<_>>().join(", ")
+                        ),
+                    ),
+                    units::UnitError::Overflow(_) => ("unit-overflow", "use a smaller power".to_string()),
+                };
+                let d = Diagnostic::error(code, e.to_string(), e.span(), "in this unit").with_hint(hint);
+                self.err(d);
+                None
+            }
+        }
+    }
+}
