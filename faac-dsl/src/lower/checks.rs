@@ -1,8 +1,8 @@
 //! Checks that need every map: terms outside their universe, `outside extend` without a
 //! default, rules that never fire, and coverage of the input space.
 
-use super::{fmt_num, Lowerer};
-use crate::diag::Diagnostic;
+use super::error::CheckError;
+use super::Lowerer;
 use crate::ir::{self, OutOfRange, Role, Triangle, VarId};
 
 impl Lowerer {
@@ -26,10 +26,12 @@ impl Lowerer {
                     );
                 if !allowed {
                     let term = self.scale.get(*t).cloned().unwrap_or_default();
-                    outside_errors.push(
-                        Diagnostic::error("term-outside-universe", format!("term `{term}` of `{}` has no support inside [{}, {}]", v.var.name, fmt_num(v.var.lo / v.factor), fmt_num(v.var.hi / v.factor)), span.clone(), "outside the universe")
-                            .with_hint("move the triangle so that it overlaps the universe; only an input read by an `outside extend` map may have terms outside it"),
-                    );
+                    outside_errors.push(CheckError::TermOutsideUniverse {
+                        term,
+                        variable: v.var.name.clone(),
+                        universe: [v.var.lo / v.factor, v.var.hi / v.factor],
+                        span: span.clone(),
+                    });
                 }
             }
         }
@@ -41,21 +43,18 @@ impl Lowerer {
             .map(|(i, _)| i)
             .filter(|i| !extended.contains(i) || self.vars[*i].var.role == Role::Output)
             .collect();
-        self.diags.extend(outside_errors);
+        for e in outside_errors {
+            self.report(e);
+        }
         let n = self.scale.len();
         let mut found = Vec::new();
         for m in &self.maps {
             let Some(map) = &m.lowered else { continue };
             if map.out_of_range == OutOfRange::Extend && map.default.is_none() {
-                found.push(
-                    Diagnostic::error(
-                        "extend-without-default",
-                        format!("map `{}` uses `outside extend` but declares no default", map.name),
-                        m.outside_span.clone().unwrap_or(m.name.span.clone()),
-                        "needs a `default`",
-                    )
-                    .with_hint("far outside the universe no rule fires; add `default VALUE` for that case"),
-                );
+                found.push(CheckError::ExtendWithoutDefault {
+                    map: map.name.clone(),
+                    span: m.outside_span.clone().unwrap_or(m.name.span.clone()),
+                });
                 continue;
             }
             if map.inputs.iter().chain([&map.output]).any(|v| outside_failed.contains(v)) {
@@ -76,24 +75,28 @@ impl Lowerer {
                     if let Some((v, t)) = dead {
                         let var = &self.vars[v];
                         let span = m.cell_spans.get(k).cloned().flatten().unwrap_or(m.name.span.clone());
-                        found.push(
-                            Diagnostic::warning("rule-never-fires", format!("rule can never fire: `{}` is clamped to its universe, where `{}` is zero", var.var.name, self.scale.get(t).cloned().unwrap_or_default()), span, "never fires")
-                                .with_hint("this map clamps its inputs; the term is only reachable by `outside extend` maps"),
-                        );
+                        found.push(CheckError::RuleNeverFires {
+                            variable: var.var.name.clone(),
+                            term: self.scale.get(t).cloned().unwrap_or_default(),
+                            span,
+                        });
                     }
                 }
             }
             if map.default.is_none() {
                 let (v0, v1) = (&self.vars[map.inputs[0]], &self.vars[map.inputs[1]]);
                 if let Some((x0, x1)) = uncovered_point(map, &v0.var, &v1.var, n) {
-                    found.push(
-                        Diagnostic::error("uncovered-input", format!("no rule of map `{}` fires at {} = {}, {} = {}", map.name, v0.var.name, fmt_num(x0 / v0.factor), v1.var.name, fmt_num(x1 / v1.factor)), m.name.span.clone(), "input space not covered")
-                            .with_hint("fill the empty cells (`-`) around that point, or declare `default VALUE` for where no rule fires"),
-                    );
+                    found.push(CheckError::UncoveredInput {
+                        map: map.name.clone(),
+                        at: [(v0.var.name.clone(), x0 / v0.factor), (v1.var.name.clone(), x1 / v1.factor)],
+                        span: m.name.span.clone(),
+                    });
                 }
             }
         }
-        self.diags.extend(found);
+        for e in found {
+            self.report(e);
+        }
     }
 }
 

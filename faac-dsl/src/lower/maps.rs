@@ -2,12 +2,14 @@
 
 use std::collections::HashMap;
 
-use super::derive::{Visit, MAP_DERIVATION};
+use super::derive::Visit;
+use super::error::{Declared, Derived, Duplicated, LowerError, MapError, NameKind, Quantity, ValueError};
 use super::{Lowerer, MapInfo, MAX_SAMPLES};
 use crate::ast::{self, Cell, Ident, MapHead, MapItem, Span};
-use crate::diag::Diagnostic;
 use crate::ir::{self, Defuzz, Op, OutOfRange, Role, TermId, VarId};
-use crate::units;
+
+/// The out-of-range policies by name (`outside clamp`, `outside extend`).
+const POLICIES: [(&str, OutOfRange); 2] = [("clamp", OutOfRange::Clamp), ("extend", OutOfRange::Extend)];
 
 impl Lowerer {
     pub(super) fn maps(&mut self, file: &ast::File) {
@@ -24,16 +26,8 @@ impl Lowerer {
         let mut kept: Vec<&ast::MapDecl> = Vec::new();
         for m in decls {
             if let Some(&j) = index.get(&m.name.name) {
-                let prev = kept[j].name.span.clone();
-                let d = Diagnostic::error(
-                    "duplicate-map",
-                    format!("map `{}` is declared twice", m.name.name),
-                    m.name.span.clone(),
-                    "second declaration",
-                )
-                .with_secondary(prev, "first declared here")
-                .with_hint("rename one of them");
-                self.err(d);
+                let what = Duplicated::Declaration { kind: Declared::Map, name: m.name.name.clone() };
+                self.duplicate(what, &kept[j].name.span, &m.name.span);
                 continue;
             }
             index.insert(m.name.name.clone(), kept.len());
@@ -63,18 +57,16 @@ impl Lowerer {
         stack: &mut Vec<usize>,
     ) -> bool {
         let Some(decl) = decls.get(i).copied() else { return false };
-        self.resolve_node(i, &decl.name, &MAP_DERIVATION, state, stack, |this, state, stack| {
-            match &decl.head {
-                MapHead::Sig { inputs, output } => this.base_map(i, decl, inputs, output),
-                MapHead::Base(base) => {
-                    let name_of = |k: usize| decls.get(k).map(|m| m.name.name.clone());
-                    let found = index.get(&base.name).copied();
-                    match this.find_base(&MAP_DERIVATION, base, found, state, stack, decls.len(), name_of) {
-                        Some(j) => {
-                            this.resolve_map(j, decls, index, state, stack) && this.derived_map(i, j, decl)
-                        }
-                        None => false,
+        self.resolve_node(i, &decl.name, Derived::Map, state, stack, |this, state, stack| match &decl.head {
+            MapHead::Sig { inputs, output } => this.base_map(i, decl, inputs, output),
+            MapHead::Base(base) => {
+                let name_of = |k: usize| decls.get(k).map(|m| m.name.name.clone());
+                let found = index.get(&base.name).copied();
+                match this.find_base(Derived::Map, base, found, state, stack, decls.len(), name_of) {
+                    Some(j) => {
+                        this.resolve_map(j, decls, index, state, stack) && this.derived_map(i, j, decl)
                     }
+                    None => false,
                 }
             }
         })
@@ -92,14 +84,8 @@ impl Lowerer {
         let out = self.var_lookup(output, Role::Output);
         let mut ok = in0.is_some() && in1.is_some() && out.is_some();
         if in0.is_some() && in0 == in1 {
-            let d = Diagnostic::error(
-                "same-input-twice",
-                format!("map `{}` reads `{}` twice", decl.name.name, inputs[0].name),
-                inputs[1].span.clone(),
-                "same input again",
-            )
-            .with_hint("a map has two distinct inputs");
-            self.err(d);
+            let (map, input) = (decl.name.name.clone(), inputs[0].name.clone());
+            self.report(MapError::SignatureInputTwice { map, input, span: inputs[1].span.clone() });
             ok = false;
         }
         let n = self.scale.len();
@@ -124,27 +110,19 @@ impl Lowerer {
             .collect();
         match tables.as_slice() {
             [] => {
-                let d = Diagnostic::error(
-                    "missing-rules",
-                    format!("map `{}` has no rule table", decl.name.name),
-                    decl.name.span.clone(),
-                    "no `rules` table",
-                )
-                .with_hint("add `rules ROWS \\ COLUMNS { ... }` with one row per term");
-                self.err(d);
+                self.report(MapError::MissingRules {
+                    map: decl.name.name.clone(),
+                    span: decl.name.span.clone(),
+                });
                 ok = false;
             }
             [t, rest @ ..] => {
                 for extra in rest {
-                    let d = Diagnostic::error(
-                        "duplicate-setting",
-                        format!("map `{}` has two rule tables", decl.name.name),
-                        extra.span.clone(),
-                        "second table",
-                    )
-                    .with_secondary(t.span.clone(), "first table")
-                    .with_hint("merge them into one table");
-                    self.err(d);
+                    self.duplicate(
+                        Duplicated::RuleTable { map: decl.name.name.clone() },
+                        &t.span,
+                        &extra.span,
+                    );
                     ok = false;
                 }
                 let sig_ok = ok;
@@ -179,9 +157,10 @@ impl Lowerer {
         for item in &decl.items {
             match item {
                 MapItem::Rules(t) => {
-                    let d = Diagnostic::error("rules-in-derived-map", format!("derived map `{}` cannot have a rule table", decl.name.name), t.span.clone(), "table in a derived map")
-                        .with_hint("change single cells with `rule VAR is TERM and VAR is TERM -> TERM`, or declare a signature to write a new table");
-                    self.err(d);
+                    self.report(MapError::RulesInDerivedMap {
+                        map: decl.name.name.clone(),
+                        span: t.span.clone(),
+                    });
                     ok = false;
                 }
                 MapItem::Rule(r) => {
@@ -199,26 +178,18 @@ impl Lowerer {
                                     .iter()
                                     .filter_map(|&v| self.vars.get(v).map(|x| x.var.name.clone()))
                                     .collect();
-                                let d = Diagnostic::error(
-                                    "rule-variable-not-input",
-                                    format!("`{}` is not an input of map `{}`", var.name, decl.name.name),
-                                    var.span.clone(),
-                                    "not an input of this map",
-                                )
-                                .with_hint(format!("the inputs are {}", names.join(" and ")));
-                                self.err(d);
+                                self.report(MapError::RuleVariableNotInput {
+                                    variable: var.name.clone(),
+                                    map: decl.name.name.clone(),
+                                    inputs: names,
+                                    span: var.span.clone(),
+                                });
                                 ok = false;
                             }
                             Some(w) => {
                                 if k == 1 && pos[0].is_some_and(|(p, _)| p == w) {
-                                    let d = Diagnostic::error(
-                                        "same-input-twice",
-                                        format!("the rule names `{}` twice", var.name),
-                                        var.span.clone(),
-                                        "same input again",
-                                    )
-                                    .with_hint("name each of the map's two inputs once");
-                                    self.err(d);
+                                    let input = var.name.clone();
+                                    self.report(MapError::RuleInputTwice { input, span: var.span.clone() });
                                     ok = false;
                                 } else if let Some(t) = t {
                                     pos[k] = Some((w, t));
@@ -243,15 +214,8 @@ impl Lowerer {
                         let (i0, i1) = if w0 == 0 { (t0, t1) } else { (t1, t0) };
                         let idx = i0 * n + i1;
                         if let Some((_, prev)) = seen.iter().find(|(s, _)| *s == idx) {
-                            let d = Diagnostic::error(
-                                "duplicate-rule",
-                                "this rule is overridden twice",
-                                r.span.clone(),
-                                "second override",
-                            )
-                            .with_secondary(prev.clone(), "first override")
-                            .with_hint("keep one of the two");
-                            self.err(d);
+                            let first = prev.clone();
+                            self.duplicate(Duplicated::RuleOverride, &first, &r.span);
                             ok = false;
                             continue;
                         }
@@ -297,9 +261,7 @@ impl Lowerer {
                 MapItem::Default(_, span) => ("default", span.clone()),
                 MapItem::Rule(r) => {
                     if !derived {
-                        let d = Diagnostic::error("rule-in-base-map", "a single-rule override in a map with its own table", r.span.clone(), "override outside a derived map")
-                            .with_hint("write the consequent in the table, or derive a map with `map NAME : BASE { rule ... }`");
-                        self.err(d);
+                        self.report(MapError::RuleInBaseMap { span: r.span.clone() });
                         ok = false;
                     }
                     continue;
@@ -307,15 +269,8 @@ impl Lowerer {
                 MapItem::Rules(_) => continue,
             };
             if let Some((_, prev)) = seen.iter().find(|(k, _)| *k == key) {
-                let d = Diagnostic::error(
-                    "duplicate-setting",
-                    format!("`{key}` is set twice in map `{}`", decl.name.name),
-                    span.clone(),
-                    "second setting",
-                )
-                .with_secondary(prev.clone(), "first setting")
-                .with_hint("keep one of the two");
-                self.err(d);
+                let first = prev.clone();
+                self.duplicate(Duplicated::MapSetting { key, map: decl.name.name.clone() }, &first, &span);
                 ok = false;
                 continue;
             }
@@ -327,9 +282,8 @@ impl Lowerer {
                         _ => ("min", Op::Min),
                     };
                     if value.name != want {
-                        let d = Diagnostic::error("unsupported-operator", format!("`{key} {}` is not supported", value.name), value.span.clone(), format!("only `{want}` is supported"))
-                            .with_hint(format!("Mamdani inference: `and min`, `implication min`, `aggregation max`; write `{key} {want}`"));
-                        self.err(d);
+                        let (found, span) = (value.name.clone(), value.span.clone());
+                        self.report(MapError::UnsupportedOperator { key, found, want, span });
                         ok = false;
                     }
                     match kind {
@@ -350,18 +304,14 @@ impl Lowerer {
                     },
                 },
                 MapItem::Outside(p, span) => {
-                    match p.name.as_str() {
-                        "clamp" => map.out_of_range = OutOfRange::Clamp,
-                        "extend" => map.out_of_range = OutOfRange::Extend,
-                        _ => {
-                            let d = Diagnostic::error(
-                                "unknown-policy",
-                                format!("unknown out-of-range policy `{}`", p.name),
-                                p.span.clone(),
-                                "not a policy",
-                            )
-                            .with_hint("write `outside clamp` or `outside extend`");
-                            self.err(d);
+                    match POLICIES.iter().find(|(name, _)| *name == p.name) {
+                        Some(&(_, policy)) => map.out_of_range = policy,
+                        None => {
+                            self.unknown(
+                                NameKind::Policy,
+                                p,
+                                POLICIES.iter().map(|x| x.0.to_string()).collect(),
+                            );
                             ok = false;
                         }
                     }
@@ -377,9 +327,13 @@ impl Lowerer {
                             let want = out.and_then(|o| self.vars.get(o)).and_then(|o| o.dim);
                             if let Some(want) = want {
                                 if want != si.dim {
-                                    let d = Diagnostic::error("unit-mismatch", format!("the default must be {}, found {}", units::dim_name(want), units::dim_name(si.dim)), q.span.clone(), "wrong dimension")
-                                        .with_hint("the default is a value of the map's output variable, in a unit of its dimension");
-                                    self.err(d);
+                                    let (found, span) = (si.dim, q.span.clone());
+                                    self.report(LowerError::UnitMismatch {
+                                        of: Quantity::Default,
+                                        want,
+                                        found,
+                                        span,
+                                    });
                                     ok = false;
                                 }
                             }
@@ -401,16 +355,7 @@ impl Lowerer {
             // In range and whole, so the conversion is exact.
             Some(v as u32)
         } else {
-            let d = Diagnostic::error(
-                "bad-sample-count",
-                format!("`{}` is not a valid number of points", n.text),
-                n.span.clone(),
-                format!("needs a whole number in [{min}, {MAX_SAMPLES}]"),
-            )
-            .with_hint(format!(
-                "the sampled centroids need at least {min} point(s), e.g. `centroid samples 101`"
-            ));
-            self.err(d);
+            self.report(ValueError::SampleCount { text: n.text.clone(), min, span: n.span.clone() });
             None
         }
     }

@@ -19,6 +19,7 @@
 
 mod checks;
 mod derive;
+mod error;
 mod maps;
 mod names;
 mod params;
@@ -33,6 +34,8 @@ use crate::diag::Diagnostic;
 use crate::ir::{self, MapId, ParamValue, TermId};
 use crate::schema::Dim;
 use crate::units::{self, SiUnit};
+
+use error::{Duplicated, LowerError, NameKind, ValueError};
 
 pub use checks::uncovered_point;
 pub use variables::uniform_partition;
@@ -137,60 +140,39 @@ struct Lowerer {
     variants: Vec<VariantInfo>,
 }
 
-fn fmt_num(x: f64) -> String {
-    format!("{x}")
-}
-
-/// A hint listing the declared names of a kind (`map`, `variant`, ...).
-fn near_names<'a>(kind: &str, candidates: impl Iterator<Item = &'a str>) -> String {
-    let all: Vec<&str> = candidates.collect();
-    if all.is_empty() {
-        format!("no {kind} is declared")
-    } else {
-        format!("declared {kind}s: {}", all.join(", "))
-    }
-}
-
 impl Lowerer {
-    fn err(&mut self, d: Diagnostic) {
-        self.diags.push(d);
+    /// Records a finding.
+    fn report(&mut self, e: impl Into<LowerError>) {
+        self.diags.push(Diagnostic::from(e.into()));
     }
 
+    /// Records something declared or written twice.
+    fn duplicate(&mut self, what: Duplicated, first: &Span, second: &Span) {
+        self.report(LowerError::Duplicate { what, first: first.clone(), second: second.clone() });
+    }
+
+    /// Records a name that matches none of the `known` names of its kind.
+    fn unknown(&mut self, what: NameKind, id: &Ident, known: Vec<String>) {
+        self.report(LowerError::Unknown { what, name: id.name.clone(), span: id.span.clone(), known });
+    }
+
+    /// The value of a literal, if finite.
     fn finite(&mut self, n: &ast::Number) -> Option<f64> {
         if n.value.is_finite() {
             Some(n.value)
         } else {
-            let d = Diagnostic::error(
-                "non-finite-number",
-                format!("`{}` is not a finite number", n.text),
-                n.span.clone(),
-                "not finite",
-            )
-            .with_hint(
-                "write a finite decimal number such as `2.5` or `1e-6` (magnitude below about 1.8e308)",
-            );
-            self.err(d);
+            self.report(ValueError::NonFinite { text: n.text.clone(), span: n.span.clone() });
             None
         }
     }
 
+    /// The SI factor and dimension of a unit (a plain number if none is written).
     fn unit(&mut self, u: Option<&ast::Unit>) -> Option<SiUnit> {
         let Some(u) = u else { return Some(SiUnit::ONE) };
         match units::eval(&u.expr) {
             Ok(si) => Some(si),
             Err(e) => {
-                let (code, hint) = match &e {
-                    units::UnitError::Unknown(..) => (
-                        "unknown-unit",
-                        format!(
-                            "known units: {} (combine with `*`, `·`, `/`, `^`)",
-                            units::UNITS.iter().map(|u| u.0).collect::<Vec<_>>().join(", ")
-                        ),
-                    ),
-                    units::UnitError::Overflow(_) => ("unit-overflow", "use a smaller power".to_string()),
-                };
-                let d = Diagnostic::error(code, e.to_string(), e.span(), "in this unit").with_hint(hint);
-                self.err(d);
+                self.report(LowerError::Unit(e));
                 None
             }
         }

@@ -1,8 +1,8 @@
 //! Rule tables: labels, header and row order, shape, cells and jumps between neighbours.
 
+use super::error::{Axis, Direction, Duplicated, TableError};
 use super::Lowerer;
 use crate::ast::{self, Cell, Ident, Span};
-use crate::diag::Diagnostic;
 use crate::ir::{self, TermId};
 
 impl Lowerer {
@@ -22,32 +22,21 @@ impl Lowerer {
         let (rp, cp) = (pos(&t.rows_var), pos(&t.cols_var));
         for (label, p) in [(&t.rows_var, rp), (&t.cols_var, cp)] {
             if p.is_none() && sig_ok {
-                let d = Diagnostic::error(
-                    "table-label-not-input",
-                    format!(
-                        "the table is labelled with `{}`, which is not an input of map `{}`",
-                        label.name, map.name
-                    ),
-                    label.span.clone(),
-                    "not an input of this map",
-                )
-                .with_hint(format!(
-                    "label rows and columns with the map's inputs, e.g. `rules {} \\ {}`",
-                    inputs[1].name, inputs[0].name
-                ));
-                self.err(d);
+                self.report(TableError::LabelNotInput {
+                    label: label.name.clone(),
+                    map: map.name.clone(),
+                    inputs: [inputs[0].name.clone(), inputs[1].name.clone()],
+                    span: label.span.clone(),
+                });
                 ok = false;
             }
         }
         if rp.is_some() && rp == cp && sig_ok {
-            let d = Diagnostic::error(
-                "table-same-labels",
-                format!("rows and columns are both labelled `{}`", t.rows_var.name),
-                t.cols_var.span.clone(),
-                "same variable again",
-            )
-            .with_hint(format!("one axis is `{}`, the other `{}`", inputs[0].name, inputs[1].name));
-            self.err(d);
+            self.report(TableError::SameLabels {
+                label: t.rows_var.name.clone(),
+                inputs: [inputs[0].name.clone(), inputs[1].name.clone()],
+                span: t.cols_var.span.clone(),
+            });
             ok = false;
         }
         map.rows_input = rp.unwrap_or(0);
@@ -55,33 +44,26 @@ impl Lowerer {
             return false;
         }
         // Header.
-        let header_ok = self.axis(&t.header, t.header_span.clone(), "column");
+        let header_ok = self.axis(&t.header, t.header_span.clone(), Axis::Column);
         let row_labels: Vec<Ident> = t.rows.iter().map(|r| r.label.clone()).collect();
         let rows_span = match (t.rows.first(), t.rows.last()) {
             (Some(f), Some(l)) => f.span.start..l.span.end,
             _ => t.span.clone(),
         };
-        let rows_ok = self.axis(&row_labels, rows_span, "row");
+        let rows_ok = self.axis(&row_labels, rows_span, Axis::Row);
         let n = self.scale.len();
         // Cells.
         let mut written: Vec<Vec<Option<(TermId, Span)>>> = Vec::new();
         let mut cells_ok = true;
         for row in &t.rows {
             if row.cells.len() != t.header.len() {
-                let d = Diagnostic::error(
-                    "table-shape",
-                    format!(
-                        "row `{}` has {} cell(s), the header has {} column(s)",
-                        row.label.name,
-                        row.cells.len(),
-                        t.header.len()
-                    ),
-                    row.span.clone(),
-                    "wrong number of cells",
-                )
-                .with_secondary(t.header_span.clone(), "columns")
-                .with_hint("write one cell per column: a term, or `-` for no rule");
-                self.err(d);
+                self.report(TableError::Shape {
+                    row: row.label.name.clone(),
+                    cells: row.cells.len(),
+                    columns: t.header.len(),
+                    span: row.span.clone(),
+                    header: t.header_span.clone(),
+                });
                 cells_ok = false;
             }
             let mut cells = Vec::new();
@@ -116,7 +98,7 @@ impl Lowerer {
     }
 
     /// Checks that an axis (header row or row labels) lists the scale exactly, in order.
-    pub(super) fn axis(&mut self, labels: &[Ident], span: Span, what: &str) -> bool {
+    pub(super) fn axis(&mut self, labels: &[Ident], span: Span, axis: Axis) -> bool {
         let mut ok = true;
         let mut ids: Vec<(TermId, &Ident)> = Vec::new();
         for l in labels {
@@ -124,18 +106,10 @@ impl Lowerer {
                 None => ok = false,
                 Some(k) => {
                     if let Some((_, prev)) = ids.iter().find(|(x, _)| *x == k) {
-                        let d = Diagnostic::error(
-                            "duplicate-term",
-                            format!("{what} `{}` appears twice", l.name),
-                            l.span.clone(),
-                            "second time",
-                        )
-                        .with_secondary(prev.span.clone(), "first time")
-                        .with_hint(format!(
-                            "the {what}s are the scale terms, each once, in order: {}",
-                            self.scale.join(" ")
-                        ));
-                        self.err(d);
+                        let what =
+                            Duplicated::AxisTerm { axis, term: l.name.clone(), scale: self.scale.clone() };
+                        let first = prev.span.clone();
+                        self.duplicate(what, &first, &l.span);
                         ok = false;
                     } else {
                         ids.push((k, l));
@@ -154,28 +128,17 @@ impl Lowerer {
             .map(|(_, t)| t.clone())
             .collect();
         if !missing.is_empty() {
-            let d = Diagnostic::error(
-                "missing-term",
-                format!("the table has no {what} for {}", missing.join(", ")),
-                span,
-                format!("incomplete {what}s"),
-            )
-            .with_hint(format!(
-                "the {what}s are the scale terms, each once, in order: {}",
-                self.scale.join(" ")
-            ));
-            self.err(d);
+            self.report(TableError::AxisMissing { axis, missing, scale: self.scale.clone(), span });
             return false;
         }
         if let Some(w) = ids.windows(2).find(|w| w[0].0 > w[1].0) {
-            let d = Diagnostic::error(
-                "header-order",
-                format!("{what} `{}` comes after `{}`, against the scale order", w[1].1.name, w[0].1.name),
-                w[1].1.span.clone(),
-                "out of order",
-            )
-            .with_hint(format!("write the {what}s in scale order: {}", self.scale.join(" ")));
-            self.err(d);
+            self.report(TableError::AxisOrder {
+                axis,
+                term: w[1].1.name.clone(),
+                after: w[0].1.name.clone(),
+                scale: self.scale.clone(),
+                span: w[1].1.span.clone(),
+            });
             return false;
         }
         true
@@ -188,7 +151,7 @@ impl Lowerer {
             for (c, cell) in row.iter().enumerate() {
                 let right = row.get(c + 1).and_then(|x| x.as_ref());
                 let below = written.get(r + 1).and_then(|x| x.get(c)).and_then(|x| x.as_ref());
-                for (other, dir) in [(right, "horizontally"), (below, "vertically")] {
+                for (other, dir) in [(right, Direction::Horizontally), (below, Direction::Vertically)] {
                     if let (Some((k0, s0)), Some((k1, s1))) = (cell, other) {
                         if k0.abs_diff(*k1) > 2 {
                             found.push((s0.clone(), s1.clone(), *k0, *k1, dir));
@@ -197,15 +160,12 @@ impl Lowerer {
                 }
             }
         }
-        for (s0, s1, k0, k1, dir) in found {
-            let (t0, t1) = (
+        for (first, second, k0, k1, direction) in found {
+            let (from, to) = (
                 self.scale.get(k0).cloned().unwrap_or_default(),
                 self.scale.get(k1).cloned().unwrap_or_default(),
             );
-            let d = Diagnostic::warning("rule-jump", format!("neighbouring rules jump from {t0} to {t1} ({dir}, {} terms)", k0.abs_diff(k1)), s1, format!("{t1} next to {t0}"))
-                .with_secondary(s0, "neighbour")
-                .with_hint("a jump of more than two terms between neighbouring cells makes the map's surface steep; check the table if this is not intended");
-            self.err(d);
+            self.report(TableError::Jump { from, to, direction, distance: k0.abs_diff(k1), first, second });
         }
     }
 }

@@ -1,8 +1,8 @@
 //! Variables: universes, units and the triangular terms of each input and output.
 
+use super::error::{Declared, Duplicated, UniverseFault, ValueError};
 use super::{Lowerer, VarInfo};
 use crate::ast::{self, Span, TermsDecl};
-use crate::diag::Diagnostic;
 use crate::ir::{self, Role, Triangle};
 
 impl Lowerer {
@@ -10,15 +10,9 @@ impl Lowerer {
         for item in &file.items {
             let ast::Item::Var(v) = item else { continue };
             if let Some(prev) = self.vars.iter().find(|p| p.var.name == v.name.name) {
-                let d = Diagnostic::error(
-                    "duplicate-variable",
-                    format!("variable `{}` is declared twice", v.name.name),
-                    v.name.span.clone(),
-                    "second declaration",
-                )
-                .with_secondary(prev.name_span.clone(), "first declared here")
-                .with_hint("rename one of them");
-                self.err(d);
+                let what = Duplicated::Declaration { kind: Declared::Variable, name: v.name.name.clone() };
+                let first = prev.name_span.clone();
+                self.duplicate(what, &first, &v.name.span);
                 continue;
             }
             let info = self.variable(v);
@@ -38,16 +32,15 @@ impl Lowerer {
         let mut ok = si.is_some() && lo.is_some() && hi.is_some();
         let (lo, hi) = (lo.unwrap_or(0.0) * factor, hi.unwrap_or(1.0) * factor);
         if ok && (lo >= hi || !lo.is_finite() || !hi.is_finite()) {
-            let (code, msg) = if lo == hi {
-                ("empty-universe", format!("the universe of `{}` is empty", v.name.name))
+            let fault = if lo == hi {
+                UniverseFault::Empty
             } else if lo > hi {
-                ("inverted-universe", format!("the universe of `{}` is inverted", v.name.name))
+                UniverseFault::Inverted
             } else {
-                ("non-finite-number", format!("the universe of `{}` overflows in SI units", v.name.name))
+                UniverseFault::Overflow
             };
-            let d = Diagnostic::error(code, msg, v.universe.span.clone(), "needs lo < hi")
-                .with_hint("write the universe as `[lo, hi]` with lo < hi");
-            self.err(d);
+            let (variable, span) = (v.name.name.clone(), v.universe.span.clone());
+            self.report(ValueError::Universe { variable, fault, span });
             ok = false;
         }
         let n = self.scale.len();
@@ -60,14 +53,8 @@ impl Lowerer {
                 if ok && self.scale_ok {
                     terms = uniform_partition(lo, hi, n);
                     if terms.iter().any(|t| !(t.a < t.b && t.b < t.c && t.a.is_finite() && t.c.is_finite())) {
-                        let d = Diagnostic::error(
-                            "non-finite-number",
-                            format!("the uniform terms of `{}` overflow", v.name.name),
-                            v.universe.span.clone(),
-                            "too large",
-                        )
-                        .with_hint("use a smaller universe");
-                        self.err(d);
+                        let (variable, span) = (v.name.name.clone(), v.universe.span.clone());
+                        self.report(ValueError::UniformOverflow { variable, span });
                         ok = false;
                     }
                 }
@@ -82,15 +69,12 @@ impl Lowerer {
                         continue;
                     };
                     if let Some(Some((_, prev))) = slots.get(id) {
-                        let d = Diagnostic::error(
-                            "duplicate-term",
-                            format!("term `{}` of `{}` is defined twice", def.name.name, v.name.name),
-                            def.span.clone(),
-                            "second definition",
-                        )
-                        .with_secondary(prev.clone(), "first definition")
-                        .with_hint("define each term once");
-                        self.err(d);
+                        let what = Duplicated::Triangle {
+                            term: def.name.name.clone(),
+                            variable: v.name.name.clone(),
+                        };
+                        let first = prev.clone();
+                        self.duplicate(what, &first, &def.span);
                         ok = false;
                         continue;
                     }
@@ -99,14 +83,8 @@ impl Lowerer {
                         continue;
                     };
                     if !(a < b && b < c) {
-                        let d = Diagnostic::error(
-                            "triangle-order",
-                            format!("triangle of `{}` needs a < b < c, found ({a}, {b}, {c})", def.name.name),
-                            def.span.clone(),
-                            "vertices out of order",
-                        )
-                        .with_hint("write the left foot, the peak and the right foot in increasing order");
-                        self.err(d);
+                        let (term, span) = (def.name.name.clone(), def.span.clone());
+                        self.report(ValueError::TriangleOrder { term, vertices: [a, b, c], span });
                         ok = false;
                         continue;
                     }
@@ -123,14 +101,8 @@ impl Lowerer {
                         .map(|(_, t)| t.clone())
                         .collect();
                     if !missing.is_empty() && ok {
-                        let d = Diagnostic::error(
-                            "missing-term",
-                            format!("`{}` defines no triangle for {}", v.name.name, missing.join(", ")),
-                            braces.clone(),
-                            "incomplete term list",
-                        )
-                        .with_hint("define one triangle per scale term, or write `uniform`");
-                        self.err(d);
+                        let (variable, span) = (v.name.name.clone(), braces.clone());
+                        self.report(ValueError::MissingTriangles { variable, missing, span });
                         ok = false;
                     }
                 }

@@ -1,12 +1,11 @@
 //! Variants: inheritance, statements, map slots, and the flattened parameter values.
 
-use super::derive::{Visit, VARIANT_DERIVATION};
-use super::{near_names, Lowerer, VState, VariantInfo};
+use super::derive::Visit;
+use super::error::{CrossError, Declared, Derived, Duplicated, NameKind, VariantError};
+use super::{Lowerer, VState, VariantInfo};
 use crate::ast::{self, Ident, Span, VariantStmt};
-use crate::diag::Diagnostic;
 use crate::ir::{self, MapId, ParamValue};
 use crate::schema::{self, Dim};
-use crate::units;
 
 impl Lowerer {
     pub(super) fn variants(&mut self, file: &ast::File) {
@@ -14,15 +13,8 @@ impl Lowerer {
         for item in &file.items {
             let ast::Item::Variant(v) = item else { continue };
             if let Some(prev) = decls.iter().find(|p| p.name.name == v.name.name) {
-                let d = Diagnostic::error(
-                    "duplicate-variant",
-                    format!("variant `{}` is declared twice", v.name.name),
-                    v.name.span.clone(),
-                    "second declaration",
-                )
-                .with_secondary(prev.name.span.clone(), "first declared here")
-                .with_hint("rename one of them");
-                self.err(d);
+                let what = Duplicated::Declaration { kind: Declared::Variant, name: v.name.name.clone() };
+                self.duplicate(what, &prev.name.span, &v.name.span);
                 continue;
             }
             decls.push(v);
@@ -43,13 +35,13 @@ impl Lowerer {
         stack: &mut Vec<usize>,
     ) -> bool {
         let Some(decl) = decls.get(i).copied() else { return false };
-        self.resolve_node(i, &decl.name, &VARIANT_DERIVATION, state, stack, |this, state, stack| {
+        self.resolve_node(i, &decl.name, Derived::Variant, state, stack, |this, state, stack| {
             let parent_state = match &decl.parent {
                 None => Some(VState::default()),
                 Some(p) => {
                     let name_of = |k: usize| decls.get(k).map(|d| d.name.name.clone());
                     let found = decls.iter().position(|d| d.name.name == p.name);
-                    match this.find_base(&VARIANT_DERIVATION, p, found, state, stack, decls.len(), name_of) {
+                    match this.find_base(Derived::Variant, p, found, state, stack, decls.len(), name_of) {
                         Some(j) if this.resolve_variant(j, decls, state, stack) => {
                             this.variants.get(j).and_then(|v| v.state.clone())
                         }
@@ -76,15 +68,9 @@ impl Lowerer {
                 VariantStmt::Set(k, ..) => format!("set {}", k.name),
             };
             if let Some((_, prev)) = seen.iter().find(|(k, _)| *k == key) {
-                let d = Diagnostic::error(
-                    "duplicate-setting",
-                    format!("`{key}` appears twice in variant `{}`", decl.name.name),
-                    stmt.span(),
-                    "second time",
-                )
-                .with_secondary(prev.clone(), "first time")
-                .with_hint("keep one of the two");
-                self.err(d);
+                let first = prev.clone();
+                let what = Duplicated::VariantStatement { key, variant: decl.name.name.clone() };
+                self.duplicate(what, &first, &stmt.span());
                 ok = false;
                 continue;
             }
@@ -95,31 +81,18 @@ impl Lowerer {
                     for n in names {
                         match self.blocks.iter().position(|b| b.block.name == n.name) {
                             None => {
-                                let hint = near_names(
-                                    "parameter block",
-                                    self.blocks.iter().map(|b| b.block.name.as_str()),
-                                );
-                                let d = Diagnostic::error(
-                                    "unknown-block",
-                                    format!("unknown parameter block `{}`", n.name),
-                                    n.span.clone(),
-                                    "no such block",
-                                )
-                                .with_hint(hint);
-                                self.err(d);
+                                let known = self.blocks.iter().map(|b| b.block.name.clone()).collect();
+                                self.unknown(NameKind::Block, n, known);
                                 ok = false;
                             }
                             Some(b) => {
                                 if let Some((_, prev)) = uses.iter().find(|(x, _)| *x == b) {
-                                    let d = Diagnostic::error(
-                                        "duplicate-use",
-                                        format!("block `{}` is used twice", n.name),
-                                        n.span.clone(),
-                                        "second time",
-                                    )
-                                    .with_secondary(prev.clone(), "first time")
-                                    .with_hint("list each block once");
-                                    self.err(d);
+                                    let first = prev.clone();
+                                    self.duplicate(
+                                        Duplicated::UsedBlock { block: n.name.clone() },
+                                        &first,
+                                        &n.span,
+                                    );
                                     ok = false;
                                 } else {
                                     uses.push((b, n.span.clone()));
@@ -136,15 +109,8 @@ impl Lowerer {
                         None => st.slots[k] = None,
                         Some(name) => match self.maps.iter().position(|m| m.name.name == name.name) {
                             None => {
-                                let hint = near_names("map", self.maps.iter().map(|m| m.name.name.as_str()));
-                                let d = Diagnostic::error(
-                                    "unknown-map",
-                                    format!("unknown map `{}`", name.name),
-                                    name.span.clone(),
-                                    "no such map",
-                                )
-                                .with_hint(hint);
-                                self.err(d);
+                                let known = self.maps.iter().map(|m| m.name.name.clone()).collect();
+                                self.unknown(NameKind::Map, name, known);
                                 ok = false;
                             }
                             Some(m) => {
@@ -204,13 +170,7 @@ impl Lowerer {
 
     pub(super) fn slot_fits(&mut self, slot: ast::Slot, m: MapId, name: &Ident) -> bool {
         let Some(map) = self.maps.get(m).and_then(|x| x.lowered.as_ref()) else { return false };
-        let (want, what): ([Dim; 3], &str) = match slot {
-            ast::Slot::Mafm => ([Dim::FORCE, Dim::FORCE_RATE, Dim::MASS], "(force, force rate) -> mass"),
-            ast::Slot::Dmrfm => {
-                ([Dim::FORCE, Dim::FORCE_RATE, Dim::NONE], "(force, force rate) -> plain number")
-            }
-            ast::Slot::Rqsfm => ([Dim::FORCE, Dim::LENGTH, Dim::MASS], "(force, length) -> mass"),
-        };
+        let want = slot_signature(slot).0;
         let have: Vec<Option<Dim>> = [map.inputs[0], map.inputs[1], map.output]
             .iter()
             .map(|&v| self.vars.get(v).and_then(|x| x.dim))
@@ -220,25 +180,9 @@ impl Lowerer {
         }
         let have: Vec<Dim> = have.into_iter().flatten().collect();
         if have != want {
-            let shown = |d: &Dim| units::dim_name(*d);
-            let d = Diagnostic::error(
-                "map-signature",
-                format!(
-                    "map `{}` has signature ({}, {}) -> {}, but slot `{}` needs {what}",
-                    name.name,
-                    shown(&have[0]),
-                    shown(&have[1]),
-                    shown(&have[2]),
-                    slot_name(slot)
-                ),
-                name.span.clone(),
-                "wrong signature for this slot",
-            )
-            .with_hint(format!(
-                "`{}` takes inputs and output with the dimensions {what}, in this order",
-                slot_name(slot)
-            ));
-            self.err(d);
+            let have = [have[0], have[1], have[2]];
+            let (map, span) = (name.name.clone(), name.span.clone());
+            self.report(VariantError::SlotSignature { map, slot, have, span });
             return false;
         }
         true
@@ -273,38 +217,23 @@ impl Lowerer {
                     resolved.push(None);
                 }
                 [] => {
-                    let d = Diagnostic::error(
-                        "missing-parameter",
-                        format!("variant `{}` does not define `{}`", decl.name.name, spec.name),
-                        anchor.clone(),
-                        format!("no used block defines `{}`", spec.name),
-                    )
-                    .with_hint(format!(
-                        "add `{}` ({}) to a used block, or `set {} = ...` in the variant",
-                        spec.name, spec.paper, spec.name
-                    ));
-                    self.err(d);
+                    self.report(VariantError::MissingParameter {
+                        variant: decl.name.name.clone(),
+                        param: spec.name,
+                        paper: spec.paper,
+                        span: anchor.clone(),
+                    });
                     ok = false;
                     resolved.push(None);
                 }
                 [one] => resolved.push(Some((one.0, one.1.clone()))),
                 [first, second, ..] => {
-                    let d = Diagnostic::error(
-                        "duplicate-parameter",
-                        format!(
-                            "`{}` is defined in both `{}` and `{}`, used together",
-                            spec.name, first.2, second.2
-                        ),
-                        second.1.clone(),
-                        "second definition",
-                    )
-                    .with_secondary(first.1.clone(), "first definition")
-                    .with_secondary(anchor.clone(), "both used here")
-                    .with_hint(format!(
-                        "define `{}` in one of the used blocks only (or override it with `set`)",
-                        spec.name
-                    ));
-                    self.err(d);
+                    let what = Duplicated::ParamInUsedBlocks {
+                        param: spec.name.to_string(),
+                        blocks: [first.2.clone(), second.2.clone()],
+                        used: anchor.clone(),
+                    };
+                    self.duplicate(what, &first.1, &second.1);
                     ok = false;
                     resolved.push(None);
                 }
@@ -331,51 +260,25 @@ impl Lowerer {
         let mut cross = Vec::new();
         if let (Some((slo, shi, ss)), Some((mlo, mhi, ms))) = (range("lambda_s"), range("lambda_m3")) {
             if slo < mlo || shi > mhi {
-                cross.push(
-                    Diagnostic::error(
-                        "lambda-s-outside-lambda-m3",
-                        format!(
-                            "the λ_s range [{slo}, {shi}] kg is not inside the λ_M,3 range [{mlo}, {mhi}] kg"
-                        ),
-                        ss,
-                        "λ_s range",
-                    )
-                    .with_secondary(ms, "λ_M,3 range")
-                    .with_hint(
-                        "λ_s is a lower bound on λ_M,3 (Eq. 31): its range must lie inside `lambda_m3`",
-                    ),
-                );
+                cross.push(CrossError::LambdaSOutsideLambdaM3 {
+                    s: [slo, shi],
+                    m3: [mlo, mhi],
+                    s_span: ss,
+                    m3_span: ms,
+                });
             }
         }
         if let (Some((tmin, s0)), Some((tmax, s1))) = (scalar("tank_min"), scalar("tank_max")) {
             if tmin >= tmax {
-                cross.push(
-                    Diagnostic::error(
-                        "tank-min-ge-max",
-                        format!("tank_min = {tmin} J is not below tank_max = {tmax} J"),
-                        s0,
-                        "T_min",
-                    )
-                    .with_secondary(s1, "T_max")
-                    .with_hint("the tank's energy band needs T_min < T_max (Table 7)"),
-                );
+                cross.push(CrossError::TankBand { min: tmin, max: tmax, min_span: s0, max_span: s1 });
             }
         }
         if let (Some((base, s0)), Some((max, s1))) = (scalar("tau_base"), scalar("tau_max")) {
             if base > max {
-                cross.push(
-                    Diagnostic::error(
-                        "tau-base-gt-max",
-                        format!("tau_base = {base} s exceeds tau_max = {max} s"),
-                        s0,
-                        "τ_base",
-                    )
-                    .with_secondary(s1, "τ_max")
-                    .with_hint("Eq. (53) needs τ_base ≤ τ_max"),
-                );
+                cross.push(CrossError::TauOrder { base, max, base_span: s0, max_span: s1 });
             }
         }
-        let inits: [(&str, Bounds); 5] = [
+        let inits: [(&'static str, Bounds); 5] = [
             ("lambda_m3_init", range("lambda_m3")),
             ("r_md_init", range("r_md")),
             ("lambda_s_init", range("lambda_s")),
@@ -391,21 +294,20 @@ impl Lowerer {
         for (name, r) in inits {
             if let (Some((v, vs)), Some((lo, hi, rs))) = (scalar(name), r) {
                 if v < lo || v > hi {
-                    cross.push(
-                        Diagnostic::error(
-                            "init-outside-range",
-                            format!("`{name}` = {v} is outside its range [{lo}, {hi}] (SI units)"),
-                            vs,
-                            "initial value",
-                        )
-                        .with_secondary(rs, "range")
-                        .with_hint("an initial value must lie inside the range its parameter is adapted in"),
-                    );
+                    cross.push(CrossError::InitOutsideRange {
+                        name,
+                        value: v,
+                        range: [lo, hi],
+                        span: vs,
+                        range_span: rs,
+                    });
                 }
             }
         }
         if !cross.is_empty() {
-            self.diags.extend(cross);
+            for e in cross {
+                self.report(e);
+            }
             return None;
         }
         let mut values = Vec::new();
@@ -426,7 +328,17 @@ impl Lowerer {
 /// A closed interval with the span that defines it.
 type Bounds = Option<(f64, f64, Span)>;
 
-fn slot_name(s: ast::Slot) -> &'static str {
+/// The dimensions of the inputs and output a slot takes, and how a diagnostic shows them.
+pub(super) fn slot_signature(slot: ast::Slot) -> ([Dim; 3], &'static str) {
+    match slot {
+        ast::Slot::Mafm => ([Dim::FORCE, Dim::FORCE_RATE, Dim::MASS], "(force, force rate) -> mass"),
+        ast::Slot::Dmrfm => ([Dim::FORCE, Dim::FORCE_RATE, Dim::NONE], "(force, force rate) -> plain number"),
+        ast::Slot::Rqsfm => ([Dim::FORCE, Dim::LENGTH, Dim::MASS], "(force, length) -> mass"),
+    }
+}
+
+/// The keyword of a slot.
+pub(super) fn slot_name(s: ast::Slot) -> &'static str {
     match s {
         ast::Slot::Mafm => "mafm",
         ast::Slot::Dmrfm => "dmrfm",
