@@ -16,6 +16,12 @@
 //!   the used blocks; defined in two used blocks is an error.
 //! - Cross checks run on the flattened values; `fixed` values replace adaptation and are not
 //!   checked against the adaptive ranges.
+//!
+//! The passes, in the order [`lower`] runs them, each in its own file: `names` (the scale, and
+//! the lookups of terms and variables), `variables`, `maps` (with `settings` and `tables`; the
+//! derivation graph in `derive`), the post-map checks in `checks`, `params`, `variants` (whose
+//! cross checks are in `checks` too). Every finding is a value of `error::LowerError`, worded
+//! into a [`Diagnostic`] in `error` alone.
 
 mod checks;
 mod derive;
@@ -23,6 +29,7 @@ mod error;
 mod maps;
 mod names;
 mod params;
+mod settings;
 mod tables;
 #[cfg(test)]
 mod tests;
@@ -104,6 +111,7 @@ struct MapInfo {
     outside_span: Option<Span>,
 }
 
+/// A parameter block during lowering.
 struct BlockInfo {
     block: ir::ParamBlock,
     /// Entry spans, parallel to `block.entries`.
@@ -124,15 +132,20 @@ struct VState {
     sets: Vec<(String, ParamValue, Span)>,
 }
 
+/// A variant during lowering.
 struct VariantInfo {
+    /// Its resolved state, for the variants derived from it.
     state: Option<VState>,
+    /// The lowered variant, once every check on it passed.
     lowered: Option<ir::Variant>,
 }
 
+/// The state of lowering: what each pass found, for the passes after it, and every diagnostic.
 #[derive(Default)]
 struct Lowerer {
     diags: Vec<Diagnostic>,
     scale: Vec<String>,
+    /// False if the scale is missing or too small (checks that need the terms are skipped).
     scale_ok: bool,
     vars: Vec<VarInfo>,
     maps: Vec<MapInfo>,

@@ -4,9 +4,11 @@ use super::error::{Declared, Duplicated, LowerError, NameKind, ParamError, Quant
 use super::{BlockInfo, Lowerer};
 use crate::ast::{self, Ident, ParamLit};
 use crate::ir::{self, ParamValue};
-use crate::schema::{self, Domain, Kind};
+use crate::schema::{self, Domain, Kind, ParamSpec};
 
 impl Lowerer {
+    /// Lowers every parameter block (a name declared twice keeps the first); an entry that fails
+    /// its checks is left out and remembered as failed.
     pub(super) fn params(&mut self, file: &ast::File) {
         for item in &file.items {
             let ast::Item::Params(b) = item else { continue };
@@ -70,27 +72,7 @@ impl Lowerer {
         }
         let mut vals = Vec::new();
         for n in numbers {
-            let v = self.finite(n)? * si.factor;
-            if !v.is_finite() {
-                self.report(ParamError::SiOverflow { text: n.text.clone(), span: n.span.clone() });
-                return None;
-            }
-            let outside = match spec.domain {
-                Domain::Positive => v <= 0.0,
-                Domain::NonNegative => v < 0.0,
-                Domain::Count => v.fract() != 0.0 || v < 2.0 || v > f64::from(u32::MAX),
-            };
-            if outside {
-                self.report(ParamError::OutOfDomain {
-                    param: key.name.clone(),
-                    text: n.text.clone(),
-                    domain: spec.domain,
-                    paper: spec.paper,
-                    span: n.span.clone(),
-                });
-                return None;
-            }
-            vals.push(v);
+            vals.push(self.param_number(key, spec, n, si.factor)?);
         }
         match vals.as_slice() {
             [v] => Some(ParamValue::Scalar(*v)),
@@ -105,6 +87,34 @@ impl Lowerer {
         }
     }
 
+    /// One number of the value of parameter `key` in SI units (`factor`), checked against the
+    /// parameter's domain.
+    fn param_number(&mut self, key: &Ident, spec: &ParamSpec, n: &ast::Number, factor: f64) -> Option<f64> {
+        let v = self.finite(n)? * factor;
+        if !v.is_finite() {
+            self.report(ParamError::SiOverflow { text: n.text.clone(), span: n.span.clone() });
+            return None;
+        }
+        let outside = match spec.domain {
+            Domain::Positive => v <= 0.0,
+            Domain::NonNegative => v < 0.0,
+            Domain::Count => v.fract() != 0.0 || v < 2.0 || v > f64::from(u32::MAX),
+        };
+        if outside {
+            self.report(ParamError::OutOfDomain {
+                param: key.name.clone(),
+                text: n.text.clone(),
+                domain: spec.domain,
+                paper: spec.paper,
+                span: n.span.clone(),
+            });
+            return None;
+        }
+        Some(v)
+    }
+
+    /// Checks a `fixed NAME = VALUE` of a variant: a fixable value, in a unit of its dimension,
+    /// positive (a stiffness may be zero); converts it to SI.
     pub(super) fn fixed_value(&mut self, key: &Ident, q: &ast::Quantity) -> Option<f64> {
         let Some(&(_, dim)) = schema::FIXABLE.iter().find(|(n, _)| *n == key.name) else {
             self.unknown(NameKind::Fixable, key, schema::FIXABLE.iter().map(|f| f.0.to_string()).collect());

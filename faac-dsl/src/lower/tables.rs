@@ -5,8 +5,12 @@ use super::Lowerer;
 use crate::ast::{self, Cell, Ident, Span};
 use crate::ir::{self, TermId};
 
+/// A row of a rule table as written: each cell's term with its span, `None` for `-`.
+type Row = Vec<Option<(TermId, Span)>>;
+
 impl Lowerer {
-    /// Checks a rule table and fills `map.rules` in signature order.
+    /// Checks a rule table and fills `map.rules` in signature order. `sig_ok`: the map's
+    /// signature is valid; `vars_ok`: so are its inputs (then jumps between cells are reported).
     pub(super) fn table(
         &mut self,
         map: &mut ir::Map,
@@ -16,8 +20,38 @@ impl Lowerer {
         sig_ok: bool,
         vars_ok: bool,
     ) -> bool {
+        let labels_ok = self.table_labels(map, t, inputs, sig_ok);
+        if !self.scale_ok {
+            return false;
+        }
+        let header_ok = self.axis(&t.header, t.header_span.clone(), Axis::Column);
+        let row_labels: Vec<Ident> = t.rows.iter().map(|r| r.label.clone()).collect();
+        let rows_span = match (t.rows.first(), t.rows.last()) {
+            (Some(f), Some(l)) => f.span.start..l.span.end,
+            _ => t.span.clone(),
+        };
+        let rows_ok = self.axis(&row_labels, rows_span, Axis::Row);
+        let (written, cells_ok) = self.table_cells(t);
+        if !(labels_ok && header_ok && rows_ok && cells_ok) {
+            return false;
+        }
+        self.fill_rules(map, spans, t, &written);
+        if vars_ok {
+            self.jumps(&written);
+        }
+        true
+    }
+
+    /// Checks that rows and columns are labelled with the map's two inputs and sets
+    /// `map.rows_input`; the labels are checked only if the signature is valid (`sig_ok`).
+    fn table_labels(
+        &mut self,
+        map: &mut ir::Map,
+        t: &ast::RuleTable,
+        inputs: &[Ident; 2],
+        sig_ok: bool,
+    ) -> bool {
         let mut ok = sig_ok;
-        // Labels.
         let pos = |id: &Ident| inputs.iter().position(|x| x.name == id.name);
         let (rp, cp) = (pos(&t.rows_var), pos(&t.cols_var));
         for (label, p) in [(&t.rows_var, rp), (&t.cols_var, cp)] {
@@ -40,20 +74,13 @@ impl Lowerer {
             ok = false;
         }
         map.rows_input = rp.unwrap_or(0);
-        if !self.scale_ok {
-            return false;
-        }
-        // Header.
-        let header_ok = self.axis(&t.header, t.header_span.clone(), Axis::Column);
-        let row_labels: Vec<Ident> = t.rows.iter().map(|r| r.label.clone()).collect();
-        let rows_span = match (t.rows.first(), t.rows.last()) {
-            (Some(f), Some(l)) => f.span.start..l.span.end,
-            _ => t.span.clone(),
-        };
-        let rows_ok = self.axis(&row_labels, rows_span, Axis::Row);
-        let n = self.scale.len();
-        // Cells.
-        let mut written: Vec<Vec<Option<(TermId, Span)>>> = Vec::new();
+        ok
+    }
+
+    /// The cells of the table as written (row by row: the term with its span, `None` for `-`),
+    /// and whether every row has one cell per column and every cell is a term of the scale or `-`.
+    fn table_cells(&mut self, t: &ast::RuleTable) -> (Vec<Row>, bool) {
+        let mut written = Vec::new();
         let mut cells_ok = true;
         for row in &t.rows {
             if row.cells.len() != t.header.len() {
@@ -78,10 +105,13 @@ impl Lowerer {
             }
             written.push(cells);
         }
-        if !(ok && header_ok && rows_ok && cells_ok) {
-            return false;
-        }
-        // Header and rows are exactly the scale in order, every row has n cells.
+        (written, cells_ok)
+    }
+
+    /// Copies the checked cells (header and rows exactly the scale in order, every row with one
+    /// cell per term) into `map.rules` in signature order, with the span of each cell.
+    fn fill_rules(&self, map: &mut ir::Map, spans: &mut [Option<Span>], t: &ast::RuleTable, written: &[Row]) {
+        let n = self.scale.len();
         for (r, row) in written.iter().enumerate() {
             for (c, cell) in row.iter().enumerate() {
                 let (i0, i1) = if map.rows_input == 0 { (r, c) } else { (c, r) };
@@ -91,14 +121,10 @@ impl Lowerer {
                 }
             }
         }
-        if vars_ok {
-            self.jumps(&written);
-        }
-        true
     }
 
     /// Checks that an axis (header row or row labels) lists the scale exactly, in order.
-    pub(super) fn axis(&mut self, labels: &[Ident], span: Span, axis: Axis) -> bool {
+    fn axis(&mut self, labels: &[Ident], span: Span, axis: Axis) -> bool {
         let mut ok = true;
         let mut ids: Vec<(TermId, &Ident)> = Vec::new();
         for l in labels {
@@ -145,7 +171,7 @@ impl Lowerer {
     }
 
     /// Warns about neighbouring cells whose consequents differ by more than two terms.
-    pub(super) fn jumps(&mut self, written: &[Vec<Option<(TermId, Span)>>]) {
+    fn jumps(&mut self, written: &[Row]) {
         let mut found = Vec::new();
         for (r, row) in written.iter().enumerate() {
             for (c, cell) in row.iter().enumerate() {

@@ -3,9 +3,11 @@
 use super::error::{Declared, Duplicated, UniverseFault, ValueError};
 use super::{Lowerer, VarInfo};
 use crate::ast::{self, Span, TermsDecl};
-use crate::ir::{self, Role, Triangle};
+use crate::ir::{self, Role, TermId, Triangle};
+use crate::units::SiUnit;
 
 impl Lowerer {
+    /// Lowers every variable, in declaration order; a name declared twice keeps the first.
     pub(super) fn variables(&mut self, file: &ast::File) {
         for item in &file.items {
             let ast::Item::Var(v) = item else { continue };
@@ -20,11 +22,40 @@ impl Lowerer {
         }
     }
 
-    pub(super) fn variable(&mut self, v: &ast::VarDecl) -> VarInfo {
+    /// Lowers one variable: its universe in SI units and its terms.
+    fn variable(&mut self, v: &ast::VarDecl) -> VarInfo {
         let role = match v.role {
             ast::RoleAst::Input => Role::Input,
             ast::RoleAst::Output => Role::Output,
         };
+        let universe = self.universe(v);
+        let (terms, outside_terms, ok) = match &v.terms {
+            TermsDecl::Uniform(_) => {
+                let (terms, ok) = self.uniform_terms(v, &universe);
+                (terms, Vec::new(), ok)
+            }
+            TermsDecl::Explicit(defs, braces) => self.explicit_terms(v, defs, braces, &universe),
+        };
+        VarInfo {
+            var: ir::Variable {
+                name: v.name.name.clone(),
+                role,
+                lo: universe.lo,
+                hi: universe.hi,
+                unit: v.universe.unit.as_ref().map(|u| u.text.clone()),
+                terms,
+                uniform: matches!(v.terms, TermsDecl::Uniform(_)),
+            },
+            dim: universe.si.map(|u| u.dim),
+            factor: universe.factor,
+            ok: ok && self.scale_ok,
+            outside_terms,
+            name_span: v.name.span.clone(),
+        }
+    }
+
+    /// Reads the universe of `v` (its unit and its ends) and checks that lo < hi in SI units.
+    fn universe(&mut self, v: &ast::VarDecl) -> Universe {
         let si = self.unit(v.universe.unit.as_ref());
         let lo = self.finite(&v.universe.lo);
         let hi = self.finite(&v.universe.hi);
@@ -43,98 +74,101 @@ impl Lowerer {
             self.report(ValueError::Universe { variable, fault, span });
             ok = false;
         }
-        let n = self.scale.len();
+        Universe { lo, hi, si, factor, ok }
+    }
+
+    /// The uniform partition of a valid universe, and whether it is finite.
+    fn uniform_terms(&mut self, v: &ast::VarDecl, u: &Universe) -> (Vec<Triangle>, bool) {
+        if !(u.ok && self.scale_ok) {
+            return (Vec::new(), u.ok);
+        }
+        let terms = uniform_partition(u.lo, u.hi, self.scale.len());
+        if terms.iter().any(|t| !(t.a < t.b && t.b < t.c && t.a.is_finite() && t.c.is_finite())) {
+            let (variable, span) = (v.name.name.clone(), v.universe.span.clone());
+            self.report(ValueError::UniformOverflow { variable, span });
+            return (terms, false);
+        }
+        (terms, true)
+    }
+
+    /// The triangles of an explicit term list in scale order, the terms among them whose support
+    /// misses the universe, and whether the list is valid: one triangle per scale term.
+    fn explicit_terms(
+        &mut self,
+        v: &ast::VarDecl,
+        defs: &[ast::TermDef],
+        braces: &Span,
+        u: &Universe,
+    ) -> (Vec<Triangle>, Vec<(TermId, Span)>, bool) {
+        let mut ok = u.ok;
+        let mut slots: Vec<Option<(Triangle, Span)>> = vec![None; self.scale.len()];
+        for def in defs {
+            ok &= self.triangle(v, def, u.factor, &mut slots);
+        }
+        if self.scale_ok {
+            let missing: Vec<String> =
+                slots.iter().zip(&self.scale).filter(|(s, _)| s.is_none()).map(|(_, t)| t.clone()).collect();
+            if !missing.is_empty() && ok {
+                let (variable, span) = (v.name.name.clone(), braces.clone());
+                self.report(ValueError::MissingTriangles { variable, missing, span });
+                ok = false;
+            }
+        }
+        if !ok {
+            return (Vec::new(), Vec::new(), false);
+        }
         let mut terms = Vec::new();
         let mut outside_terms = Vec::new();
-        let mut uniform = false;
-        match &v.terms {
-            TermsDecl::Uniform(_) => {
-                uniform = true;
-                if ok && self.scale_ok {
-                    terms = uniform_partition(lo, hi, n);
-                    if terms.iter().any(|t| !(t.a < t.b && t.b < t.c && t.a.is_finite() && t.c.is_finite())) {
-                        let (variable, span) = (v.name.name.clone(), v.universe.span.clone());
-                        self.report(ValueError::UniformOverflow { variable, span });
-                        ok = false;
-                    }
+        for (id, slot) in slots.into_iter().enumerate() {
+            if let Some((t, span)) = slot {
+                if t.c <= u.lo || t.a >= u.hi {
+                    outside_terms.push((id, span));
                 }
-            }
-            TermsDecl::Explicit(defs, braces) => {
-                let mut slots: Vec<Option<(Triangle, Span)>> = vec![None; n];
-                for def in defs {
-                    let id = self.term(&def.name);
-                    let vals: Vec<Option<f64>> = def.abc.iter().map(|x| self.finite(x)).collect();
-                    let Some(id) = id else {
-                        ok = false;
-                        continue;
-                    };
-                    if let Some(Some((_, prev))) = slots.get(id) {
-                        let what = Duplicated::Triangle {
-                            term: def.name.name.clone(),
-                            variable: v.name.name.clone(),
-                        };
-                        let first = prev.clone();
-                        self.duplicate(what, &first, &def.span);
-                        ok = false;
-                        continue;
-                    }
-                    let (Some(a), Some(b), Some(c)) = (vals[0], vals[1], vals[2]) else {
-                        ok = false;
-                        continue;
-                    };
-                    if !(a < b && b < c) {
-                        let (term, span) = (def.name.name.clone(), def.span.clone());
-                        self.report(ValueError::TriangleOrder { term, vertices: [a, b, c], span });
-                        ok = false;
-                        continue;
-                    }
-                    let t = Triangle { a: a * factor, b: b * factor, c: c * factor };
-                    if let Some(slot) = slots.get_mut(id) {
-                        *slot = Some((t, def.span.clone()));
-                    }
-                }
-                if self.scale_ok {
-                    let missing: Vec<String> = slots
-                        .iter()
-                        .zip(&self.scale)
-                        .filter(|(s, _)| s.is_none())
-                        .map(|(_, t)| t.clone())
-                        .collect();
-                    if !missing.is_empty() && ok {
-                        let (variable, span) = (v.name.name.clone(), braces.clone());
-                        self.report(ValueError::MissingTriangles { variable, missing, span });
-                        ok = false;
-                    }
-                }
-                if ok {
-                    for (id, slot) in slots.into_iter().enumerate() {
-                        if let Some((t, span)) = slot {
-                            if t.c <= lo || t.a >= hi {
-                                outside_terms.push((id, span));
-                            }
-                            terms.push(t);
-                        }
-                    }
-                }
+                terms.push(t);
             }
         }
-        VarInfo {
-            var: ir::Variable {
-                name: v.name.name.clone(),
-                role,
-                lo,
-                hi,
-                unit: v.universe.unit.as_ref().map(|u| u.text.clone()),
-                terms,
-                uniform,
-            },
-            dim: si.map(|u| u.dim),
-            factor,
-            ok: ok && self.scale_ok,
-            outside_terms,
-            name_span: v.name.span.clone(),
-        }
+        (terms, outside_terms, true)
     }
+
+    /// Checks one triangle definition (a term of the scale, defined once, finite vertices in
+    /// order) and puts it, in SI units, into its term's slot.
+    fn triangle(
+        &mut self,
+        v: &ast::VarDecl,
+        def: &ast::TermDef,
+        factor: f64,
+        slots: &mut [Option<(Triangle, Span)>],
+    ) -> bool {
+        let id = self.term(&def.name);
+        let vals: Vec<Option<f64>> = def.abc.iter().map(|x| self.finite(x)).collect();
+        let Some(id) = id else { return false };
+        if let Some(Some((_, prev))) = slots.get(id) {
+            let what = Duplicated::Triangle { term: def.name.name.clone(), variable: v.name.name.clone() };
+            let first = prev.clone();
+            self.duplicate(what, &first, &def.span);
+            return false;
+        }
+        let (Some(a), Some(b), Some(c)) = (vals[0], vals[1], vals[2]) else { return false };
+        if !(a < b && b < c) {
+            let (term, span) = (def.name.name.clone(), def.span.clone());
+            self.report(ValueError::TriangleOrder { term, vertices: [a, b, c], span });
+            return false;
+        }
+        if let Some(slot) = slots.get_mut(id) {
+            *slot = Some((Triangle { a: a * factor, b: b * factor, c: c * factor }, def.span.clone()));
+        }
+        true
+    }
+}
+
+/// A universe as read: its ends in SI units, its unit (`None` if invalid) and the unit's SI
+/// factor; `ok` if the ends are finite and in order.
+struct Universe {
+    lo: f64,
+    hi: f64,
+    si: Option<SiUnit>,
+    factor: f64,
+    ok: bool,
 }
 
 /// The uniform partition of `[lo, hi]` into `n` triangles: peaks at lo + k·(hi − lo)/(n − 1),
