@@ -389,7 +389,6 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
     let out = &p.variables[m.output];
     let clamped = m.out_of_range == OutOfRange::Clamp;
     let args = [format_ident!("{}", vars[0].name), format_ident!("{}", vars[1].name)];
-    let xs = [format_ident!("x0"), format_ident!("x1")];
     let mut body = Vec::new();
     // With a uniform input partition the memberships are the hats `1 − |t − k|` on the
     // normalised input `t`, left unclamped below zero; `max(0, ·)` is then applied once per output
@@ -397,78 +396,12 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
     // min and max (see `strength`).
     let mut raw = false;
     for j in 0..2 {
-        let (arg, x) = (&args[j], &xs[j]);
-        let (lo, hi) = (lit(vars[j].lo), lit(vars[j].hi));
-        body.push(if clamped { quote!(let #x = #arg.fmax(#lo).fmin(#hi);) } else { quote!(let #x = #arg;) });
-        let uniform = uniform_partition(vars[j]);
-        // The normalised input t has its peaks at `offset + k`: `t = x·(1/h)` (offset lo/h)
-        // when the universe lies within 16 spacings of zero (one operation less, and
-        // the rounding of x/h stays below 16 ulp of a membership), else `(x − lo)·(1/h)` (offset 0).
-        let inv_h_value = (vars[j].terms.len() - 1) as f64 / (vars[j].hi - vars[j].lo);
-        let near_zero = vars[j].lo.abs().max(vars[j].hi.abs()) * inv_h_value <= 16.0;
-        let offset = if near_zero { vars[j].lo * inv_h_value } else { 0.0 };
-        if uniform {
-            let t = format_ident!("t{}", j);
-            let inv_h = lit(inv_h_value);
-            body.push(if near_zero {
-                quote!(let #t = #x * #inv_h;)
-            } else {
-                quote!(let #t = (#x - #lo) * #inv_h;)
-            });
-        }
-        for (k, tri) in vars[j].terms.iter().enumerate() {
-            let used = (0..n * n).any(|cell| m.rules[cell].is_some() && [cell / n, cell % n][j] == k);
-            if !used {
-                continue;
-            }
-            let mu = format_ident!("m{}_{}", j, k);
-            let e = if uniform {
-                raw = true;
-                hat(&format_ident!("t{}", j), k, vars[j].terms.len(), offset, clamped)
-            } else {
-                membership(tri, x, vars[j].lo, vars[j].hi, clamped)
-            };
-            body.push(quote!(let #mu = #e;));
-        }
+        raw |= input_memberships(m, j, vars[j], &args[j], clamped, n, &mut body);
     }
-    // Per-output-term strength: max over the rules with that consequent of min(μ0, μ1).
-    let mut active = vec![false; n];
-    for (k, is_active) in active.iter_mut().enumerate() {
-        let w = format_ident!("w{}", k);
-        let cells: Vec<(usize, usize)> =
-            (0..n * n).filter(|&cell| m.rules[cell] == Some(k)).map(|cell| (cell / n, cell % n)).collect();
-        *is_active = !cells.is_empty();
-        let e = match strength(&cells) {
-            Some(e) if raw => quote!(#e.fmax(0.0f64)),
-            Some(e) => e,
-            None => quote!(0.0f64),
-        };
-        body.push(quote!(let #w = #e;));
-    }
-    // Every defuzzifier body defines `num`, `empty` (1 if nothing fired, else 0) and
-    // `divisor = den + empty`; the uniform closed form computes `empty` from the strengths and
-    // folds it into its sum of areas, which keeps the compare off the path to the division.
-    body.push(match defuzz {
-        Defuzz::Exact if uniform_partition(out) => exact_uniform(out, &active),
-        Defuzz::Exact => exact_general(out, &active),
-        Defuzz::Samples(count) => {
-            let count = count.max(2) as usize;
-            let step = (out.hi - out.lo) / (count - 1) as f64;
-            sampled(out, &active, (0..count).map(|i| out.lo + i as f64 * step).collect())
-        }
-        Defuzz::Midpoint(count) => {
-            let count = count.max(1) as usize;
-            let step = (out.hi - out.lo) / count as f64;
-            sampled(out, &active, (0..count).map(|i| out.lo + (i as f64 + 0.5) * step).collect())
-        }
-    });
-    let fallback_value = m.default.unwrap_or((out.lo + out.hi) / 2.0);
-    let result = if fallback_value == 0.0 {
-        quote!((num + poison) / divisor)
-    } else {
-        let fallback = lit(fallback_value);
-        quote!(((num + poison) + #fallback * empty) / divisor)
-    };
+    let (strengths, active) = output_strengths(m, n, raw);
+    body.extend(strengths);
+    body.push(defuzz_sums(out, &active, defuzz));
+    let result = result_expr(m, out);
     let name = format_ident!("{}", m.name);
     let (a0, a1) = (&args[0], &args[1]);
     let doc = format!(
@@ -492,6 +425,109 @@ fn map_fn(p: &Program, m: &ir::Map, defuzz: Defuzz) -> TokenStream {
             // centroid.
             #result
         }
+    }
+}
+
+/// The statements of input `j` (variable `v`, argument `arg`): `x{j}` (clamped to the universe
+/// if `clamped`), the normalised `t{j}` of a uniform partition, and the membership `m{j}_{k}` of
+/// every term some rule reads. True if they are raw hats (see [`map_fn`]).
+fn input_memberships(
+    m: &ir::Map,
+    j: usize,
+    v: &Variable,
+    arg: &Ident,
+    clamped: bool,
+    n: usize,
+    body: &mut Vec<TokenStream>,
+) -> bool {
+    let x = format_ident!("x{}", j);
+    let (lo, hi) = (lit(v.lo), lit(v.hi));
+    body.push(if clamped { quote!(let #x = #arg.fmax(#lo).fmin(#hi);) } else { quote!(let #x = #arg;) });
+    let uniform = uniform_partition(v);
+    // The normalised input t has its peaks at `offset + k`: `t = x·(1/h)` (offset lo/h)
+    // when the universe lies within 16 spacings of zero (one operation less, and
+    // the rounding of x/h stays below 16 ulp of a membership), else `(x − lo)·(1/h)` (offset 0).
+    let inv_h_value = (v.terms.len() - 1) as f64 / (v.hi - v.lo);
+    let near_zero = v.lo.abs().max(v.hi.abs()) * inv_h_value <= 16.0;
+    let offset = if near_zero { v.lo * inv_h_value } else { 0.0 };
+    if uniform {
+        let t = format_ident!("t{}", j);
+        let inv_h = lit(inv_h_value);
+        body.push(if near_zero {
+            quote!(let #t = #x * #inv_h;)
+        } else {
+            quote!(let #t = (#x - #lo) * #inv_h;)
+        });
+    }
+    let mut raw = false;
+    for (k, tri) in v.terms.iter().enumerate() {
+        let used = (0..n * n).any(|cell| m.rules[cell].is_some() && [cell / n, cell % n][j] == k);
+        if !used {
+            continue;
+        }
+        let mu = format_ident!("m{}_{}", j, k);
+        let e = if uniform {
+            raw = true;
+            hat(&format_ident!("t{}", j), k, v.terms.len(), offset, clamped)
+        } else {
+            membership(tri, &x, v.lo, v.hi, clamped)
+        };
+        body.push(quote!(let #mu = #e;));
+    }
+    raw
+}
+
+/// The statements `w{k}` of every output term's strength (the max over the rules with that
+/// consequent of min(μ0, μ1), floored at zero if the memberships are `raw` hats), and which
+/// terms some rule has as consequent.
+fn output_strengths(m: &ir::Map, n: usize, raw: bool) -> (Vec<TokenStream>, Vec<bool>) {
+    let mut stmts = Vec::new();
+    let mut active = vec![false; n];
+    for (k, is_active) in active.iter_mut().enumerate() {
+        let w = format_ident!("w{}", k);
+        let cells: Vec<(usize, usize)> =
+            (0..n * n).filter(|&cell| m.rules[cell] == Some(k)).map(|cell| (cell / n, cell % n)).collect();
+        *is_active = !cells.is_empty();
+        let e = match strength(&cells) {
+            Some(e) if raw => quote!(#e.fmax(0.0f64)),
+            Some(e) => e,
+            None => quote!(0.0f64),
+        };
+        stmts.push(quote!(let #w = #e;));
+    }
+    (stmts, active)
+}
+
+/// The defuzzifier's statements. Every defuzzifier body defines `num`, `empty` (1 if nothing
+/// fired, else 0) and `divisor = den + empty`; the uniform closed form computes `empty` from the
+/// strengths and folds it into its sum of areas, which keeps the compare off the path to the
+/// division.
+fn defuzz_sums(out: &Variable, active: &[bool], defuzz: Defuzz) -> TokenStream {
+    match defuzz {
+        Defuzz::Exact if uniform_partition(out) => exact_uniform(out, active),
+        Defuzz::Exact => exact_general(out, active),
+        Defuzz::Samples(count) => {
+            let count = count.max(2) as usize;
+            let step = (out.hi - out.lo) / (count - 1) as f64;
+            sampled(out, active, (0..count).map(|i| out.lo + i as f64 * step).collect())
+        }
+        Defuzz::Midpoint(count) => {
+            let count = count.max(1) as usize;
+            let step = (out.hi - out.lo) / count as f64;
+            sampled(out, active, (0..count).map(|i| out.lo + (i as f64 + 0.5) * step).collect())
+        }
+    }
+}
+
+/// The map's result: the centroid, or the fallback (the default, else the middle of the output
+/// universe) if nothing fired, NaN if an input is NaN.
+fn result_expr(m: &ir::Map, out: &Variable) -> TokenStream {
+    let fallback_value = m.default.unwrap_or((out.lo + out.hi) / 2.0);
+    if fallback_value == 0.0 {
+        quote!((num + poison) / divisor)
+    } else {
+        let fallback = lit(fallback_value);
+        quote!(((num + poison) + #fallback * empty) / divisor)
     }
 }
 
@@ -726,14 +762,7 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
     }
     cuts.sort_by(f64::total_cmp);
     cuts.dedup();
-    let mut stmts = Vec::new();
-    let mut nums = Vec::new();
-    let mut dens = Vec::new();
-    let mut counter = 0usize;
-    let mut fresh = |prefix: &str| {
-        counter += 1;
-        format_ident!("{}{}", prefix, counter)
-    };
+    let mut sums = Strips::default();
     for pair in cuts.windows(2) {
         let (u, w_end) = (pair[0], pair[1]);
         let mid = 0.5 * (u + w_end);
@@ -744,69 +773,114 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
             .filter(|&(k, t)| active[k] && mid > t.a && mid < t.c)
             .map(|(k, t)| (k, if mid < t.b { Piece::Rising(*t) } else { Piece::Falling(*t) }))
             .collect();
-        if pieces.is_empty() {
-            continue;
+        if !pieces.is_empty() {
+            sums.strip(&pieces, u, w_end);
         }
+    }
+    centroid_sums(&sums.stmts, &sums.nums, &sums.dens)
+}
+
+/// The statements of [`exact_general`] and the identifiers of its strips' moments and areas,
+/// with the counter that numbers its fresh identifiers (`y1`, `g2`, ...) in order of creation.
+#[derive(Default)]
+struct Strips {
+    stmts: Vec<TokenStream>,
+    nums: Vec<Ident>,
+    dens: Vec<Ident>,
+    counter: usize,
+}
+
+impl Strips {
+    /// A fresh identifier `{prefix}{n}`.
+    fn fresh(&mut self, prefix: &str) -> Ident {
+        self.counter += 1;
+        format_ident!("{}{}", prefix, self.counter)
+    }
+
+    /// Area and moment of the aggregate on one elementary interval `[u, w_end]`, on which the
+    /// active terms are the lines `pieces`: the candidate breakpoints, sorted, then one
+    /// trapezoid between each two consecutive ones (the ends included).
+    fn strip(&mut self, pieces: &[(usize, Piece)], u: f64, w_end: f64) {
         let (ul, vl) = (lit(u), lit(w_end));
-        // μ of every piece at a runtime point, except piece `skip`.
-        let others_at = |y: &Ident, skip: Option<usize>| {
-            pieces
-                .iter()
-                .enumerate()
-                .filter(|&(i, _)| Some(i) != skip)
-                .map(|(_, &(k, piece))| {
-                    let w = format_ident!("w{}", k);
-                    let l = piece.at_tokens(y);
-                    quote!(#w.fmin(#l))
-                })
-                .collect::<Vec<_>>()
-        };
-        let agg_const = |y: f64| {
-            sum_max(pieces.iter().map(|&(k, piece)| {
-                let w = format_ident!("w{}", k);
-                let l = lit(piece.at(y).clamp(0.0, 1.0));
-                quote!(#w.fmin(#l))
-            }))
-        };
-        // Candidate breakpoints with the aggregate there. At the point where piece k meets level
-        // w_m the value of L_k is w_m itself (clamped to L_k's range on [u, v] when the point is
-        // clamped), used instead of re-evaluating L_k at the rounded point, which would lose all
-        // relative precision for tiny strengths.
-        let mut points: Vec<(Ident, Ident)> = Vec::new();
+        let mut points = self.level_points(pieces, u, w_end);
+        self.crossing_points(pieces, u, w_end, &mut points);
+        self.sort_points(&mut points);
+        let mut xs: Vec<Ident> = Vec::new();
+        let mut gs: Vec<Ident> = Vec::new();
+        let (y_u, g_u) = (self.fresh("y"), self.fresh("g"));
+        let gu = aggregate_at(pieces, u);
+        self.stmts.push(quote!(let #y_u = #ul; let #g_u = #gu;));
+        xs.push(y_u);
+        gs.push(g_u);
+        for (y, g) in points {
+            xs.push(y);
+            gs.push(g);
+        }
+        let (y_v, g_v) = (self.fresh("y"), self.fresh("g"));
+        let gv = aggregate_at(pieces, w_end);
+        self.stmts.push(quote!(let #y_v = #vl; let #g_v = #gv;));
+        xs.push(y_v);
+        gs.push(g_v);
+        self.trapezoids(&xs, &gs);
+    }
+
+    /// The points where a piece meets a strength level (its own cut point for its own strength),
+    /// clamped into `[u, w_end]`, each with the aggregate there. At the point where piece k
+    /// meets level w_m the value of L_k is w_m itself (clamped to L_k's range on [u, v] when the
+    /// point is clamped), used instead of re-evaluating L_k at the rounded point, which would
+    /// lose all relative precision for tiny strengths.
+    fn level_points(&mut self, pieces: &[(usize, Piece)], u: f64, w_end: f64) -> Vec<(Ident, Ident)> {
+        let (ul, vl) = (lit(u), lit(w_end));
+        let mut points = Vec::new();
         for (pi, &(k, piece)) in pieces.iter().enumerate() {
             let wk = format_ident!("w{}", k);
             let (at_u, at_v) = (piece.at(u).clamp(0.0, 1.0), piece.at(w_end).clamp(0.0, 1.0));
             let (lmin, lmax) = (lit(at_u.min(at_v)), lit(at_u.max(at_v)));
-            for &(m, _) in &pieces {
+            for &(m, _) in pieces {
                 let wm = format_ident!("w{}", m).into_token_stream();
-                let (y, g) = (fresh("y"), fresh("g"));
+                let (y, g) = (self.fresh("y"), self.fresh("g"));
                 let inv = piece.inverse_tokens(&wm);
                 let own = quote!(#wk.fmin(#wm.fmax(#lmin).fmin(#lmax)));
-                let agg = sum_max(std::iter::once(own).chain(others_at(&y, Some(pi))));
-                stmts.push(quote!(let #y = #inv.fmax(#ul).fmin(#vl); let #g = #agg;));
+                let agg = sum_max(std::iter::once(own).chain(capped_at(pieces, &y, pi)));
+                self.stmts.push(quote!(let #y = #inv.fmax(#ul).fmin(#vl); let #g = #agg;));
                 points.push((y, g));
             }
         }
+        points
+    }
+
+    /// The fixed crossings of two pieces inside `(u, w_end)`, each with the aggregate there.
+    fn crossing_points(
+        &mut self,
+        pieces: &[(usize, Piece)],
+        u: f64,
+        w_end: f64,
+        points: &mut Vec<(Ident, Ident)>,
+    ) {
         for (i, &(_, p)) in pieces.iter().enumerate() {
             for &(_, q) in &pieces[i + 1..] {
                 let ((s1, q1), (s2, q2)) = (p.line(), q.line());
                 if s1 != s2 {
                     let y = (q2 - q1) / (s1 - s2);
                     if y > u && y < w_end {
-                        let (id, g) = (fresh("y"), fresh("g"));
-                        let (yl, agg) = (lit(y), agg_const(y));
-                        stmts.push(quote!(let #id = #yl; let #g = #agg;));
+                        let (id, g) = (self.fresh("y"), self.fresh("g"));
+                        let (yl, agg) = (lit(y), aggregate_at(pieces, y));
+                        self.stmts.push(quote!(let #id = #yl; let #g = #agg;));
                         points.push((id, g));
                     }
                 }
             }
         }
-        // Sorting network on y (Batcher's odd-even merge sort), carrying each point's aggregate
-        // with a bit-mask select.
+    }
+
+    /// Sorts the points on y with a sorting network (Batcher's odd-even merge sort), carrying
+    /// each point's aggregate with a bit-mask select.
+    fn sort_points(&mut self, points: &mut [(Ident, Ident)]) {
         for (i, j) in sorting_network(points.len()) {
-            let (ylo, yhi, glo, ghi, swap) = (fresh("s"), fresh("s"), fresh("h"), fresh("h"), fresh("swap"));
+            let (ylo, yhi, glo, ghi, swap) =
+                (self.fresh("s"), self.fresh("s"), self.fresh("h"), self.fresh("h"), self.fresh("swap"));
             let ((yi, gi), (yj, gj)) = (&points[i], &points[j]);
-            stmts.push(quote! {
+            self.stmts.push(quote! {
                 let #swap = ((#yi > #yj) as u64).wrapping_neg();
                 let #ylo = #yi.fmin(#yj);
                 let #yhi = #yi.fmax(#yj);
@@ -816,34 +890,45 @@ fn exact_general(v: &Variable, active: &[bool]) -> TokenStream {
             points[i] = (ylo, glo);
             points[j] = (yhi, ghi);
         }
-        let mut xs: Vec<Ident> = Vec::new();
-        let mut gs: Vec<Ident> = Vec::new();
-        let (y_u, g_u) = (fresh("y"), fresh("g"));
-        let gu = agg_const(u);
-        stmts.push(quote!(let #y_u = #ul; let #g_u = #gu;));
-        xs.push(y_u);
-        gs.push(g_u);
-        for (y, g) in points {
-            xs.push(y);
-            gs.push(g);
-        }
-        let (y_v, g_v) = (fresh("y"), fresh("g"));
-        let gv = agg_const(w_end);
-        stmts.push(quote!(let #y_v = #vl; let #g_v = #gv;));
-        xs.push(y_v);
-        gs.push(g_v);
+    }
+
+    /// Area and moment of the trapezoid between each two consecutive sorted breakpoints `xs`
+    /// (the aggregate is linear between them, with the values `gs` at them).
+    fn trapezoids(&mut self, xs: &[Ident], gs: &[Ident]) {
         for s in 0..xs.len() - 1 {
             let (x0, x1, g0, g1) = (&xs[s], &xs[s + 1], &gs[s], &gs[s + 1]);
-            let (a, mo) = (fresh("a"), fresh("mo"));
-            stmts.push(quote! {
+            let (a, mo) = (self.fresh("a"), self.fresh("mo"));
+            self.stmts.push(quote! {
                 let #a = (#x1 - #x0) * (#g0 + #g1) * 0.5f64;
                 let #mo = (#x1 - #x0) * (#x0 * (2.0f64 * #g0 + #g1) + #x1 * (#g0 + 2.0f64 * #g1)) * (1.0f64 / 6.0f64);
             });
-            dens.push(a);
-            nums.push(mo);
+            self.dens.push(a);
+            self.nums.push(mo);
         }
     }
-    centroid_sums(&stmts, &nums, &dens)
+}
+
+/// min(w_k, L_k(y)) of every piece but `skip`, at a runtime point `y`.
+fn capped_at(pieces: &[(usize, Piece)], y: &Ident, skip: usize) -> Vec<TokenStream> {
+    pieces
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| i != skip)
+        .map(|(_, &(k, piece))| {
+            let w = format_ident!("w{}", k);
+            let l = piece.at_tokens(y);
+            quote!(#w.fmin(#l))
+        })
+        .collect()
+}
+
+/// The aggregate max_k min(w_k, L_k(y)) at a compile-time point `y`.
+fn aggregate_at(pieces: &[(usize, Piece)], y: f64) -> TokenStream {
+    sum_max(pieces.iter().map(|&(k, piece)| {
+        let w = format_ident!("w{}", k);
+        let l = lit(piece.at(y).clamp(0.0, 1.0));
+        quote!(#w.fmin(#l))
+    }))
 }
 
 /// `max` of the terms as a balanced tree of `fmax` calls (exact in any order; the tree keeps the
