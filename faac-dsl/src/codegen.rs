@@ -9,9 +9,9 @@
 //! - clamping and memberships are `f64::max` / `f64::min` arithmetic (never `clamp`, which
 //!   asserts), rule strengths are `min`, per-output-term strengths are `max`;
 //! - `Exact` centroids are computed in closed form, specialised to the output geometry known at
-//!   compile time: the uniform-partition formulas of `fuzzy.md` §3 when the output terms form a
-//!   uniform partition of the output universe, otherwise the general breakpoint scheme (see
-//!   [`exact_general`]);
+//!   compile time: a closed form per term when the output terms form a uniform partition of the
+//!   output universe (derived in the documentation of `exact_uniform`), otherwise the general
+//!   breakpoint scheme (see `exact_general`);
 //! - `Samples(n)` and `Midpoint(n)` tabulate the sample points and every output term's membership
 //!   at them as `const` arrays and accumulate with ONE constant-trip loop
 //!   `for i in 0..N { ... }` whose body is straight-line code. It is the only loop the generator
@@ -75,9 +75,8 @@ pub fn parse_defuzz(text: &str) -> Result<Defuzz, DefuzzParseError> {
     }
 }
 
-/// The tokens of the whole module for `program` (see the generated-code contract in
-/// `CONTRACT.md`): map functions, `VARIABLES`, `MAPS`, `params`, `Variant`, `VARIANTS`,
-/// `variant(name)` and `variants`.
+/// The tokens of the whole module for `program`: map functions, `VARIABLES`, `MAPS`, `params`,
+/// `Variant`, `VARIANTS`, `variant(name)` and `variants`.
 pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
     let header = header(&opts.module_name, &opts.source_path, opts.include_path.as_deref(), &program.scale);
     let variables = program.variables.iter().map(variable_entry);
@@ -548,7 +547,7 @@ fn uniform_partition(v: &Variable) -> bool {
 
 /// `num` and `den` of the exact centroid over a uniform partition, in closed form per term.
 ///
-/// Strip by strip (`fuzzy.md` §3): on `[p_k, p_k+1]` only terms k and k+1 are non-zero; with
+/// Strip by strip: on `[p_k, p_k+1]` only terms k and k+1 are non-zero; with
 /// `a = w_k`, `b = w_k+1`, `c = min(a, b, ½)` the area in units of h is
 /// `(a − a²/2) + (b − b²/2) − (c − c²)` and the first moment `p_k·area + h·M` with
 /// `M = (1 − (1 − a)³)/6 + (b/2 − b³/6) − (c − c²)/2`. Summing the strips and collecting the

@@ -117,7 +117,7 @@ pub const PARAMS: &[ParamSpec] = &[
     p("lambda_d_trans", Scalar, Dim::DAMPING, Positive, "λ_D,1 = λ_D,2"),
     p("lambda_k_trans", Scalar, Dim::STIFFNESS, NonNegative, "λ_K,1 = λ_K,2"),
     p("tank_init", Scalar, Dim::ENERGY, NonNegative, "T(0)"),
-    // The AAC baseline's stiffness law (control notes §2).
+    // The AAC baseline's stiffness law (docs/runtime.md, "Other choices the paper leaves open").
     p("aac_gain", Scalar, Dim::STIFFNESS_GAIN, Positive, "g_K"),
     p("aac_ref_offset", Scalar, Dim::LENGTH, Positive, "Δ_r"),
     p("aac_stiffness", Range, Dim::STIFFNESS, Positive, "[K_min, K_max]"),

@@ -1,4 +1,5 @@
-//! Hand-computed cases, the closed form of `notes/fuzzy.md` §3 and convergence of the sampled
+//! Hand-computed cases, the closed form of the exact centroid over a uniform partition (derived
+//! in the documentation of `codegen::exact_uniform`) and convergence of the sampled
 //! defuzzifiers.
 
 use rand::{Rng, SeedableRng};
@@ -137,8 +138,9 @@ fn sample_grids_follow_the_contract() {
     assert!(sample_points(0.0, 1.0, 0).is_empty());
 }
 
-/// The closed form of `notes/fuzzy.md` §3 for a uniform five-term output partition on
-/// `[p0, p4]`, from the per-term strengths `w_k` (max over the rules with consequent `k`).
+/// The closed form of the exact centroid (see `codegen::exact_uniform`) for a uniform five-term
+/// output partition on `[p0, p4]`, from the per-term strengths `w_k` (max over the rules with
+/// consequent `k`).
 fn closed_form(w: [f64; 5], p0: f64, h: f64) -> f64 {
     let mut num = 0.0;
     let mut den = 0.0;
