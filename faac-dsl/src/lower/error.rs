@@ -320,6 +320,7 @@ fn error(
 }
 
 impl Declared {
+    /// The code of a name declared twice.
     fn code(self) -> &'static str {
         match self {
             Declared::Variable => "duplicate-variable",
@@ -329,6 +330,7 @@ impl Declared {
         }
     }
 
+    /// The declaration's kind in words.
     fn noun(self) -> &'static str {
         match self {
             Declared::Variable => "variable",
@@ -356,6 +358,7 @@ impl Derived {
         }
     }
 
+    /// How to break a cycle of this kind.
     fn cycle_hint(self) -> &'static str {
         match self {
             Derived::Map => "a derived map must start from a map with its own rule table",
@@ -365,6 +368,7 @@ impl Derived {
 }
 
 impl Axis {
+    /// `column` or `row`.
     fn noun(self) -> &'static str {
         match self {
             Axis::Column => "column",
@@ -372,11 +376,13 @@ impl Axis {
         }
     }
 
+    /// What an axis must list.
     fn hint(self, scale: &[String]) -> String {
         format!("the {}s are the scale terms, each once, in order: {}", self.noun(), scale.join(" "))
     }
 }
 
+/// `input` or `output`.
 fn role_noun(role: Role) -> &'static str {
     if role == Role::Input {
         "input"
@@ -386,6 +392,7 @@ fn role_noun(role: Role) -> &'static str {
 }
 
 impl Duplicated {
+    /// The code of the duplicate.
     fn code(&self) -> &'static str {
         match self {
             Duplicated::Scale => "duplicate-scale",
@@ -402,6 +409,7 @@ impl Duplicated {
         }
     }
 
+    /// The message of the duplicate.
     fn message(&self) -> String {
         match self {
             Duplicated::Scale => "the scale is declared twice".to_string(),
@@ -445,6 +453,7 @@ impl Duplicated {
         }
     }
 
+    /// What to do about the duplicate.
     fn hint(&self) -> String {
         match self {
             Duplicated::Scale => "declare the linguistic scale once, before the variables".to_string(),
@@ -465,6 +474,8 @@ impl Duplicated {
     }
 }
 
+/// The diagnostic of a [`LowerError::Duplicate`]: the repeat, with the first occurrence as a
+/// secondary label.
 fn duplicate(what: Duplicated, first: Span, second: Span) -> Diagnostic {
     let (label, first_label) = what.labels();
     let d = error(what.code(), what.message(), second, label, what.hint()).with_secondary(first, first_label);
@@ -474,6 +485,7 @@ fn duplicate(what: Duplicated, first: Span, second: Span) -> Diagnostic {
     }
 }
 
+/// The diagnostic of a [`LowerError::Unknown`]; its hint lists the known names of the kind.
 fn unknown(what: NameKind, name: &str, span: Span, known: &[String]) -> Diagnostic {
     let (code, message, label, hint) = match what {
         NameKind::Term => (
@@ -524,6 +536,7 @@ fn unknown(what: NameKind, name: &str, span: Span, known: &[String]) -> Diagnost
     error(code, message, span, label, hint)
 }
 
+/// The diagnostic of a [`LowerError::WrongRole`].
 fn wrong_role(name: &str, want: Role, span: Span, declared: Span) -> Diagnostic {
     let (code, want) =
         if want == Role::Input { ("not-an-input", "an input") } else { ("not-an-output", "an output") };
@@ -537,6 +550,7 @@ fn wrong_role(name: &str, want: Role, span: Span, declared: Span) -> Diagnostic 
     .with_secondary(declared, "declared here")
 }
 
+/// The diagnostic of a unit expression that does not evaluate.
 fn unit(e: UnitError) -> Diagnostic {
     let (code, hint) = match &e {
         UnitError::Unknown(..) => (
@@ -551,6 +565,7 @@ fn unit(e: UnitError) -> Diagnostic {
     error(code, e.to_string(), e.span(), "in this unit", hint)
 }
 
+/// The diagnostic of a [`LowerError::UnitMismatch`].
 fn unit_mismatch(of: Quantity, want: Dim, found: Dim, span: Span) -> Diagnostic {
     let (want, found) = (units::dim_name(want), units::dim_name(found));
     let expects = |name: &str| format!("`{name}` expects {want}, found {found}");
