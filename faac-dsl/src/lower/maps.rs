@@ -87,15 +87,20 @@ impl Lowerer {
         let mut spans = vec![None; n * n];
         let settings_ok = self.settings(&mut map, decl, out, false, i);
         ok &= self.base_table(&mut map, &mut spans, decl, inputs, ok);
-        if let Some(info) = self.maps.get_mut(i) {
-            info.cell_spans = spans;
-        }
         let vars_ok = [map.inputs[0], map.inputs[1], map.output]
             .iter()
             .all(|&v| self.vars.get(v).is_some_and(|x| x.ok));
         let ok = ok && settings_ok && self.scale_ok && vars_ok;
-        if ok {
-            self.maps[i].lowered = Some(map);
+        self.finish_map(i, map, spans, ok)
+    }
+
+    /// Records the cell spans of map `i` and, if every check on it passed (`ok`), the map.
+    fn finish_map(&mut self, i: usize, map: ir::Map, spans: Vec<Option<Span>>, ok: bool) -> bool {
+        if let Some(info) = self.maps.get_mut(i) {
+            info.cell_spans = spans;
+            if ok {
+                info.lowered = Some(map);
+            }
         }
         ok
     }
@@ -151,13 +156,7 @@ impl Lowerer {
                 _ => {}
             }
         }
-        if let Some(info) = self.maps.get_mut(i) {
-            info.cell_spans = spans;
-        }
-        if ok {
-            self.maps[i].lowered = Some(map);
-        }
-        ok
+        self.finish_map(i, map, spans, ok)
     }
 
     /// Applies one `rule` line of a derived map to its cell; `seen` holds the cells already
