@@ -1,0 +1,193 @@
+//! Lowering: [`ast::File`] to [`ir::Program`], with every check of the language.
+//!
+//! Every check runs and every finding is collected; a program is produced only when no error
+//! was found. Checks that depend on a part that failed are skipped, so one fault gives one
+//! error, not a cascade.
+//!
+//! Semantics decided here:
+//! - Declaration order does not matter (a map may derive from one declared later, a variant
+//!   from a later parent); the scale is read first.
+//! - A derived map copies its base (signature, table, settings) and replaces the cells its
+//!   `rule` lines name and the settings it writes.
+//! - A variant starts from its parent's resolved state (a root variant: no blocks, every map
+//!   slot and mechanism off, nothing fixed) and applies its statements: `use` replaces the list
+//!   of blocks; a slot, switch, `fixed NAME` or `set NAME` replaces the inherited one.
+//! - A schema parameter comes from a `set` (the nearest in the chain), else from exactly one of
+//!   the used blocks; defined in two used blocks is an error.
+//! - Cross checks run on the flattened values; `fixed` values replace adaptation and are not
+//!   checked against the adaptive ranges.
+//!
+//! The passes, in the order [`lower`] runs them, each in its own file: `names` (the scale, and
+//! the lookups of terms and variables), `variables`, `maps` (with `settings` and `tables`; the
+//! derivation graph in `derive`), the post-map checks in `checks`, `params`, `variants` (whose
+//! cross checks are in `checks` too). Every finding is a value of `error::LowerError`, worded
+//! into a [`Diagnostic`] in `error` alone.
+
+mod checks;
+mod derive;
+mod error;
+mod maps;
+mod names;
+mod params;
+mod settings;
+mod tables;
+#[cfg(test)]
+mod tests;
+mod variables;
+mod variants;
+
+use crate::ast::{self, Ident, Span};
+use crate::diag::Diagnostic;
+use crate::ir::{self, MapId, ParamValue, TermId};
+use crate::schema::Dim;
+use crate::units::{self, SiUnit};
+
+use error::{Duplicated, LowerError, NameKind, ValueError};
+
+pub use checks::uncovered_point;
+pub use variables::uniform_partition;
+
+/// Longest chain of derived maps or variants (`a : b : c ...`) followed; longer chains are
+/// reported, which also bounds the recursion of their resolution.
+pub const MAX_DERIVATION_DEPTH: usize = 64;
+
+/// Largest sample count accepted for `centroid samples N` / `centroid midpoint N`.
+pub const MAX_SAMPLES: f64 = 1_000_000.0;
+
+/// Lowers a parsed file; returns the program (if no error) and every diagnostic.
+pub fn lower(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
+    let mut lw = Lowerer::default();
+    lw.scale(file);
+    lw.variables(file);
+    lw.maps(file);
+    lw.post_map_checks();
+    lw.params(file);
+    lw.variants(file);
+    let diags = dedupe(lw.diags);
+    let failed = diags.iter().any(Diagnostic::is_error);
+    let program = if failed {
+        None
+    } else {
+        Some(ir::Program {
+            scale: lw.scale,
+            variables: lw.vars.into_iter().map(|v| v.var).collect(),
+            maps: lw.maps.into_iter().filter_map(|m| m.lowered).collect(),
+            param_blocks: lw.blocks.into_iter().map(|b| b.block).collect(),
+            variants: lw.variants.into_iter().filter_map(|v| v.lowered).collect(),
+        })
+    };
+    (program, diags)
+}
+
+/// Drops repeated diagnostics (same code, span and message), e.g. a cross check failing in
+/// several variants that use the same blocks.
+fn dedupe(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let mut seen = std::collections::HashSet::new();
+    diags.into_iter().filter(|d| seen.insert((d.code, d.span.clone(), d.message.clone()))).collect()
+}
+
+/// A variable with what lowering knows about it.
+struct VarInfo {
+    var: ir::Variable,
+    /// Dimension of the unit; `None` if the unit was invalid (dimension checks are skipped).
+    dim: Option<Dim>,
+    /// SI factor of the unit (to print points in the author's unit).
+    factor: f64,
+    /// False if the universe or the terms are broken (checks on maps reading it are skipped).
+    ok: bool,
+    /// Terms whose support misses the universe, with the span of their definition.
+    outside_terms: Vec<(TermId, Span)>,
+    name_span: Span,
+}
+
+/// A map during lowering.
+struct MapInfo {
+    name: Ident,
+    /// The fully built map, once every check on it passed.
+    lowered: Option<ir::Map>,
+    /// Where each rule (signature order) is written.
+    cell_spans: Vec<Option<Span>>,
+    /// Span of the `outside` setting, if written.
+    outside_span: Option<Span>,
+}
+
+/// A parameter block during lowering.
+struct BlockInfo {
+    block: ir::ParamBlock,
+    /// Entry spans, parallel to `block.entries`.
+    spans: Vec<Span>,
+    name_span: Span,
+    /// Names of entries that failed their checks (already reported).
+    failed: Vec<String>,
+}
+
+/// Resolved state of a variant (inheritance applied).
+#[derive(Clone, Default)]
+struct VState {
+    uses: Vec<(usize, Span)>,
+    use_span: Option<Span>,
+    slots: [Option<MapId>; 3],
+    mechanisms: [bool; 3],
+    fixed: Vec<(String, f64)>,
+    sets: Vec<(String, ParamValue, Span)>,
+}
+
+/// A variant during lowering.
+struct VariantInfo {
+    /// Its resolved state, for the variants derived from it.
+    state: Option<VState>,
+    /// The lowered variant, once every check on it passed.
+    lowered: Option<ir::Variant>,
+}
+
+/// The state of lowering: what each pass found, for the passes after it, and every diagnostic.
+#[derive(Default)]
+struct Lowerer {
+    diags: Vec<Diagnostic>,
+    scale: Vec<String>,
+    /// False if the scale is missing or too small (checks that need the terms are skipped).
+    scale_ok: bool,
+    vars: Vec<VarInfo>,
+    maps: Vec<MapInfo>,
+    blocks: Vec<BlockInfo>,
+    variants: Vec<VariantInfo>,
+}
+
+impl Lowerer {
+    /// Records a finding.
+    fn report(&mut self, e: impl Into<LowerError>) {
+        self.diags.push(Diagnostic::from(e.into()));
+    }
+
+    /// Records something declared or written twice.
+    fn duplicate(&mut self, what: Duplicated, first: &Span, second: &Span) {
+        self.report(LowerError::Duplicate { what, first: first.clone(), second: second.clone() });
+    }
+
+    /// Records a name that matches none of the `known` names of its kind.
+    fn unknown(&mut self, what: NameKind, id: &Ident, known: Vec<String>) {
+        self.report(LowerError::Unknown { what, name: id.name.clone(), span: id.span.clone(), known });
+    }
+
+    /// The value of a literal, if finite.
+    fn finite(&mut self, n: &ast::Number) -> Option<f64> {
+        if n.value.is_finite() {
+            Some(n.value)
+        } else {
+            self.report(ValueError::NonFinite { text: n.text.clone(), span: n.span.clone() });
+            None
+        }
+    }
+
+    /// The SI factor and dimension of a unit (a plain number if none is written).
+    fn unit(&mut self, u: Option<&ast::Unit>) -> Option<SiUnit> {
+        let Some(u) = u else { return Some(SiUnit::ONE) };
+        match units::eval(&u.expr) {
+            Ok(si) => Some(si),
+            Err(e) => {
+                self.report(LowerError::Unit(e));
+                None
+            }
+        }
+    }
+}
