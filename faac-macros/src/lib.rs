@@ -28,7 +28,7 @@ use syn::{Ident, LitStr, Token};
 /// uses the SSE2 scalar min/max intrinsics on x86-64 in one `#[allow(unsafe_code)]` block; a crate
 /// that has `#![forbid(unsafe_code)]` passes `intrinsics = false` (plain `f64::min`/`max`: slower,
 /// still branch-free). The expansion is
-/// `pub mod <stem> { ... }` with the items listed in the generated-code contract; editing the
+/// `pub mod <stem> { ... }` with the items listed in docs/codegen.md; editing the
 /// file rebuilds the invoking crate.
 #[proc_macro]
 pub fn include_fz(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
