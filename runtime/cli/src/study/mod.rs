@@ -8,6 +8,7 @@ pub mod metrics;
 pub mod plot;
 pub mod report;
 pub mod run;
+mod setup;
 
 /// The shipped rules file, as compiled into the library.
 pub const SHIPPED_RULES: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rules/faac.fz"));

@@ -8,17 +8,21 @@ use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::study::engine::{CompileError, Engine};
-use crate::study::metrics::{segment, SegmentMetrics, SegmentSpec};
+use crate::study::metrics::{segment, SegmentMetrics};
 use crate::study::plot::{self, Bars, ForceGrid, ForcePanel, Heatmap, PlotError, Profile, Series};
 use crate::study::report::Report;
-use faac_control::plant::{SensingCase, SurfaceProfile};
-use faac_control::sim::{simulate, Scenario, Trace};
+use crate::study::setup::{case_description, case_index, controller_label, spec, steps};
+use faac_control::plant::SensingCase;
+use faac_control::sim::{simulate, Trace};
 use faac_control::variants::VariantError;
+
+pub use crate::study::setup::{
+    case_letter, fig_scenario, parse_case, polish_scenario, sweep_scenario, sweep_stiffnesses, Setup,
+};
 
 /// Every variant of the shipped rules, in the order of the file.
 pub const ALL_VARIANTS: &[&str] =
@@ -63,95 +67,6 @@ pub enum StudyError {
     Options(String),
 }
 
-/// The one set of plant and scenario parameters every controller runs on.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Setup {
-    /// Contact stiffnesses of the Figs. 4–6 columns (N/m).
-    pub fig_stiffness: Vec<f64>,
-    /// Duration of a Figs. 4–6 run (s).
-    pub fig_duration: f64,
-    /// Initial gap between tool and surface (m).
-    pub gap: f64,
-    /// First and second desired force of Figs. 4–6 (N); the change happens at half time.
-    pub fig_forces: (f64, f64),
-    /// Noise seed of the Figs. 4–6 and polishing runs.
-    pub seed: u64,
-    /// Polishing: desired force (N).
-    pub polish_force: f64,
-    /// Polishing: dwell at the first teaching point before moving (s).
-    pub polish_dwell: f64,
-    /// Polishing: path length along the surface (m).
-    pub polish_length: f64,
-    /// Polishing: feed speed (m/s).
-    pub polish_speed: f64,
-    /// Polishing: spacing of the teaching points (m).
-    pub polish_teach_spacing: f64,
-    /// Polishing: base contact stiffness (N/m), scaled by the profile's factor.
-    pub polish_stiffness: f64,
-    /// Polishing: crown height of the fender section (m).
-    pub polish_crown: f64,
-    /// Polishing: height of the wheel-arch lip (m), its centre and half-width (m).
-    pub polish_lip: (f64, f64, f64),
-    /// Polishing: stiffness factor at the lip (the lip is stiffer than the open panel).
-    pub polish_lip_stiffness: f64,
-    /// Polishing: sensing case.
-    pub polish_case: &'static str,
-    /// Sweep: number of log-spaced stiffnesses between `sweep_range`.
-    pub sweep_stiffness_count: usize,
-    /// Sweep: stiffness range (N/m).
-    pub sweep_range: (f64, f64),
-    /// Sweep: number of noise seeds per case B/C point (Case A is noise-free: one run).
-    pub sweep_seeds: u64,
-    /// Sweep: run duration (s).
-    pub sweep_duration: f64,
-    /// Sweep: desired force (N).
-    pub sweep_force: f64,
-    /// Fraction of a segment, at its end, that counts as steady state.
-    pub steady_fraction: f64,
-    /// Force beyond which a run counts as diverged (N).
-    pub diverge_force: f64,
-}
-
-impl Setup {
-    /// The study's defaults (`quick` shortens every run and thins the sweep, for tests).
-    pub fn new(quick: bool) -> Self {
-        Setup {
-            fig_stiffness: vec![5e3, 5e4, 5e5],
-            fig_duration: if quick { 3.0 } else { 8.0 },
-            gap: 2e-3,
-            fig_forces: (10.0, 20.0),
-            seed: 1,
-            polish_force: 20.0,
-            polish_dwell: 2.0,
-            polish_length: if quick { 0.2 } else { 0.6 },
-            polish_speed: 0.05,
-            polish_teach_spacing: 0.1,
-            polish_stiffness: 3e4,
-            polish_crown: 0.015,
-            polish_lip: (0.004, 0.42, 0.02),
-            polish_lip_stiffness: 4.0,
-            polish_case: "C",
-            sweep_stiffness_count: if quick { 4 } else { 20 },
-            sweep_range: (1e3, 1e6),
-            sweep_seeds: if quick { 2 } else { 10 },
-            sweep_duration: if quick { 1.0 } else { 3.0 },
-            sweep_force: 20.0,
-            steady_fraction: 0.25,
-            diverge_force: 1000.0,
-        }
-    }
-
-    /// Surface height (m) and stiffness factor at arc length `s` of the polishing surface: a
-    /// crowned panel `crown·sin(π s/L)` with a Gaussian wheel-arch lip.
-    pub fn polish_surface(&self, s: f64) -> (f64, f64) {
-        let (lip_h, lip_c, lip_w) = self.polish_lip;
-        let z = ((s - lip_c) / lip_w).powi(2);
-        let lip = (-z).exp();
-        let crown = self.polish_crown * (std::f64::consts::PI * s / self.polish_length).sin();
-        (crown + lip_h * lip, 1.0 + (self.polish_lip_stiffness - 1.0) * lip)
-    }
-}
-
 /// Options of one study run.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -167,33 +82,6 @@ pub struct Options {
     pub engine: Engine,
     /// Show a progress bar (only drawn on a terminal).
     pub progress: bool,
-}
-
-/// A case's letter.
-pub fn case_letter(c: SensingCase) -> &'static str {
-    match c {
-        SensingCase::Ideal => "A",
-        SensingCase::Noisy => "B",
-        SensingCase::Filtered => "C",
-    }
-}
-
-/// Parses `A`, `B` or `C`.
-pub fn parse_case(s: &str) -> Option<SensingCase> {
-    match s.trim() {
-        "A" | "a" => Some(SensingCase::Ideal),
-        "B" | "b" => Some(SensingCase::Noisy),
-        "C" | "c" => Some(SensingCase::Filtered),
-        _ => None,
-    }
-}
-
-fn case_description(c: SensingCase) -> &'static str {
-    match c {
-        SensingCase::Ideal => "ideal force feedback",
-        SensingCase::Noisy => "uniform ±2 N noise per axis",
-        SensingCase::Filtered => "±2 N noise, then a 50 Hz first-order low-pass",
-    }
 }
 
 /// One row of the Figs. 4–6 metrics table.
@@ -296,90 +184,6 @@ pub struct Outcome {
     pub timing: Timing,
     /// Every file written, relative to the output folder.
     pub files: Vec<PathBuf>,
-}
-
-fn steps(duration: f64, ts: f64) -> usize {
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "short positive durations")]
-    let n = (duration / ts).round() as usize;
-    n
-}
-
-/// The Figs. 4–6 scenario: approach across `gap`, contact, regulation at the first force, then
-/// the second force from half time.
-pub fn fig_scenario(setup: &Setup, ts: f64, k_e: f64, case: SensingCase) -> Scenario {
-    let (f1, f2) = setup.fig_forces;
-    Scenario::flat(
-        steps(setup.fig_duration, ts),
-        k_e,
-        setup.gap,
-        vec![(0.0, f1), (setup.fig_duration / 2.0, f2)],
-        case,
-        setup.seed,
-    )
-}
-
-/// The polishing scenario: the tool starts `gap` above the first teaching point, dwells, then
-/// follows the teaching points (on the surface, every `polish_teach_spacing`) at the feed speed;
-/// x_r is their linear interpolation, the surface between them is curved.
-pub fn polish_scenario(setup: &Setup, ts: f64) -> Scenario {
-    let case = parse_case(setup.polish_case).unwrap_or(SensingCase::Filtered);
-    let travel = setup.polish_length / setup.polish_speed;
-    let duration = setup.polish_dwell + travel;
-    let mut sc = Scenario::flat(
-        steps(duration, ts),
-        setup.polish_stiffness,
-        setup.gap,
-        vec![(0.0, setup.polish_force)],
-        case,
-        setup.seed,
-    );
-    let knots = (0..=600)
-        .map(|i| {
-            let s = setup.polish_length * f64::from(i) / 600.0;
-            let (h, k) = setup.polish_surface(s);
-            (s, h, k)
-        })
-        .collect();
-    sc.surface.profile = Some(SurfaceProfile { tangent: Vector3::x(), knots });
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "a handful of points")]
-    let n_teach = (setup.polish_length / setup.polish_teach_spacing).round().max(1.0) as u32;
-    let mut path = vec![(0.0, sc.start)];
-    for i in 0..=n_teach {
-        let s = setup.polish_length * f64::from(i) / f64::from(n_teach);
-        let (h, _) = setup.polish_surface(s);
-        path.push((setup.polish_dwell + s / setup.polish_speed, Vector3::new(s, 0.0, h)));
-    }
-    sc.path = path;
-    sc
-}
-
-/// The sweep scenario: flat surface, approach across `gap`, constant force.
-pub fn sweep_scenario(setup: &Setup, ts: f64, k_e: f64, case: SensingCase, seed: u64) -> Scenario {
-    Scenario::flat(
-        steps(setup.sweep_duration, ts),
-        k_e,
-        setup.gap,
-        vec![(0.0, setup.sweep_force)],
-        case,
-        seed,
-    )
-}
-
-fn spec(setup: &Setup, f_d: f64, f_contact: f64) -> SegmentSpec {
-    SegmentSpec { f_d, f_contact, steady_fraction: setup.steady_fraction, diverge_force: setup.diverge_force }
-}
-
-/// The sweep's stiffnesses, log-spaced.
-pub fn sweep_stiffnesses(setup: &Setup) -> Vec<f64> {
-    let (lo, hi) = setup.sweep_range;
-    let n = setup.sweep_stiffness_count.max(2);
-    (0..n)
-        .map(|i| {
-            #[allow(clippy::cast_precision_loss, reason = "small counts")]
-            let u = i as f64 / (n - 1) as f64;
-            (lo.ln() + u * (hi.ln() - lo.ln())).exp()
-        })
-        .collect()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -519,16 +323,6 @@ fn k_label(k: f64) -> String {
     let e = k.log10().floor();
     let m = k / 10f64.powf(e);
     format!("k_e = {m:.0}e{e:.0} N/m")
-}
-
-fn controller_label(name: &str) -> &str {
-    match name {
-        "aac1" => "AAC 1",
-        "aac2" => "AAC 2",
-        "faac_m" => "FAAC-M",
-        "faac" => "FAAC",
-        other => other,
-    }
 }
 
 /// Draws one figure at a stem.
@@ -766,14 +560,9 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
             .cases
             .iter()
             .map(|&c| {
-                let idx = match c {
-                    SensingCase::Ideal => 0,
-                    SensingCase::Noisy => 1,
-                    SensingCase::Filtered => 2,
-                };
                 (
                     format!("Case {}", case_letter(c)),
-                    sweep.iter().map(|s| s.median_ss_std_by_case[idx]).collect(),
+                    sweep.iter().map(|s| s.median_ss_std_by_case[case_index(c)]).collect(),
                 )
             })
             .collect(),
