@@ -4,6 +4,7 @@
 //! controller library must not link.
 
 pub mod engine;
+mod experiments;
 pub mod metrics;
 pub mod plot;
 pub mod report;

@@ -4,7 +4,6 @@
 //!
 //! Controllers differ only by their variant in the rules file: [`Setup`] is shared by all of them.
 
-use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -12,14 +11,16 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::study::engine::{CompileError, Engine};
-use crate::study::metrics::{segment, SegmentMetrics};
+use crate::study::experiments::{ablation_sweep, fig_cases, polishing, Bench, Results};
+use crate::study::metrics::SegmentMetrics;
 use crate::study::plot::{self, Bars, ForceGrid, ForcePanel, Heatmap, PlotError, Profile, Series};
 use crate::study::report::Report;
-use crate::study::setup::{case_description, case_index, controller_label, spec, steps};
+use crate::study::setup::{case_description, case_index, controller_label};
 use faac_control::plant::SensingCase;
-use faac_control::sim::{simulate, Trace};
+use faac_control::sim::Trace;
 use faac_control::variants::VariantError;
 
+pub use crate::study::experiments::{summarise, FigRow, PolishRow, SweepRow, SweepSummary};
 pub use crate::study::setup::{
     case_letter, fig_scenario, parse_case, polish_scenario, sweep_scenario, sweep_stiffnesses, Setup,
 };
@@ -84,72 +85,6 @@ pub struct Options {
     pub progress: bool,
 }
 
-/// One row of the Figs. 4–6 metrics table.
-#[derive(Debug, Clone, Serialize)]
-pub struct FigRow {
-    /// Sensing case letter.
-    pub case: &'static str,
-    /// Variant.
-    pub controller: String,
-    /// Contact stiffness (N/m).
-    pub k_e: f64,
-    /// Segment 1 (first F_d) or 2 (after the change).
-    pub segment: u8,
-    /// Desired force of the segment (N).
-    pub f_d: f64,
-    /// Metrics.
-    pub m: SegmentMetrics,
-}
-
-/// One row of the polishing table.
-#[derive(Debug, Clone, Serialize)]
-pub struct PolishRow {
-    /// Variant.
-    pub controller: String,
-    /// Metrics over the common contact window.
-    pub m: SegmentMetrics,
-}
-
-/// One sweep run.
-#[derive(Debug, Clone, Serialize)]
-pub struct SweepRow {
-    /// Variant.
-    pub controller: String,
-    /// Sensing case letter.
-    pub case: &'static str,
-    /// Contact stiffness (N/m).
-    pub k_e: f64,
-    /// Noise seed.
-    pub seed: u64,
-    /// Metrics.
-    pub m: SegmentMetrics,
-}
-
-/// Per-variant summary of the sweep.
-#[derive(Debug, Clone, Serialize)]
-pub struct SweepSummary {
-    /// Variant.
-    pub controller: String,
-    /// Runs.
-    pub runs: usize,
-    /// Median steady-state force STD (N), over the runs that made contact.
-    pub median_ss_std: f64,
-    /// Median steady-state STD per case A, B, C (N); NaN where the case was not run.
-    pub median_ss_std_by_case: [f64; 3],
-    /// Worst overshoot (%).
-    pub worst_overshoot_pct: f64,
-    /// Median overshoot (%).
-    pub median_overshoot_pct: f64,
-    /// Total contact losses.
-    pub contact_losses: u64,
-    /// Runs with at least one contact loss.
-    pub runs_with_losses: usize,
-    /// Diverged runs.
-    pub diverged: usize,
-    /// Runs that never touched the surface.
-    pub no_contact: usize,
-}
-
 /// Wall-clock split of a study run.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Timing {
@@ -184,44 +119,6 @@ pub struct Outcome {
     pub timing: Timing,
     /// Every file written, relative to the output folder.
     pub files: Vec<PathBuf>,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-/// Summarises sweep rows per variant, in `variants` order.
-pub fn summarise(rows: &[SweepRow], variants: &[String]) -> Vec<SweepSummary> {
-    variants
-        .iter()
-        .map(|v| {
-            let mine: Vec<&SweepRow> = rows.iter().filter(|r| &r.controller == v).collect();
-            let by_case = ["A", "B", "C"]
-                .map(|c| median(mine.iter().filter(|r| r.case == c).map(|r| r.m.ss_std).collect()));
-            SweepSummary {
-                controller: v.clone(),
-                runs: mine.len(),
-                median_ss_std: median(mine.iter().map(|r| r.m.ss_std).collect()),
-                median_ss_std_by_case: by_case,
-                worst_overshoot_pct: mine.iter().map(|r| r.m.overshoot_pct).fold(0.0, f64::max),
-                median_overshoot_pct: median(mine.iter().map(|r| r.m.overshoot_pct).collect()),
-                contact_losses: mine.iter().map(|r| u64::from(r.m.contact_losses)).sum(),
-                runs_with_losses: mine.iter().filter(|r| r.m.contact_losses > 0).count(),
-                diverged: mine.iter().filter(|r| r.m.diverged).count(),
-                no_contact: mine.iter().filter(|r| r.m.first_contact.is_none()).count(),
-            }
-        })
-        .collect()
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
@@ -338,123 +235,25 @@ const PAPER_TABLE9: [[f64; 4]; 4] =
 /// Runs the whole study and writes every output into `opts.out`.
 pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let t_all = Instant::now();
-    let setup = Setup::new(opts.quick);
     let out = &opts.out;
     for d in [out.clone(), out.join("traces"), out.join("plots")] {
         std::fs::create_dir_all(&d).map_err(io_err(&d))?;
     }
-    let program =
-        crate::study::engine::compile_program(crate::study::SHIPPED_RULES_NAME, crate::study::SHIPPED_RULES)?;
+    let bench = Bench::new(opts)?;
     let mut files: Vec<PathBuf> = Vec::new();
 
-    // Controllers, built once each.
-    let mut names: Vec<String> = opts.controllers.clone();
-    for n in POLISH_CONTROLLERS.iter().chain(ALL_VARIANTS) {
-        if !names.iter().any(|m| m == n) {
-            names.push((*n).to_string());
-        }
-    }
-    let configs: Vec<(String, faac_control::config::ControllerConfig)> =
-        names.iter().map(|n| Ok((n.clone(), opts.engine.config(n)?))).collect::<Result<_, VariantError>>()?;
-    let cfg = |n: &str| configs.iter().find(|(m, _)| m == n).map_or(&configs[0].1, |(_, c)| c);
-    let ts = configs[0].1.params.sample_time;
-    let f_contact = configs[0].1.params.f_contact;
-
-    // Figs. 4–6.
     let t_sim = Instant::now();
-    let mut fig_jobs = Vec::new();
-    for &case in &opts.cases {
-        for c in &opts.controllers {
-            for &k in &setup.fig_stiffness {
-                fig_jobs.push((case, c.clone(), k));
-            }
-        }
-    }
-    let fig_traces: Vec<Trace> = fig_jobs
-        .par_iter()
-        .map(|(case, c, k)| simulate(cfg(c), &fig_scenario(&setup, ts, *k, *case)))
-        .collect();
-    let half = steps(setup.fig_duration / 2.0, ts);
-    let mut figs = Vec::new();
-    for ((case, c, k), tr) in fig_jobs.iter().zip(&fig_traces) {
-        let (f1, f2) = setup.fig_forces;
-        for (seg, f_d, range) in [(1u8, f1, 0..half), (2, f2, half..tr.f_true.len())] {
-            let m = segment(&tr.f_true[range], ts, &spec(&setup, f_d, f_contact));
-            figs.push(FigRow {
-                case: case_letter(*case),
-                controller: c.clone(),
-                k_e: *k,
-                segment: seg,
-                f_d,
-                m,
-            });
-        }
-    }
-
-    // Polishing.
-    let polish_sc = polish_scenario(&setup, ts);
-    let polish_traces: Vec<Trace> =
-        POLISH_CONTROLLERS.par_iter().map(|c| simulate(cfg(c), &polish_sc)).collect();
-    let window = steps(setup.polish_dwell, ts);
-    let polish: Vec<PolishRow> = POLISH_CONTROLLERS
-        .iter()
-        .zip(&polish_traces)
-        .map(|(c, tr)| PolishRow {
-            controller: (*c).to_string(),
-            m: segment(
-                &tr.f_true[window.min(tr.f_true.len())..],
-                ts,
-                &spec(&setup, setup.polish_force, f_contact),
-            ),
-        })
-        .collect();
-    let first_contacts: Vec<Option<f64>> = polish_traces
-        .iter()
-        .map(|tr| tr.f_true.iter().position(|&f| f >= f_contact).map(|i| tr.t[i]))
-        .collect();
+    let figs = fig_cases(&bench, opts);
+    let polish = polishing(&bench);
     let simulation = t_sim.elapsed();
-
-    // Sweep.
     let t_sweep = Instant::now();
-    let ks = sweep_stiffnesses(&setup);
-    let mut jobs = Vec::new();
-    for v in ALL_VARIANTS {
-        for &case in &opts.cases {
-            let seeds = if case == SensingCase::Ideal { 1 } else { setup.sweep_seeds };
-            for &k in &ks {
-                for seed in 0..seeds {
-                    jobs.push((*v, case, k, seed));
-                }
-            }
-        }
-    }
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(jobs.len() as u64),
-        if opts.progress && std::io::stdout().is_terminal() {
-            indicatif::ProgressDrawTarget::stdout()
-        } else {
-            indicatif::ProgressDrawTarget::hidden()
-        },
-    );
-    bar.set_message("ablation sweep");
-    let sweep_rows: Vec<SweepRow> = jobs
-        .par_iter()
-        .map(|&(v, case, k, seed)| {
-            let tr = simulate(cfg(v), &sweep_scenario(&setup, ts, k, case, seed));
-            bar.inc(1);
-            SweepRow {
-                controller: v.to_string(),
-                case: case_letter(case),
-                k_e: k,
-                seed,
-                m: segment(&tr.f_true, ts, &spec(&setup, setup.sweep_force, f_contact)),
-            }
-        })
-        .collect();
-    bar.finish_and_clear();
-    let variants: Vec<String> = ALL_VARIANTS.iter().map(|s| (*s).to_string()).collect();
-    let sweep = summarise(&sweep_rows, &variants);
+    let sweep = ablation_sweep(&bench, opts);
     let sweep_time = t_sweep.elapsed();
+    let res = Results { bench, figs, polish, sweep };
+    let (setup, program) = (&res.bench.setup, &res.bench.program);
+    let cfg = |n: &str| res.bench.config(n);
+    let (figs, polish) = (&res.figs.rows, &res.polish.rows);
+    let (sweep_rows, sweep) = (&res.sweep.rows, &res.sweep.summary);
 
     // Figures.
     let t_plot = Instant::now();
@@ -463,8 +262,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
         let mut panels = Vec::new();
         for c in &opts.controllers {
             for &k in &setup.fig_stiffness {
-                let i = fig_jobs.iter().position(|(a, b, kk)| *a == case && b == c && *kk == k).unwrap_or(0);
-                let tr = &fig_traces[i];
+                let tr = res.figs.trace(case, c, k);
                 panels.push(ForcePanel {
                     caption: String::new(),
                     t: tr.t.clone(),
@@ -489,7 +287,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
             Box::new(move |p| plot::save(&grid, p)),
         ));
     }
-    for (c, tr) in POLISH_CONTROLLERS.iter().zip(&polish_traces) {
+    for (c, tr) in POLISH_CONTROLLERS.iter().zip(&res.polish.traces) {
         let prof = Profile {
             title: format!(
                 "Polishing pass, {}: force and adapted parameters (simulation)",
@@ -602,12 +400,17 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
 
     // Data files.
     let t_write = Instant::now();
-    for ((case, c, k), tr) in fig_jobs.iter().zip(&fig_traces) {
-        let rel = PathBuf::from(format!("traces/fig_{}_{}_{:.0}.csv", case_letter(*case), c, k));
+    for (run, tr) in res.figs.runs.iter().zip(&res.figs.traces) {
+        let rel = PathBuf::from(format!(
+            "traces/fig_{}_{}_{:.0}.csv",
+            case_letter(run.case),
+            run.controller,
+            run.k_e
+        ));
         write_trace_csv(&out.join(&rel), tr)?;
         files.push(rel);
     }
-    for (c, tr) in POLISH_CONTROLLERS.iter().zip(&polish_traces) {
+    for (c, tr) in POLISH_CONTROLLERS.iter().zip(&res.polish.traces) {
         let rel = PathBuf::from(format!("traces/polish_{c}.csv"));
         write_trace_csv(&out.join(&rel), tr)?;
         files.push(rel);
@@ -677,12 +480,12 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     };
     let report = build_report(
         opts,
-        &setup,
-        &program,
-        &figs,
-        &polish,
-        &first_contacts,
-        &sweep,
+        setup,
+        program,
+        figs,
+        polish,
+        &res.polish.first_contacts,
+        sweep,
         sweep_rows.len(),
         &timing,
     );
@@ -697,7 +500,15 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     timing.total = t_all.elapsed().as_secs_f64();
     write_json(&out.join("timing.json"), &timing)?;
     files.push(PathBuf::from("timing.json"));
-    Ok(Outcome { report_md, report_html, figs, polish, sweep, timing, files })
+    Ok(Outcome {
+        report_md,
+        report_html,
+        figs: res.figs.rows,
+        polish: res.polish.rows,
+        sweep: res.sweep.summary,
+        timing,
+        files,
+    })
 }
 
 #[allow(clippy::too_many_arguments, reason = "the report draws on every result of the run")]
