@@ -5,6 +5,7 @@
 
 pub mod engine;
 mod experiments;
+mod figures;
 pub mod metrics;
 pub mod plot;
 pub mod report;

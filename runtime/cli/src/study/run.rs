@@ -7,15 +7,14 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::study::engine::{CompileError, Engine};
 use crate::study::experiments::{ablation_sweep, fig_cases, polishing, Bench, Results};
 use crate::study::metrics::SegmentMetrics;
-use crate::study::plot::{self, Bars, ForceGrid, ForcePanel, Heatmap, PlotError, Profile, Series};
+use crate::study::plot::PlotError;
 use crate::study::report::Report;
-use crate::study::setup::{case_description, case_index, controller_label};
+use crate::study::setup::{case_description, controller_label};
 use faac_control::plant::SensingCase;
 use faac_control::sim::Trace;
 use faac_control::variants::VariantError;
@@ -216,15 +215,6 @@ fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), StudyError> {
     write_file(path, &text)
 }
 
-fn k_label(k: f64) -> String {
-    let e = k.log10().floor();
-    let m = k / 10f64.powf(e);
-    format!("k_e = {m:.0}e{e:.0} N/m")
-}
-
-/// Draws one figure at a stem.
-type PlotJob = Box<dyn Fn(&Path) -> Result<[PathBuf; 2], PlotError> + Send + Sync>;
-
 /// One Table 9 metric: name, how to print ours, decimals of the paper's.
 type Table9Metric = (&'static str, Box<dyn Fn(&SegmentMetrics) -> String>, usize);
 
@@ -251,151 +241,11 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let sweep_time = t_sweep.elapsed();
     let res = Results { bench, figs, polish, sweep };
     let (setup, program) = (&res.bench.setup, &res.bench.program);
-    let cfg = |n: &str| res.bench.config(n);
     let (figs, polish) = (&res.figs.rows, &res.polish.rows);
     let (sweep_rows, sweep) = (&res.sweep.rows, &res.sweep.summary);
 
-    // Figures.
     let t_plot = Instant::now();
-    let mut plot_jobs: Vec<(PathBuf, PlotJob)> = Vec::new();
-    for &case in &opts.cases {
-        let mut panels = Vec::new();
-        for c in &opts.controllers {
-            for &k in &setup.fig_stiffness {
-                let tr = res.figs.trace(case, c, k);
-                panels.push(ForcePanel {
-                    caption: String::new(),
-                    t: tr.t.clone(),
-                    force: tr.f_true.clone(),
-                    force_d: tr.f_d.clone(),
-                });
-            }
-        }
-        let grid = ForceGrid {
-            title: format!(
-                "Case {} ({}): contact force F and F_d",
-                case_letter(case),
-                case_description(case)
-            ),
-            rows: opts.controllers.iter().map(|c| controller_label(c).to_string()).collect(),
-            cols: setup.fig_stiffness.iter().map(|k| k_label(*k)).collect(),
-            panels,
-            y_range: Some((0.0, 2.0 * setup.fig_forces.1)),
-        };
-        plot_jobs.push((
-            PathBuf::from(format!("plots/fig_case_{}", case_letter(case))),
-            Box::new(move |p| plot::save(&grid, p)),
-        ));
-    }
-    for (c, tr) in POLISH_CONTROLLERS.iter().zip(&res.polish.traces) {
-        let prof = Profile {
-            title: format!(
-                "Polishing pass, {}: force and adapted parameters (simulation)",
-                controller_label(c)
-            ),
-            t: tr.t.clone(),
-            series: vec![
-                Series {
-                    label: "force F (N)".into(),
-                    values: tr.f_true.clone(),
-                    reference: Some(tr.f_d.clone()),
-                },
-                Series {
-                    label: "stiffness λ_K3 (N/m)".into(),
-                    values: tr.out.iter().map(|o| o.lambda_k3).collect(),
-                    reference: None,
-                },
-                Series {
-                    label: "mass λ_M3 (kg)".into(),
-                    values: tr.out.iter().map(|o| o.lambda_m3).collect(),
-                    reference: None,
-                },
-                Series {
-                    label: "damping λ_D3 (N·s/m)".into(),
-                    values: tr.out.iter().map(|o| o.lambda_d3).collect(),
-                    reference: None,
-                },
-            ],
-        };
-        plot_jobs.push((PathBuf::from(format!("plots/fig8_{c}")), Box::new(move |p| plot::save(&prof, p))));
-    }
-    let faac_cfg = cfg("faac");
-    for (name, f) in [("mafm", &faac_cfg.mafm), ("dmrfm", &faac_cfg.dmrfm), ("rqsfm", &faac_cfg.rqsfm)] {
-        let (Some(f), Some(id)) = (f.clone(), program.map(name)) else { continue };
-        let m = &program.maps[id];
-        let (vx, vy, vz) =
-            (&program.variables[m.inputs[0]], &program.variables[m.inputs[1]], &program.variables[m.output]);
-        let n = 60;
-        let z: Vec<Vec<f64>> = (0..n)
-            .map(|j| {
-                let y = vy.lo + (vy.hi - vy.lo) * (f64::from(j) + 0.5) / f64::from(n);
-                (0..n)
-                    .map(|i| {
-                        let x = vx.lo + (vx.hi - vx.lo) * (f64::from(i) + 0.5) / f64::from(n);
-                        f(x, y)
-                    })
-                    .collect()
-            })
-            .collect();
-        let unit =
-            |v: &faac_dsl::ir::Variable| v.unit.as_deref().map_or(String::new(), |u| format!(" ({u})"));
-        let hm = Heatmap {
-            title: format!("{} surface ({} engine)", name.to_uppercase(), opts.engine.name()),
-            x_label: format!("{}{}", vx.name, unit(vx)),
-            y_label: format!("{}{}", vy.name, unit(vy)),
-            x_range: (vx.lo, vx.hi),
-            y_range: (vy.lo, vy.hi),
-            z,
-            z_label: format!("{}{}", vz.name, unit(vz)),
-        };
-        plot_jobs.push((PathBuf::from(format!("plots/map_{name}")), Box::new(move |p| plot::save(&hm, p))));
-    }
-    let groups: Vec<String> = sweep.iter().map(|s| s.controller.clone()).collect();
-    let std_bars = Bars {
-        title: "Sweep: median steady-state force STD per sensing case".into(),
-        groups: groups.clone(),
-        series: opts
-            .cases
-            .iter()
-            .map(|&c| {
-                (
-                    format!("Case {}", case_letter(c)),
-                    sweep.iter().map(|s| s.median_ss_std_by_case[case_index(c)]).collect(),
-                )
-            })
-            .collect(),
-        y_label: "median STD of F (N)".into(),
-    };
-    plot_jobs.push((PathBuf::from("plots/sweep_std"), Box::new(move |p| plot::save(&std_bars, p))));
-    let os_bars = Bars {
-        title: "Sweep: overshoot".into(),
-        groups,
-        series: vec![
-            ("worst overshoot (%)".into(), sweep.iter().map(|s| s.worst_overshoot_pct).collect()),
-            ("median overshoot (%)".into(), sweep.iter().map(|s| s.median_overshoot_pct).collect()),
-        ],
-        y_label: "overshoot (%)".into(),
-    };
-    plot_jobs.push((PathBuf::from("plots/sweep_overshoot"), Box::new(move |p| plot::save(&os_bars, p))));
-    #[allow(clippy::cast_precision_loss, reason = "small counts")]
-    let loss_bars = Bars {
-        title: "Sweep: runs with contact losses, diverged, without contact".into(),
-        groups: sweep.iter().map(|s| s.controller.clone()).collect(),
-        series: vec![
-            ("runs with losses".into(), sweep.iter().map(|s| s.runs_with_losses as f64).collect()),
-            ("diverged runs".into(), sweep.iter().map(|s| s.diverged as f64).collect()),
-            ("runs without contact".into(), sweep.iter().map(|s| s.no_contact as f64).collect()),
-        ],
-        y_label: "runs".into(),
-    };
-    plot_jobs.push((PathBuf::from("plots/sweep_losses"), Box::new(move |p| plot::save(&loss_bars, p))));
-    let saved: Vec<Result<[PathBuf; 2], PlotError>> =
-        plot_jobs.par_iter().map(|(stem, f)| f(&out.join(stem))).collect();
-    for (r, (stem, _)) in saved.into_iter().zip(&plot_jobs) {
-        r?;
-        files.push(stem.with_extension("svg"));
-        files.push(stem.with_extension("png"));
-    }
+    files.extend(crate::study::figures::draw(&res, opts)?);
     let plotting = t_plot.elapsed();
 
     // Data files.

@@ -1,0 +1,189 @@
+//! The plotting stage: one plot job per figure, built from the [`Results`] by one function per
+//! figure family (Figs. 4–6, Fig. 8, the map surfaces, the sweep), then drawn in parallel.
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use crate::study::experiments::{Results, SweepSummary};
+use crate::study::plot::{self, Bars, Figure, ForceGrid, ForcePanel, Heatmap, PlotError, Profile, Series};
+use crate::study::run::{Options, StudyError, POLISH_CONTROLLERS};
+use crate::study::setup::{case_description, case_index, case_letter, controller_label};
+use faac_control::config::{ControllerConfig, MapFn};
+use faac_control::controller::StepOutput;
+use faac_control::plant::SensingCase;
+use faac_control::sim::Trace;
+use faac_dsl::ir::{Program, Variable};
+
+/// Draws one figure at a stem.
+type PlotJob = Box<dyn Fn(&Path) -> Result<[PathBuf; 2], PlotError> + Send + Sync>;
+
+/// The job that saves `fig` at `stem`, relative to the output folder.
+fn job(stem: impl Into<PathBuf>, fig: impl Figure + Send + Sync + 'static) -> (PathBuf, PlotJob) {
+    (stem.into(), Box::new(move |p| plot::save(&fig, p)))
+}
+
+/// Draws every figure into `opts.out`; returns the files, relative to it, SVG then PNG per figure.
+pub(super) fn draw(res: &Results, opts: &Options) -> Result<Vec<PathBuf>, StudyError> {
+    let mut jobs = sensing_case_grids(res, opts);
+    jobs.extend(polishing_profiles(res));
+    jobs.extend(map_surfaces(&res.bench.program, res.bench.config("faac"), opts.engine.name()));
+    jobs.extend(sweep_bars(&res.sweep.summary, &opts.cases));
+    let saved: Vec<Result<[PathBuf; 2], PlotError>> =
+        jobs.par_iter().map(|(stem, f)| f(&opts.out.join(stem))).collect();
+    let mut files = Vec::new();
+    for (r, (stem, _)) in saved.into_iter().zip(&jobs) {
+        r?;
+        files.push(stem.with_extension("svg"));
+        files.push(stem.with_extension("png"));
+    }
+    Ok(files)
+}
+
+fn k_label(k: f64) -> String {
+    let e = k.log10().floor();
+    let m = k / 10f64.powf(e);
+    format!("k_e = {m:.0}e{e:.0} N/m")
+}
+
+/// Figs. 4–6: per sensing case, a grid of F and F_d, rows controllers, columns stiffnesses.
+fn sensing_case_grids(res: &Results, opts: &Options) -> Vec<(PathBuf, PlotJob)> {
+    opts.cases
+        .iter()
+        .map(|&case| job(format!("plots/fig_case_{}", case_letter(case)), case_grid(res, opts, case)))
+        .collect()
+}
+
+fn case_grid(res: &Results, opts: &Options, case: SensingCase) -> ForceGrid {
+    let setup = &res.bench.setup;
+    let mut panels = Vec::new();
+    for c in &opts.controllers {
+        for &k in &setup.fig_stiffness {
+            let tr = res.figs.trace(case, c, k);
+            panels.push(ForcePanel {
+                caption: String::new(),
+                t: tr.t.clone(),
+                force: tr.f_true.clone(),
+                force_d: tr.f_d.clone(),
+            });
+        }
+    }
+    ForceGrid {
+        title: format!("Case {} ({}): contact force F and F_d", case_letter(case), case_description(case)),
+        rows: opts.controllers.iter().map(|c| controller_label(c).to_string()).collect(),
+        cols: setup.fig_stiffness.iter().map(|k| k_label(*k)).collect(),
+        panels,
+        y_range: Some((0.0, 2.0 * setup.fig_forces.1)),
+    }
+}
+
+/// Fig. 8: per polishing controller, the force and the adapted parameters over time.
+fn polishing_profiles(res: &Results) -> Vec<(PathBuf, PlotJob)> {
+    POLISH_CONTROLLERS
+        .iter()
+        .zip(&res.polish.traces)
+        .map(|(c, tr)| job(format!("plots/fig8_{c}"), polishing_profile(c, tr)))
+        .collect()
+}
+
+fn polishing_profile(c: &str, tr: &Trace) -> Profile {
+    let adapted = |label: &str, value: fn(&StepOutput) -> f64| Series {
+        label: label.into(),
+        values: tr.out.iter().map(value).collect(),
+        reference: None,
+    };
+    Profile {
+        title: format!("Polishing pass, {}: force and adapted parameters (simulation)", controller_label(c)),
+        t: tr.t.clone(),
+        series: vec![
+            Series {
+                label: "force F (N)".into(),
+                values: tr.f_true.clone(),
+                reference: Some(tr.f_d.clone()),
+            },
+            adapted("stiffness λ_K3 (N/m)", |o| o.lambda_k3),
+            adapted("mass λ_M3 (kg)", |o| o.lambda_m3),
+            adapted("damping λ_D3 (N·s/m)", |o| o.lambda_d3),
+        ],
+    }
+}
+
+/// The map surfaces of FAAC's MAFM, DMRFM and RQ-SFM as evaluated by the study's engine.
+fn map_surfaces(program: &Program, faac: &ControllerConfig, engine: &str) -> Vec<(PathBuf, PlotJob)> {
+    let mut jobs = Vec::new();
+    for (name, f) in [("mafm", &faac.mafm), ("dmrfm", &faac.dmrfm), ("rqsfm", &faac.rqsfm)] {
+        let (Some(f), Some(id)) = (f.clone(), program.map(name)) else { continue };
+        let m = &program.maps[id];
+        let (vx, vy, vz) =
+            (&program.variables[m.inputs[0]], &program.variables[m.inputs[1]], &program.variables[m.output]);
+        let hm = Heatmap {
+            title: format!("{} surface ({} engine)", name.to_uppercase(), engine),
+            x_label: axis_label(vx),
+            y_label: axis_label(vy),
+            x_range: (vx.lo, vx.hi),
+            y_range: (vy.lo, vy.hi),
+            z: grid(&f, vx, vy),
+            z_label: axis_label(vz),
+        };
+        jobs.push(job(format!("plots/map_{name}"), hm));
+    }
+    jobs
+}
+
+/// A variable's name with its unit, if any.
+fn axis_label(v: &Variable) -> String {
+    format!("{}{}", v.name, v.unit.as_deref().map_or(String::new(), |u| format!(" ({u})")))
+}
+
+/// `f` at the centres of a 60 × 60 grid over the universes of `vx` and `vy`, rows along y.
+fn grid(f: &MapFn, vx: &Variable, vy: &Variable) -> Vec<Vec<f64>> {
+    let n = 60;
+    (0..n)
+        .map(|j| {
+            let y = vy.lo + (vy.hi - vy.lo) * (f64::from(j) + 0.5) / f64::from(n);
+            (0..n)
+                .map(|i| {
+                    let x = vx.lo + (vx.hi - vx.lo) * (f64::from(i) + 0.5) / f64::from(n);
+                    f(x, y)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The sweep's bar charts, one group per variant: steady-state STD per case, overshoot, runs
+/// with losses, diverged or without contact.
+fn sweep_bars(sweep: &[SweepSummary], cases: &[SensingCase]) -> Vec<(PathBuf, PlotJob)> {
+    let per = |value: &dyn Fn(&SweepSummary) -> f64| sweep.iter().map(value).collect::<Vec<f64>>();
+    let bars = |title: &str, series: Vec<(String, Vec<f64>)>, y_label: &str| Bars {
+        title: title.into(),
+        groups: sweep.iter().map(|s| s.controller.clone()).collect(),
+        series,
+        y_label: y_label.into(),
+    };
+    let by_case = cases
+        .iter()
+        .map(|&c| (format!("Case {}", case_letter(c)), per(&|s| s.median_ss_std_by_case[case_index(c)])))
+        .collect();
+    let overshoot = vec![
+        ("worst overshoot (%)".into(), per(&|s| s.worst_overshoot_pct)),
+        ("median overshoot (%)".into(), per(&|s| s.median_overshoot_pct)),
+    ];
+    #[allow(clippy::cast_precision_loss, reason = "small counts")]
+    let losses = vec![
+        ("runs with losses".into(), per(&|s| s.runs_with_losses as f64)),
+        ("diverged runs".into(), per(&|s| s.diverged as f64)),
+        ("runs without contact".into(), per(&|s| s.no_contact as f64)),
+    ];
+    vec![
+        job(
+            "plots/sweep_std",
+            bars("Sweep: median steady-state force STD per sensing case", by_case, "median STD of F (N)"),
+        ),
+        job("plots/sweep_overshoot", bars("Sweep: overshoot", overshoot, "overshoot (%)")),
+        job(
+            "plots/sweep_losses",
+            bars("Sweep: runs with contact losses, diverged, without contact", losses, "runs"),
+        ),
+    ]
+}
