@@ -7,6 +7,7 @@ pub mod engine;
 mod experiments;
 mod figures;
 pub mod metrics;
+mod outputs;
 pub mod plot;
 pub mod report;
 pub mod run;

@@ -4,7 +4,7 @@
 //!
 //! Controllers differ only by their variant in the rules file: [`Setup`] is shared by all of them.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -12,11 +12,11 @@ use serde::Serialize;
 use crate::study::engine::{CompileError, Engine};
 use crate::study::experiments::{ablation_sweep, fig_cases, polishing, Bench, Results};
 use crate::study::metrics::SegmentMetrics;
+use crate::study::outputs::{write_data, write_report, OutDir};
 use crate::study::plot::PlotError;
 use crate::study::report::Report;
 use crate::study::setup::{case_description, controller_label};
 use faac_control::plant::SensingCase;
-use faac_control::sim::Trace;
 use faac_control::variants::VariantError;
 
 pub use crate::study::experiments::{summarise, FigRow, PolishRow, SweepRow, SweepSummary};
@@ -120,40 +120,6 @@ pub struct Outcome {
     pub files: Vec<PathBuf>,
 }
 
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
-    move |source| StudyError::Io { path: path.to_path_buf(), source }
-}
-
-fn write_file(path: &Path, text: &str) -> Result<(), StudyError> {
-    std::fs::write(path, text).map_err(io_err(path))
-}
-
-fn write_trace_csv(path: &Path, tr: &Trace) -> Result<(), StudyError> {
-    use std::fmt::Write as _;
-    let mut s = String::with_capacity(tr.t.len() * 120);
-    s.push_str("t,f_d,f_true,f_meas,x,x_c,lambda_m3,lambda_d3,lambda_k3,r_md,lambda_s,tank\n");
-    for i in 0..tr.t.len() {
-        let o = &tr.out[i];
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            tr.t[i],
-            tr.f_d[i],
-            tr.f_true[i],
-            tr.f_meas[i],
-            tr.x[i],
-            tr.x_c[i],
-            o.lambda_m3,
-            o.lambda_d3,
-            o.lambda_k3,
-            o.r_md,
-            o.lambda_s,
-            o.tank
-        );
-    }
-    write_file(path, &s)
-}
-
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(|| "—".to_string(), |x| format!("{x:.3}"))
 }
@@ -166,55 +132,6 @@ fn num(v: f64, d: usize) -> String {
     }
 }
 
-const METRIC_HEADER: &[&str] = &[
-    "first_contact_s",
-    "overshoot_pct",
-    "settling_s",
-    "ss_mean_error_n",
-    "ss_std_n",
-    "max_abs_error_n",
-    "min_force_n",
-    "max_force_n",
-    "force_std_n",
-    "contact_losses",
-    "time_detached_s",
-    "diverged",
-];
-
-fn metric_cells(m: &SegmentMetrics) -> Vec<String> {
-    let o = |v: Option<f64>| v.map_or_else(String::new, |x| x.to_string());
-    vec![
-        o(m.first_contact),
-        m.overshoot_pct.to_string(),
-        o(m.settling_time),
-        m.ss_mean_error.to_string(),
-        m.ss_std.to_string(),
-        m.max_abs_error.to_string(),
-        m.min_force.to_string(),
-        m.max_force.to_string(),
-        m.force_std.to_string(),
-        m.contact_losses.to_string(),
-        m.time_detached.to_string(),
-        m.diverged.to_string(),
-    ]
-}
-
-fn write_csv(path: &Path, header: &[&str], rows: Vec<Vec<String>>) -> Result<(), StudyError> {
-    let ser = |e: csv::Error| StudyError::Serialise { path: path.to_path_buf(), message: e.to_string() };
-    let mut w = csv::Writer::from_path(path).map_err(ser)?;
-    w.write_record(header).map_err(ser)?;
-    for r in rows {
-        w.write_record(&r).map_err(ser)?;
-    }
-    w.flush().map_err(io_err(path))
-}
-
-fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), StudyError> {
-    let text = serde_json::to_string_pretty(value)
-        .map_err(|e| StudyError::Serialise { path: path.to_path_buf(), message: e.to_string() })?;
-    write_file(path, &text)
-}
-
 /// One Table 9 metric: name, how to print ours, decimals of the paper's.
 type Table9Metric = (&'static str, Box<dyn Fn(&SegmentMetrics) -> String>, usize);
 
@@ -225,12 +142,8 @@ const PAPER_TABLE9: [[f64; 4]; 4] =
 /// Runs the whole study and writes every output into `opts.out`.
 pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let t_all = Instant::now();
-    let out = &opts.out;
-    for d in [out.clone(), out.join("traces"), out.join("plots")] {
-        std::fs::create_dir_all(&d).map_err(io_err(&d))?;
-    }
+    let mut dir = OutDir::create(&opts.out)?;
     let bench = Bench::new(opts)?;
-    let mut files: Vec<PathBuf> = Vec::new();
 
     let t_sim = Instant::now();
     let figs = fig_cases(&bench, opts);
@@ -240,86 +153,13 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let sweep = ablation_sweep(&bench, opts);
     let sweep_time = t_sweep.elapsed();
     let res = Results { bench, figs, polish, sweep };
-    let (setup, program) = (&res.bench.setup, &res.bench.program);
-    let (figs, polish) = (&res.figs.rows, &res.polish.rows);
-    let (sweep_rows, sweep) = (&res.sweep.rows, &res.sweep.summary);
 
     let t_plot = Instant::now();
-    files.extend(crate::study::figures::draw(&res, opts)?);
+    dir.files.extend(crate::study::figures::draw(&res, opts)?);
     let plotting = t_plot.elapsed();
 
-    // Data files.
     let t_write = Instant::now();
-    for (run, tr) in res.figs.runs.iter().zip(&res.figs.traces) {
-        let rel = PathBuf::from(format!(
-            "traces/fig_{}_{}_{:.0}.csv",
-            case_letter(run.case),
-            run.controller,
-            run.k_e
-        ));
-        write_trace_csv(&out.join(&rel), tr)?;
-        files.push(rel);
-    }
-    for (c, tr) in POLISH_CONTROLLERS.iter().zip(&res.polish.traces) {
-        let rel = PathBuf::from(format!("traces/polish_{c}.csv"));
-        write_trace_csv(&out.join(&rel), tr)?;
-        files.push(rel);
-    }
-    let mut header = vec!["case", "controller", "k_e", "segment", "f_d"];
-    header.extend_from_slice(METRIC_HEADER);
-    let rows = figs
-        .iter()
-        .map(|r| {
-            let mut v = vec![
-                r.case.to_string(),
-                r.controller.clone(),
-                r.k_e.to_string(),
-                r.segment.to_string(),
-                r.f_d.to_string(),
-            ];
-            v.extend(metric_cells(&r.m));
-            v
-        })
-        .collect();
-    write_csv(&out.join("metrics.csv"), &header, rows)?;
-    write_json(&out.join("metrics.json"), &figs)?;
-    let mut header = vec!["controller"];
-    header.extend_from_slice(METRIC_HEADER);
-    let rows = polish
-        .iter()
-        .map(|r| {
-            let mut v = vec![r.controller.clone()];
-            v.extend(metric_cells(&r.m));
-            v
-        })
-        .collect();
-    write_csv(&out.join("polishing.csv"), &header, rows)?;
-    write_json(&out.join("polishing.json"), &polish)?;
-    let mut header = vec!["controller", "case", "k_e", "seed"];
-    header.extend_from_slice(METRIC_HEADER);
-    let rows = sweep_rows
-        .iter()
-        .map(|r| {
-            let mut v = vec![r.controller.clone(), r.case.to_string(), r.k_e.to_string(), r.seed.to_string()];
-            v.extend(metric_cells(&r.m));
-            v
-        })
-        .collect();
-    write_csv(&out.join("sweep.csv"), &header, rows)?;
-    write_json(&out.join("sweep_summary.json"), &sweep)?;
-    write_json(&out.join("setup.json"), &setup)?;
-    for f in [
-        "metrics.csv",
-        "metrics.json",
-        "polishing.csv",
-        "polishing.json",
-        "sweep.csv",
-        "sweep_summary.json",
-        "setup.json",
-    ] {
-        files.push(PathBuf::from(f));
-    }
-
+    write_data(&res, &mut dir)?;
     let mut timing = Timing {
         simulation: simulation.as_secs_f64(),
         sweep: sweep_time.as_secs_f64(),
@@ -330,26 +170,20 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     };
     let report = build_report(
         opts,
-        setup,
-        program,
-        figs,
-        polish,
+        &res.bench.setup,
+        &res.bench.program,
+        &res.figs.rows,
+        &res.polish.rows,
         &res.polish.first_contacts,
-        sweep,
-        sweep_rows.len(),
+        &res.sweep.summary,
+        res.sweep.rows.len(),
         &timing,
     );
-    let report_md = out.join("report.md");
-    write_file(&report_md, &report.to_markdown())?;
-    let report_html = out.join("report.html");
-    let html = report.to_html("FAAC comparative study (simulation)", out).map_err(io_err(&report_html))?;
-    write_file(&report_html, &html)?;
-    files.push(PathBuf::from("report.md"));
-    files.push(PathBuf::from("report.html"));
+    let (report_md, report_html) = write_report(&report, &mut dir)?;
     timing.writing = t_write.elapsed().as_secs_f64();
     timing.total = t_all.elapsed().as_secs_f64();
-    write_json(&out.join("timing.json"), &timing)?;
-    files.push(PathBuf::from("timing.json"));
+    dir.json("timing.json", &timing)?;
+    let files = dir.files;
     Ok(Outcome {
         report_md,
         report_html,
