@@ -10,6 +10,7 @@ pub mod metrics;
 mod outputs;
 pub mod plot;
 pub mod report;
+mod report_build;
 pub mod run;
 mod setup;
 
