@@ -1,7 +1,11 @@
 //! The comparative study (paper §4.8 and §5): scenarios, metrics, figures and the report.
 //!
-//! Tooling only (feature `tooling`): it uses plotting and serialisation crates that the
-//! controller library must not link.
+//! It lives in `faac-cli`, not in the controller library: it uses plotting and serialisation
+//! crates that `faac-control` must not link.
+//!
+//! [`run::run`] goes through four stages, each in its own module: the experiments
+//! (`experiments`, on the parameters of `setup`), the figures (`figures`, drawn by [`plot`]),
+//! the data files (`outputs`) and the report (`report_build`, rendered by [`report`]).
 
 pub mod engine;
 mod experiments;
