@@ -2,7 +2,7 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | [`reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
+//! | [`mod@reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
 //! | [`study`] | the comparative study (paper §4.8 and §5): scenarios, metrics, figures, report |
 //!
 //! The subcommands themselves live in the binary (`src/cli/`). This package may use the
