@@ -71,12 +71,8 @@ pub struct RobotState {
     pub handshake: i32,
 }
 
-/// `robot_mode` RUNNING.
-pub const ROBOT_MODE_RUNNING: i32 = 7;
-/// `safety_mode` NORMAL.
-pub const SAFETY_MODE_NORMAL: i32 = 1;
-/// `runtime_state` PLAYING.
-pub const RUNTIME_PLAYING: u32 = 2;
+pub use crate::rtde::modes::runtime_state::PLAYING as RUNTIME_PLAYING;
+pub use crate::rtde::modes::{ROBOT_MODE_RUNNING, SAFETY_MODE_NORMAL};
 
 /// Errors of a robot.
 #[derive(Debug, Error)]

@@ -21,6 +21,9 @@ use std::sync::Arc;
 
 use super::{Pose, Robot, RobotError, RobotState, ROBOT_MODE_RUNNING, RUNTIME_PLAYING, SAFETY_MODE_NORMAL};
 use crate::rtde::client::ClientError;
+use crate::rtde::modes::{
+    SAFETY_BIT_EMERGENCY_STOP, SAFETY_BIT_PROTECTIVE_STOP, SAFETY_MODE_PROTECTIVE_STOP,
+};
 
 /// Safety limits.
 #[derive(Debug, Clone, PartialEq)]
@@ -192,11 +195,13 @@ impl<R: Robot> SafeRobot<R> {
                 format!("robot_mode is {} (expected {ROBOT_MODE_RUNNING}, RUNNING)", s.robot_mode),
             ));
         }
-        const STOP_BITS: u32 = (1 << 2) | (1 << 7);
+        const STOP_BITS: u32 = SAFETY_BIT_PROTECTIVE_STOP | SAFETY_BIT_EMERGENCY_STOP;
         if s.safety_mode != SAFETY_MODE_NORMAL || s.safety_status_bits & STOP_BITS != 0 {
-            let what = if s.safety_status_bits & (1 << 7) != 0 {
+            let what = if s.safety_status_bits & SAFETY_BIT_EMERGENCY_STOP != 0 {
                 "emergency stop"
-            } else if s.safety_status_bits & (1 << 2) != 0 || s.safety_mode == 3 {
+            } else if s.safety_status_bits & SAFETY_BIT_PROTECTIVE_STOP != 0
+                || s.safety_mode == SAFETY_MODE_PROTECTIVE_STOP
+            {
                 "protective stop"
             } else {
                 "not normal"

@@ -34,28 +34,11 @@ use super::codec::{
 };
 use super::plant::{TrackingContactPlant, VirtualPlant};
 
-/// `runtime_state` values.
-pub mod runtime_state {
-    /// STOPPING.
-    pub const STOPPING: u32 = 0;
-    /// STOPPED.
-    pub const STOPPED: u32 = 1;
-    /// PLAYING.
-    pub const PLAYING: u32 = 2;
-}
-
-/// `robot_mode` RUNNING.
-pub const ROBOT_MODE_RUNNING: i32 = 7;
-/// `safety_mode` NORMAL.
-pub const SAFETY_MODE_NORMAL: i32 = 1;
-/// `safety_mode` PROTECTIVE_STOP.
-pub const SAFETY_MODE_PROTECTIVE_STOP: i32 = 3;
-/// `safety_status_bits` bit 0: normal.
-pub const SAFETY_BIT_NORMAL: u32 = 1 << 0;
-/// `safety_status_bits` bit 2: protective stopped.
-pub const SAFETY_BIT_PROTECTIVE_STOP: u32 = 1 << 2;
-/// `safety_status_bits` bit 7: emergency stopped.
-pub const SAFETY_BIT_EMERGENCY_STOP: u32 = 1 << 7;
+pub use super::modes::{
+    runtime_state, ROBOT_MODE_RUNNING, SAFETY_BIT_EMERGENCY_STOP, SAFETY_BIT_NORMAL,
+    SAFETY_BIT_PROTECTIVE_STOP, SAFETY_MODE_NORMAL, SAFETY_MODE_PROTECTIVE_STOP,
+};
+use super::modes::{ROBOT_MODE_IDLE, ROBOT_MODE_POWER_OFF, ROBOT_MODE_POWER_ON};
 
 /// The robot model served.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -458,9 +441,9 @@ impl World {
             "safety_mode" | "safety_status" => Value::Int32(self.safety_mode),
             "safety_status_bits" => Value::Uint32(self.safety_status_bits),
             "runtime_state" => Value::Uint32(self.runtime_state),
-            "robot_status_bits" => {
-                Value::Uint32(u32::from(self.robot_mode >= 4) | (u32::from(program_running) << 1))
-            }
+            "robot_status_bits" => Value::Uint32(
+                u32::from(self.robot_mode >= ROBOT_MODE_POWER_ON) | (u32::from(program_running) << 1),
+            ),
             "speed_scaling" | "target_speed_fraction" => Value::Double(1.0),
             _ => {
                 if let Some(i) = register("output_int_register_") {
@@ -1039,7 +1022,7 @@ fn dashboard_answer(shared: &Shared, command: &str) -> String {
             "Stopped".into()
         }
         "power on" => {
-            w.robot_mode = 5;
+            w.robot_mode = ROBOT_MODE_IDLE;
             "Powering on".into()
         }
         "brake release" => {
@@ -1048,10 +1031,10 @@ fn dashboard_answer(shared: &Shared, command: &str) -> String {
         }
         "robotmode" => {
             let name = match w.robot_mode {
-                3 => "POWER_OFF",
-                4 => "POWER_ON",
-                5 => "IDLE",
-                7 => "RUNNING",
+                ROBOT_MODE_POWER_OFF => "POWER_OFF",
+                ROBOT_MODE_POWER_ON => "POWER_ON",
+                ROBOT_MODE_IDLE => "IDLE",
+                ROBOT_MODE_RUNNING => "RUNNING",
                 _ => "BOOTING",
             };
             format!("Robotmode: {name}")
