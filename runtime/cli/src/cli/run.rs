@@ -16,13 +16,13 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{bail, Context};
+use anyhow::{anyhow, bail, Context};
 use serde::Deserialize;
 
 use faac_cli::study::metrics::{segment, SegmentSpec};
 use faac_cli::study::plot::{save, Profile, Series};
 use faac_ur::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
-use faac_ur::robot::safety::{Limits, SafeRobot};
+use faac_ur::robot::safety::{Limits, LimitsError, SafeRobot};
 use faac_ur::robot::script::ServoParams;
 use faac_ur::robot::task::{
     percentile, run_task, ForceSource, LogConfig, Phase as TaskPhase, Record, Task, TaskRun,
@@ -64,8 +64,8 @@ pub struct RunConfig {
     /// servoj parameters.
     #[serde(default)]
     pub servo: ServoSection,
-    /// Safety limits.
-    pub limits: LimitSection,
+    /// Safety limits (`require_program` is set by the run, not by the file).
+    pub limits: Limits,
     /// The task.
     pub task: TaskSection,
     /// Taught poses.
@@ -160,36 +160,6 @@ pub struct ServoSection {
     pub stop_decel: Option<f64>,
 }
 
-/// `[limits]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LimitSection {
-    /// Lower corner of the workspace box, m.
-    pub workspace_min: [f64; 3],
-    /// Upper corner of the workspace box, m.
-    pub workspace_max: [f64; 3],
-    /// m/s.
-    pub max_tcp_speed: f64,
-    /// m per cycle.
-    pub max_step: f64,
-    /// N.
-    pub max_force: f64,
-    /// Packages with a frozen timestamp before stopping.
-    #[serde(default = "default_frozen")]
-    pub frozen_cycles: u32,
-    /// Cycles of the stop ramp.
-    #[serde(default = "default_ramp")]
-    pub ramp_cycles: u32,
-}
-
-fn default_frozen() -> u32 {
-    2
-}
-
-fn default_ramp() -> u32 {
-    5
-}
-
 /// `[task]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -237,29 +207,7 @@ impl RunConfig {
         if faac_ur::rtde::server::Model::from_name(&self.robot.model).is_none() {
             bail!("robot.model `{}` is not ur10 or ur10e", self.robot.model);
         }
-        let l = &self.limits;
-        for i in 0..3 {
-            if !(l.workspace_min[i].is_finite()
-                && l.workspace_max[i].is_finite()
-                && l.workspace_min[i] < l.workspace_max[i])
-            {
-                bail!(
-                    "limits: workspace_min[{i}] = {} must be below workspace_max[{i}] = {}",
-                    l.workspace_min[i],
-                    l.workspace_max[i]
-                );
-            }
-        }
-        for (name, v) in
-            [("max_tcp_speed", l.max_tcp_speed), ("max_step", l.max_step), ("max_force", l.max_force)]
-        {
-            if !(v.is_finite() && v > 0.0) {
-                bail!("limits: {name} = {v} must be a finite number > 0");
-            }
-        }
-        if l.frozen_cycles == 0 {
-            bail!("limits: frozen_cycles must be at least 1");
-        }
+        self.limits.validate().map_err(limits_error)?;
         if let Some(f) = self.robot.frequency {
             if !(f.is_finite() && f > 0.0) {
                 bail!("robot.frequency = {f} must be a finite number > 0");
@@ -274,8 +222,7 @@ impl RunConfig {
             bail!("task.f_d must be finite");
         }
         for p in &self.teaching_points {
-            let inside = (0..3).all(|i| p.pose[i] >= l.workspace_min[i] && p.pose[i] <= l.workspace_max[i]);
-            if !p.pose.iter().all(|x| x.is_finite()) || !inside {
+            if !p.pose.iter().all(|x| x.is_finite()) || !self.limits.in_workspace(&p.pose) {
                 bail!("teaching point `{}` {:?} is not inside the workspace box", p.name, p.pose);
             }
         }
@@ -295,19 +242,9 @@ impl RunConfig {
         Ok(())
     }
 
-    /// The safety limits.
+    /// The safety limits: the file's, with the program required unless `dry_run`.
     pub fn limits(&self, dry_run: bool) -> Limits {
-        let l = &self.limits;
-        Limits {
-            workspace_min: l.workspace_min,
-            workspace_max: l.workspace_max,
-            max_tcp_speed: l.max_tcp_speed,
-            max_step: l.max_step,
-            max_force: l.max_force,
-            frozen_cycles: l.frozen_cycles,
-            ramp_cycles: l.ramp_cycles,
-            require_program: !dry_run,
-        }
+        Limits { require_program: !dry_run, ..self.limits.clone() }
     }
 
     /// The robot connection settings for `host`.
@@ -379,6 +316,24 @@ impl RunConfig {
     }
 }
 
+/// A `[limits]` error, named as the file names it.
+fn limits_error(e: LimitsError) -> anyhow::Error {
+    anyhow!("limits: {e}")
+}
+
+/// Connects to the robot (uploading the servo program unless `dry_run`) behind the safety
+/// layer with the file's limits.
+fn connect(
+    config: &RunConfig,
+    robot: RtdeRobotConfig,
+    dry_run: bool,
+    stop: Arc<AtomicBool>,
+    log: Box<dyn Write + Send>,
+) -> anyhow::Result<SafeRobot<RtdeRobot>> {
+    let inner = RtdeRobot::connect(robot).context("cannot connect to the robot")?;
+    SafeRobot::try_new(inner, config.limits(dry_run), stop, log).map_err(limits_error)
+}
+
 /// Connects through the safety layer and checks `cycles` states without moving.
 pub fn dry_run(
     config: &RunConfig,
@@ -387,9 +342,8 @@ pub fn dry_run(
     stop: Arc<AtomicBool>,
     log: Box<dyn Write + Send>,
 ) -> anyhow::Result<LoopReport> {
-    let inner = RtdeRobot::connect(robot).context("cannot connect to the robot")?;
-    let version = inner.controller_version();
-    let mut robot = SafeRobot::new(inner, config.limits(true), stop, log);
+    let mut robot = connect(config, robot, true, stop, log)?;
+    let version = robot.inner().controller_version();
     let mut report = LoopReport { cycles: 0, last_state: None };
     let result = (|| -> anyhow::Result<()> {
         while report.cycles < cycles {
@@ -417,8 +371,7 @@ pub fn control(
     log: Box<dyn Write + Send>,
     law: impl FnMut(&RobotState) -> Option<Pose>,
 ) -> anyhow::Result<LoopReport> {
-    let inner = RtdeRobot::connect(robot).context("cannot connect to the robot")?;
-    let mut robot = SafeRobot::new(inner, config.limits(false), stop, log);
+    let mut robot = connect(config, robot, false, stop, log)?;
     Ok(run_loop(&mut robot, cycles, law)?)
 }
 
@@ -488,8 +441,7 @@ pub fn execute(
         }
         None => None,
     };
-    let inner = RtdeRobot::connect(robot).context("cannot connect to the robot")?;
-    let mut robot = SafeRobot::new(inner, config.limits(false), stop, log);
+    let mut robot = connect(config, robot, false, stop, log)?;
     let force = match config.force.source {
         ForceSourceName::TcpForce => ForceSource::TcpForce,
         ForceSourceName::FtRawWrench => ForceSource::FtRawWrench,

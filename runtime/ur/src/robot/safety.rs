@@ -25,8 +25,12 @@ use crate::rtde::modes::{
     SAFETY_BIT_EMERGENCY_STOP, SAFETY_BIT_PROTECTIVE_STOP, SAFETY_MODE_PROTECTIVE_STOP,
 };
 
-/// Safety limits.
-#[derive(Debug, Clone, PartialEq)]
+/// Safety limits: the `[limits]` table of a run configuration (docs/deploy.md §5), where the
+/// workspace box, the speed, the step and the force are required, `frozen_cycles` and
+/// `ramp_cycles` default to 2 and 5, unknown keys are errors and `require_program` is not a key
+/// (it is set by the run: false for a dry run).
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields, expecting = "struct LimitSection")]
 pub struct Limits {
     /// Lower corner of the workspace box (x, y, z), m.
     pub workspace_min: [f64; 3],
@@ -40,11 +44,26 @@ pub struct Limits {
     pub max_force: f64,
     /// Packages with a timestamp that has not advanced, tolerated before stopping minus one:
     /// the stop happens at the `frozen_cycles`-th such package.
+    #[serde(default = "default_frozen_cycles")]
     pub frozen_cycles: u32,
     /// Cycles over which the commanded velocity is ramped to zero.
+    #[serde(default = "default_ramp_cycles")]
     pub ramp_cycles: u32,
     /// Require `runtime_state == PLAYING` (false for a dry run).
+    #[serde(skip, default = "default_require_program")]
     pub require_program: bool,
+}
+
+fn default_frozen_cycles() -> u32 {
+    2
+}
+
+fn default_ramp_cycles() -> u32 {
+    5
+}
+
+fn default_require_program() -> bool {
+    true
 }
 
 impl Default for Limits {
@@ -55,10 +74,68 @@ impl Default for Limits {
             max_tcp_speed: 0.25,
             max_step: 0.002,
             max_force: 150.0,
-            frozen_cycles: 2,
-            ramp_cycles: 5,
-            require_program: true,
+            frozen_cycles: default_frozen_cycles(),
+            ramp_cycles: default_ramp_cycles(),
+            require_program: default_require_program(),
         }
+    }
+}
+
+/// Limits that cannot be enforced.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LimitsError {
+    /// A workspace box with an empty or non-finite side.
+    #[error("workspace_min[{axis}] = {min} must be below workspace_max[{axis}] = {max}")]
+    Workspace {
+        /// The axis (0 x, 1 y, 2 z).
+        axis: usize,
+        /// `workspace_min[axis]`.
+        min: f64,
+        /// `workspace_max[axis]`.
+        max: f64,
+    },
+    /// A speed, step or force limit that is not a finite number above 0.
+    #[error("{name} = {value} must be a finite number > 0")]
+    NotPositive {
+        /// The limit's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// `frozen_cycles` is 0.
+    #[error("frozen_cycles must be at least 1")]
+    FrozenCycles,
+}
+
+impl Limits {
+    /// Checks that the limits can be enforced: a workspace box with finite sides, min below
+    /// max on every axis; finite speed, step and force limits above 0; `frozen_cycles` ≥ 1.
+    pub fn validate(&self) -> Result<(), LimitsError> {
+        for axis in 0..3 {
+            let (min, max) = (self.workspace_min[axis], self.workspace_max[axis]);
+            if !(min.is_finite() && max.is_finite() && min < max) {
+                return Err(LimitsError::Workspace { axis, min, max });
+            }
+        }
+        for (name, value) in [
+            ("max_tcp_speed", self.max_tcp_speed),
+            ("max_step", self.max_step),
+            ("max_force", self.max_force),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(LimitsError::NotPositive { name, value });
+            }
+        }
+        if self.frozen_cycles == 0 {
+            return Err(LimitsError::FrozenCycles);
+        }
+        Ok(())
+    }
+
+    /// Whether position `p` (x, y, z; further entries ignored) is inside the workspace box,
+    /// faces included; false for NaN.
+    pub fn in_workspace(&self, p: &[f64]) -> bool {
+        (0..3).all(|i| p[i] >= self.workspace_min[i] && p[i] <= self.workspace_max[i])
     }
 }
 
@@ -134,8 +211,21 @@ fn norm3(v: &[f64]) -> f64 {
 }
 
 impl<R: Robot> SafeRobot<R> {
-    /// Wraps `inner`. `stop_flag` set to true requests a stop (install it in a Ctrl+C
-    /// handler); the report goes to `log`.
+    /// Wraps `inner` after checking the limits ([`Limits::validate`]): limits that cannot be
+    /// enforced are refused before anything runs.
+    pub fn try_new(
+        inner: R,
+        limits: Limits,
+        stop_flag: Arc<AtomicBool>,
+        log: Box<dyn Write + Send>,
+    ) -> Result<Self, LimitsError> {
+        limits.validate()?;
+        Ok(Self::new(inner, limits, stop_flag, log))
+    }
+
+    /// Wraps `inner` with the limits as given (see [`SafeRobot::try_new`] for the checked
+    /// form). `stop_flag` set to true requests a stop (install it in a Ctrl+C handler); the
+    /// report goes to `log`.
     pub fn new(inner: R, limits: Limits, stop_flag: Arc<AtomicBool>, log: Box<dyn Write + Send>) -> Self {
         Self {
             inner,
@@ -246,8 +336,7 @@ impl<R: Robot> SafeRobot<R> {
 
     fn check_workspace(&self, what: &str, p: &Pose) -> Option<(Limit, String)> {
         let l = &self.limits;
-        let outside = (0..3).any(|i| !(p[i] >= l.workspace_min[i] && p[i] <= l.workspace_max[i]));
-        outside.then(|| {
+        (!l.in_workspace(p)).then(|| {
             (
                 Limit::Workspace,
                 format!(
