@@ -529,13 +529,17 @@ pub fn write_results(config: &RunConfig, run: &TaskRun, out: &std::path::Path) -
         t: time,
         series: vec![
             Series { label: "force F (N)".into(), values: col(|r| r.f), reference: Some(col(|r| r.f_d)) },
-            Series { label: "mass λ_M,3 (kg)".into(), values: col(|r| r.lambda_m3), reference: None },
-            Series { label: "damping λ_D,3 (N·s/m)".into(), values: col(|r| r.lambda_d3), reference: None },
-            Series { label: "tank T (J)".into(), values: col(|r| r.tank), reference: None },
+            Series { label: "mass λ_M,3 (kg)".into(), values: col(|r| r.out.lambda_m3), reference: None },
+            Series {
+                label: "damping λ_D,3 (N·s/m)".into(),
+                values: col(|r| r.out.lambda_d3),
+                reference: None,
+            },
+            Series { label: "tank T (J)".into(), values: col(|r| r.out.tank), reference: None },
             Series {
                 label: "z, z_c (m)".into(),
                 values: col(|r| r.x[2]),
-                reference: Some(col(|r| r.x_c[2])),
+                reference: Some(col(|r| r.out.x_c[2])),
             },
         ],
     };

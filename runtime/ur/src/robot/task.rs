@@ -6,7 +6,7 @@
 //! [`ForceSource`], steps the [`Controller`] and writes the command back, through
 //! [`run_loop`]. Nothing is allocated per cycle, on the RTDE path included: the loop's state is
 //! fixed-size, the client reads and writes packages in buffers it keeps, and the compiled maps
-//! allocate nothing (`runtime/tests/rtde_no_alloc.rs` counts the loop thread's allocations
+//! allocate nothing (`runtime/ur/tests/rtde_no_alloc.rs` counts the loop thread's allocations
 //! against the virtual robot). The first cycle builds the controller and the segments.
 //!
 //! The log: every cycle sends one [`Record`] (a `Copy` struct) into a bounded crossbeam
@@ -31,7 +31,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::{run_loop, LoopReport, Pose, Robot, RobotError, RobotState};
 use faac_control::config::ControllerConfig;
-use faac_control::controller::{Controller, StepInput};
+use faac_control::controller::{Controller, StepInput, StepOutput};
 
 /// One phase of the task, resolved: cycles, whether F_d is applied, reference end points.
 #[derive(Debug, Clone, PartialEq)]
@@ -153,7 +153,10 @@ impl ForceSource {
     }
 }
 
-/// One logged cycle.
+/// One logged cycle: the loop's own fields and the controller's output.
+///
+/// A record reads as its [`StepOutput`] too (it dereferences to [`Record::out`]), so
+/// `record.tank` is the tank energy after the step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Record {
     /// Cycle index from 0.
@@ -174,28 +177,23 @@ pub struct Record {
     pub x: [f64; 3],
     /// Reference x_r, m.
     pub x_r: [f64; 3],
-    /// Command x_c, m.
-    pub x_c: [f64; 3],
-    /// λ_M,3, kg.
-    pub lambda_m3: f64,
-    /// λ_D,3, N·s/m.
-    pub lambda_d3: f64,
-    /// λ_K,3, N/m.
-    pub lambda_k3: f64,
-    /// r_MD.
-    pub r_md: f64,
-    /// λ_s, kg.
-    pub lambda_s: f64,
-    /// Tank energy, J.
-    pub tank: f64,
-    /// In contact (‖F'_ext,3‖ > F_contact).
-    pub in_contact: bool,
+    /// The controller's output: command x_c, the applied λ_M,3, λ_D,3, λ_K,3, r_MD and λ_s,
+    /// the tank energy, contact (‖F'_ext,3‖ > F_contact) and the diagnostics.
+    pub out: StepOutput,
     /// Missed cycles so far (timestamp gaps).
     pub missed: u64,
     /// Wall time since the previous package, s (0 on the first cycle).
     pub period: f64,
     /// Wall time of the controller step, s.
     pub compute: f64,
+}
+
+impl std::ops::Deref for Record {
+    type Target = StepOutput;
+
+    fn deref(&self) -> &StepOutput {
+        &self.out
+    }
 }
 
 const CSV_HEADER: &str = "cycle,t,timestamp,phase,f_d,f,f_x,f_y,f_z,x,y,z,x_r,y_r,z_r,x_c,y_c,z_c,lambda_m3,lambda_d3,lambda_k3,r_md,lambda_s,tank,in_contact,missed,period_s,compute_s";
@@ -219,16 +217,16 @@ fn write_csv(w: &mut impl Write, r: &Record) -> std::io::Result<()> {
         r.x_r[0],
         r.x_r[1],
         r.x_r[2],
-        r.x_c[0],
-        r.x_c[1],
-        r.x_c[2],
-        r.lambda_m3,
-        r.lambda_d3,
-        r.lambda_k3,
-        r.r_md,
-        r.lambda_s,
-        r.tank,
-        u8::from(r.in_contact),
+        r.out.x_c[0],
+        r.out.x_c[1],
+        r.out.x_c[2],
+        r.out.lambda_m3,
+        r.out.lambda_d3,
+        r.out.lambda_k3,
+        r.out.r_md,
+        r.out.lambda_s,
+        r.out.tank,
+        u8::from(r.out.in_contact),
         r.missed,
         r.period,
         r.compute
@@ -326,7 +324,7 @@ fn writer(
             let _ = write!(
                 err,
                 "\r{phase:<10} F {:7.2} N  F_d {:6.2} N  λ_M3 {:6.3} kg  tank {:6.3} J  cycle {:7}  missed {:4} ",
-                r.f, r.f_d, r.lambda_m3, r.tank, r.cycle, r.missed
+                r.f, r.f_d, r.out.lambda_m3, r.out.tank, r.cycle, r.missed
             );
             let _ = err.flush();
         }
@@ -367,44 +365,76 @@ pub fn run_task<R: Robot>(
     robot: &mut R,
     cfg: &ControllerConfig,
     task: &Task,
-    mut force: ForceSource,
+    force: ForceSource,
     log: LogConfig,
 ) -> Result<TaskRun, TaskError> {
     let total = task.cycles();
+    let period = robot.period();
+    let (tx, handle) = spawn_writer(log, total, period)?;
+    let mut cycle = TaskLoop {
+        cfg,
+        task,
+        force,
+        n: task.f_d.try_normalize(1e-12).unwrap_or_else(Vector3::z),
+        f_d_norm: task.f_d.norm(),
+        start: None,
+        clock: Clock { period, missed: 0, last_ts: None, last_wall: None },
+        queue: LogQueue { tx, wait: Duration::from_secs_f64(period), sent: 0, error: None },
+    };
+    let result = run_loop(robot, total, |s| cycle.step(s));
+    let LogQueue { tx, sent, error, .. } = cycle.queue;
+    drop(tx);
+    collect(result, handle, sent, error)
+}
+
+/// The log writer's thread.
+type WriterHandle = JoinHandle<std::io::Result<LogSummary>>;
+
+/// Starts the log writer with a queue of [`LogConfig::capacity`] records (the whole run of
+/// `total` cycles by default).
+fn spawn_writer(log: LogConfig, total: u64, period: f64) -> std::io::Result<(Sender<Record>, WriterHandle)> {
     let capacity = log.capacity.unwrap_or(usize::try_from(total).unwrap_or(usize::MAX)).max(1);
     let (tx, rx): (Sender<Record>, Receiver<Record>) = bounded(capacity);
-    let period = robot.period();
     // The writer drains the queue at least four times while it could fill, and every 10 ms at most.
     #[allow(clippy::cast_precision_loss, reason = "a queue capacity")]
     let poll = Duration::from_secs_f64((capacity as f64 * period / 4.0).min(0.01));
-    let handle: JoinHandle<std::io::Result<LogSummary>> =
+    let handle =
         std::thread::Builder::new().name("faac-log".into()).spawn(move || writer(rx, log, capacity, poll))?;
-    let wait = Duration::from_secs_f64(period);
-    let n = task.f_d.try_normalize(1e-12).unwrap_or_else(Vector3::z);
-    let f_d_norm = task.f_d.norm();
+    Ok((tx, handle))
+}
 
-    let mut ctl: Option<Controller> = None;
-    let mut segments: Vec<Segment> = Vec::new();
-    let mut r_ee = Matrix3::identity();
-    let mut rot = [0.0; 3];
-    let mut sent = 0u64;
-    let mut missed = 0u64;
-    let mut last_ts: Option<f64> = None;
-    let mut last_wall: Option<Instant> = None;
-    let mut log_error: Option<TaskError> = None;
+/// What the first state fixes: the controller (started at the robot's position), the
+/// segments of the reference trajectory, and the tool orientation commanded throughout.
+struct Start {
+    ctl: Controller,
+    segments: Vec<Segment>,
+    r_ee: Matrix3<f64>,
+    rot: [f64; 3],
+}
 
-    let result = run_loop(robot, total, |s| {
-        let now = Instant::now();
-        let k = sent;
-        let ctl = ctl.get_or_insert_with(|| {
-            let x0 = Vector3::new(s.tcp_pose[0], s.tcp_pose[1], s.tcp_pose[2]);
-            rot = task.rotation.unwrap_or([s.tcp_pose[3], s.tcp_pose[4], s.tcp_pose[5]]);
-            r_ee = rotation_matrix(rot);
-            segments = task.segments(x0);
-            Controller::new(cfg.clone(), x0, r_ee)
-        });
-        if let Some(t0) = last_ts {
-            let gap = ((s.timestamp - t0) / period).round();
+impl Start {
+    fn new(cfg: &ControllerConfig, task: &Task, s: &RobotState) -> Self {
+        let x0 = Vector3::new(s.tcp_pose[0], s.tcp_pose[1], s.tcp_pose[2]);
+        let rot = task.rotation.unwrap_or([s.tcp_pose[3], s.tcp_pose[4], s.tcp_pose[5]]);
+        let r_ee = rotation_matrix(rot);
+        let segments = task.segments(x0);
+        Self { ctl: Controller::new(cfg.clone(), x0, r_ee), segments, r_ee, rot }
+    }
+}
+
+/// The robot's clock as the loop sees it: missed cycles and the wall time between packages.
+struct Clock {
+    period: f64,
+    missed: u64,
+    last_ts: Option<f64>,
+    last_wall: Option<Instant>,
+}
+
+impl Clock {
+    /// Counts the cycles a gap in the robot's timestamp skipped.
+    fn count_missed(&mut self, timestamp: f64) {
+        if let Some(t0) = self.last_ts {
+            let gap = ((timestamp - t0) / self.period).round();
             if gap > 1.0 {
                 #[allow(
                     clippy::cast_possible_truncation,
@@ -412,15 +442,85 @@ pub fn run_task<R: Robot>(
                     reason = "gap > 1 and small"
                 )]
                 let g = gap as u64;
-                missed += g - 1;
+                self.missed += g - 1;
             }
         }
-        last_ts = Some(s.timestamp);
-        let (phase, x_r, f_d) = reference(&segments, task.f_d, k);
-        let f_ext = force.read(s);
+        self.last_ts = Some(timestamp);
+    }
+
+    /// Wall time since the previous package (0 on the first), and `now` becomes the previous.
+    fn period_since_last(&mut self, now: Instant) -> f64 {
+        let period = self.last_wall.map_or(0.0, |w| now.duration_since(w).as_secs_f64());
+        self.last_wall = Some(now);
+        period
+    }
+}
+
+/// The loop's side of the log queue.
+struct LogQueue {
+    tx: Sender<Record>,
+    /// The longest wait for room in a full queue: one control period.
+    wait: Duration,
+    /// Records queued.
+    sent: u64,
+    /// Why the last record could not be queued.
+    error: Option<TaskError>,
+}
+
+impl LogQueue {
+    /// Queues `record`; `false` (and the reason kept) when the queue stayed full for
+    /// [`LogQueue::wait`] or the writer is gone.
+    fn push(&mut self, record: Record) -> bool {
+        let cycle = record.cycle;
+        let queued = match self.tx.try_send(record) {
+            Ok(()) => Ok(()),
+            Err(TrySendError::Full(r)) => match self.tx.send_timeout(r, self.wait) {
+                Ok(()) => Ok(()),
+                Err(SendTimeoutError::Timeout(_)) => Err(TaskError::LogQueueFull { cycle }),
+                Err(SendTimeoutError::Disconnected(_)) => Err(TaskError::LogWriterGone { cycle }),
+            },
+            Err(TrySendError::Disconnected(_)) => Err(TaskError::LogWriterGone { cycle }),
+        };
+        match queued {
+            Ok(()) => {
+                self.sent += 1;
+                true
+            }
+            Err(e) => {
+                self.error = Some(e);
+                false
+            }
+        }
+    }
+}
+
+/// The control loop's state between cycles; nothing in it allocates after the first cycle.
+struct TaskLoop<'a> {
+    cfg: &'a ControllerConfig,
+    task: &'a Task,
+    force: ForceSource,
+    /// Direction of F_d (z when F_d = 0): the axis the measured force is logged along.
+    n: Vector3<f64>,
+    f_d_norm: f64,
+    start: Option<Start>,
+    clock: Clock,
+    queue: LogQueue,
+}
+
+impl TaskLoop<'_> {
+    /// One cycle: the reference at this cycle, the force, the controller step, the record;
+    /// the target pose to send, or `None` to end the loop (the record could not be queued).
+    fn step(&mut self, s: &RobotState) -> Option<Pose> {
+        let now = Instant::now();
+        let k = self.queue.sent;
+        let (cfg, task) = (self.cfg, self.task);
+        let start = self.start.get_or_insert_with(|| Start::new(cfg, task, s));
+        self.clock.count_missed(s.timestamp);
+        let (phase, x_r, f_d) = reference(&start.segments, task.f_d, k);
+        let f_ext = self.force.read(s);
         let x = Vector3::new(s.tcp_pose[0], s.tcp_pose[1], s.tcp_pose[2]);
         let t_step = Instant::now();
-        let out = ctl.step(&StepInput { f_ext, x, r_ee, f_d, x_r });
+        let out = start.ctl.step(&StepInput { f_ext, x, r_ee: start.r_ee, f_d, x_r });
         let compute = t_step.elapsed().as_secs_f64();
         #[allow(clippy::cast_precision_loss, reason = "cycle counts are far below 2^52")]
         let t = k as f64 * cfg.params.sample_time;
@@ -429,41 +529,32 @@ pub fn run_task<R: Robot>(
             t,
             timestamp: s.timestamp,
             phase,
-            f_d: if f_d == Vector3::zeros() { 0.0 } else { f_d_norm },
-            f: f_ext.dot(&n),
+            f_d: if f_d == Vector3::zeros() { 0.0 } else { self.f_d_norm },
+            f: f_ext.dot(&self.n),
             f_ext: f_ext.into(),
             x: x.into(),
             x_r: x_r.into(),
-            x_c: out.x_c.into(),
-            lambda_m3: out.lambda_m3,
-            lambda_d3: out.lambda_d3,
-            lambda_k3: out.lambda_k3,
-            r_md: out.r_md,
-            lambda_s: out.lambda_s,
-            tank: out.tank,
-            in_contact: out.in_contact,
-            missed,
-            period: last_wall.map_or(0.0, |w| now.duration_since(w).as_secs_f64()),
+            out,
+            missed: self.clock.missed,
+            period: self.clock.period_since_last(now),
             compute,
         };
-        last_wall = Some(now);
-        let queued = match tx.try_send(record) {
-            Ok(()) => Ok(()),
-            Err(TrySendError::Full(r)) => match tx.send_timeout(r, wait) {
-                Ok(()) => Ok(()),
-                Err(SendTimeoutError::Timeout(_)) => Err(TaskError::LogQueueFull { cycle: k }),
-                Err(SendTimeoutError::Disconnected(_)) => Err(TaskError::LogWriterGone { cycle: k }),
-            },
-            Err(TrySendError::Disconnected(_)) => Err(TaskError::LogWriterGone { cycle: k }),
-        };
-        if let Err(e) = queued {
-            log_error = Some(e);
+        if !self.queue.push(record) {
             return None;
         }
-        sent += 1;
+        let rot = start.rot;
         Some([out.x_c.x, out.x_c.y, out.x_c.z, rot[0], rot[1], rot[2]])
-    });
-    drop(tx);
+    }
+}
+
+/// After the loop: waits for the writer (a bounded time when it has stalled), joins it and
+/// says how the run ended.
+fn collect(
+    result: Result<LoopReport, RobotError>,
+    handle: WriterHandle,
+    sent: u64,
+    log_error: Option<TaskError>,
+) -> Result<TaskRun, TaskError> {
     if matches!(log_error, Some(TaskError::LogQueueFull { .. })) {
         // The writer has stalled: the robot is already stopped; wait a bounded time for it,
         // then give up on the log rather than hang.
