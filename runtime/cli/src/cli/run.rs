@@ -321,8 +321,8 @@ fn limits_error(e: LimitsError) -> anyhow::Error {
     anyhow!("limits: {e}")
 }
 
-/// Connects to the robot (uploading the servo program unless `dry_run`) behind the safety
-/// layer with the file's limits.
+/// Connects to the robot (uploading the servo program when `robot` names a script port)
+/// behind the safety layer with the file's limits, the program required unless `dry_run`.
 fn connect(
     config: &RunConfig,
     robot: RtdeRobotConfig,
