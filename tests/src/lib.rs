@@ -1,4 +1,5 @@
-//! `faac-tests`: end-to-end tests (`tests/tests/*.rs`) and benchmarks (`tests/benches`).
+//! `faac-tests`: end-to-end tests (`tests/tests/*.rs`); the benchmarks (`tests/bench`, package
+//! `faac-bench`) use this library too.
 //!
 //! The library holds what several tests share: hand-built programs ([`handbuilt`]), the code
 //! generated from them by `build.rs` ([`generated`]), the shipped rules compiled by `include_fz!`

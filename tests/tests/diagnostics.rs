@@ -6,11 +6,17 @@ use faac_dsl::diag::{render, Severity};
 
 #[test]
 fn bad_inputs_are_rejected_with_the_expected_code() {
-    let mut seen = 0;
-    insta::glob!("../fixtures", "err/*.fz", |path| {
-        seen += 1;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/err");
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .expect("the fixtures folder is readable")
+        .map(|e| e.expect("a readable folder entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "fz"))
+        .collect();
+    paths.sort();
+    for path in &paths {
+        let file = path.file_name().and_then(|n| n.to_str()).unwrap_or("?");
         let source = std::fs::read_to_string(path).expect("fixture is readable");
-        let name = format!("tests/fixtures/err/{}", path.file_name().and_then(|n| n.to_str()).unwrap_or("?"));
+        let name = format!("tests/fixtures/err/{file}");
         let expected = source
             .lines()
             .next()
@@ -26,7 +32,10 @@ fn bad_inputs_are_rejected_with_the_expected_code() {
         assert!(compiled.diagnostics.iter().all(|d| d.hint.is_some()), "{name}: a diagnostic has no hint");
         assert!(rendered.contains(&format!("error[{expected}]")), "{name}: rendering lacks the code");
         assert!(rendered.contains("= help:"), "{name}: rendering lacks the hint");
-        insta::assert_snapshot!(rendered);
-    });
-    assert!(seen >= 25, "only {seen} fixtures");
+        // One snapshot per fixture, named as `insta::glob!` names them (`…@FILE.snap`).
+        insta::with_settings!({ snapshot_suffix => file, input_file => path }, {
+            insta::assert_snapshot!(rendered);
+        });
+    }
+    assert!(paths.len() >= 25, "only {} fixtures", paths.len());
 }
