@@ -113,7 +113,7 @@ fn lockstep_run(model: Model, variant: &str) {
     let hold_end = (approach + hold) as usize;
     let hold = &run_f[hold_end - cycles(0.2) as usize..hold_end];
     let mean = hold.iter().sum::<f64>() / hold.len() as f64;
-    // The shipped-rules closed-loop test (sim.rs) allows 1 N on this surface.
+    // The shipped-rules closed-loop test (faac-cli, `reference::tests`) allows 1 N on this surface.
     assert!((mean - F_D).abs() < 1.0, "hold mean {mean} N");
     // Retract: F_d = 0 releases the contact below the variant's F_contact within 0.8 s.
     let last = run.log.records.last().unwrap();
