@@ -48,6 +48,34 @@ pub struct CodegenOptions {
     pub intrinsics: bool,
 }
 
+/// Rust's keywords (strict, reserved and edition-dependent), which cannot name a module.
+const KEYWORDS: &[&str] = &[
+    "abstract", "as", "async", "await", "become", "box", "break", "const", "continue", "crate", "do", "dyn",
+    "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if", "impl", "in", "let", "loop",
+    "macro", "match", "mod", "move", "mut", "override", "priv", "pub", "ref", "return", "self", "Self",
+    "static", "struct", "super", "trait", "true", "try", "type", "typeof", "union", "unsafe", "unsized",
+    "use", "virtual", "where", "while", "yield",
+];
+
+/// The generated module's name for a `.fz` file stem: the stem with every character other than
+/// an ASCII letter, digit or `_` replaced by `_`, a leading `_` added before a digit, and a
+/// trailing `_` added to a keyword or a lone `_`; an empty stem gives `fz`. The result is always a
+/// valid Rust identifier (`rules/faac.fz` → `faac`, `2.fz` → `_2`, `self.fz` → `self_`).
+pub fn module_name(stem: &str) -> String {
+    let mut name: String =
+        stem.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+    if name.is_empty() {
+        name.push_str("fz");
+    }
+    if name.starts_with(|c: char| c.is_ascii_digit()) {
+        name.insert(0, '_');
+    }
+    if name == "_" || KEYWORDS.contains(&name.as_str()) {
+        name.push('_');
+    }
+    name
+}
+
 /// Why a defuzzifier override string was refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum DefuzzParseError {
@@ -1144,5 +1172,25 @@ mod tests {
         assert!(matches!(parse_defuzz("samples:1"), Err(DefuzzParseError::BadCount(_))));
         assert!(matches!(parse_defuzz("midpoint:x"), Err(DefuzzParseError::BadCount(_))));
         assert!(matches!(parse_defuzz("mean"), Err(DefuzzParseError::Unknown(_))));
+    }
+
+    #[test]
+    fn module_names_are_identifiers_for_any_file_stem() {
+        for (stem, want) in [
+            ("faac", "faac"),
+            ("2", "_2"),
+            ("17_bom", "_17_bom"),
+            ("self", "self_"),
+            ("type", "type_"),
+            ("fn", "fn_"),
+            ("é", "__"),
+            ("_", "__"),
+            ("", "fz"),
+            ("my rules-v2", "my_rules_v2"),
+        ] {
+            let name = module_name(stem);
+            assert_eq!(name, want, "{stem:?}");
+            assert!(syn::parse_str::<syn::Ident>(&name).is_ok(), "{stem:?} → {name:?} is not an identifier");
+        }
     }
 }

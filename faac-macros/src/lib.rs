@@ -79,16 +79,10 @@ impl Parse for Args {
     }
 }
 
-/// The module name for a path: its file stem, with characters that cannot appear in a Rust
-/// identifier replaced by `_`.
+/// The module name for a path: its file stem, made a valid identifier
+/// ([`faac_dsl::codegen::module_name`]).
 fn module_name(path: &str) -> String {
-    let stem = Path::new(path).file_stem().and_then(|s| s.to_str()).unwrap_or("fz");
-    let mut name: String =
-        stem.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
-    if name.is_empty() || name.starts_with(|c: char| c.is_ascii_digit()) {
-        name.insert(0, '_');
-    }
-    name
+    faac_dsl::codegen::module_name(Path::new(path).file_stem().and_then(|s| s.to_str()).unwrap_or(""))
 }
 
 fn expand(args: &Args) -> TokenStream {

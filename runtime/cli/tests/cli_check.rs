@@ -39,3 +39,34 @@ fn an_unreadable_file_is_a_clear_error() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr.contains("cannot read `no/such/file.fz`"), "{stderr}");
 }
+
+/// `faac emit` derives a valid module name from any file name: leading digits, keywords and
+/// non-ASCII letters included.
+#[test]
+fn emit_names_the_module_validly_for_any_file_name() {
+    let rules = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rules/faac.fz")).unwrap();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("emit_names");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (stem, module) in
+        [("2", "_2"), ("17_bom", "_17_bom"), ("self", "self_"), ("type", "type_"), ("é", "__")]
+    {
+        let path = dir.join(format!("{stem}.fz"));
+        std::fs::write(&path, &rules).unwrap();
+        let out = faac(&["emit", path.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{stem}.fz: {stderr}");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains(&format!("pub mod {module} {{")), "{stem}.fz: no `pub mod {module}`");
+    }
+}
+
+/// An out-of-range `--seconds` is refused before any port is bound, with a message, not a panic.
+#[test]
+fn virtual_robot_refuses_a_duration_out_of_range() {
+    for s in ["1e20", "-1", "nan", "inf"] {
+        let out = faac(&["virtual-robot", &format!("--seconds={s}")]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--seconds {s}: {stderr}");
+        assert!(stderr.contains("--seconds") && stderr.contains("expected a finite number >= 0"), "{stderr}");
+    }
+}

@@ -27,12 +27,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         eprint!("{}", faac_dsl::diag::render(&name, &source, &compiled.diagnostics));
         return Ok(ExitCode::from(1));
     };
-    let module_name = args
-        .file
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("fz")
-        .replace(|c: char| !c.is_ascii_alphanumeric() && c != '_', "_");
+    let module_name = codegen::module_name(args.file.file_stem().and_then(|s| s.to_str()).unwrap_or(""));
     let opts =
         CodegenOptions { module_name, source_path: name, include_path: None, defuzz, intrinsics: true };
     let file: syn::File =

@@ -30,6 +30,11 @@ use faac_ur::robot::task::{
 use faac_ur::robot::{run_loop, LoopReport, Pose, Registers, Robot, RobotState};
 use nalgebra::Vector3;
 
+/// The longest `robot.stale_after_ms` accepted (ms): a stale-data window beyond a second would
+/// let the robot move on data that old; ur_rtde itself drops a connection after about 2.5 s of
+/// silence (docs/rtde.md §3).
+const MAX_STALE_AFTER_MS: f64 = 1000.0;
+
 /// Arguments of `faac run`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -214,8 +219,8 @@ impl RunConfig {
             }
         }
         if let Some(ms) = self.robot.stale_after_ms {
-            if !(ms.is_finite() && ms > 0.0) {
-                bail!("robot.stale_after_ms = {ms} must be a finite number > 0");
+            if !(ms.is_finite() && ms > 0.0 && ms <= MAX_STALE_AFTER_MS) {
+                bail!("robot.stale_after_ms = {ms} must be a number in (0, {MAX_STALE_AFTER_MS}]");
             }
         }
         if !self.task.f_d.iter().all(|f| f.is_finite()) {
@@ -262,6 +267,7 @@ impl RunConfig {
         }
         c.frequency = self.robot.frequency;
         c.ft_raw_wrench = self.force.source == ForceSourceName::FtRawWrench;
+        // `validate` bounds the value, so the conversion cannot overflow.
         c.stale_after = self.robot.stale_after_ms.map(|ms| Duration::from_secs_f64(ms / 1000.0));
         let r = self.registers;
         c.registers = Registers {
@@ -584,6 +590,16 @@ mod tests {
         assert_eq!(rc.servo.unwrap().watchdog_hz, 50.0);
         assert!(rc.script.is_some());
         assert!(c.robot_config("127.0.0.1", true).unwrap().script.is_none());
+    }
+
+    #[test]
+    fn stale_after_is_bounded() {
+        let set = |v: &str| EXAMPLE.replace("# stale_after_ms = 4.0", &format!("stale_after_ms = {v}"));
+        assert!(RunConfig::parse(&set("300.0")).is_ok());
+        for v in ["1e300", "1e9", "1000.5", "0.0", "-1.0", "nan"] {
+            let err = RunConfig::parse(&set(v)).unwrap_err().to_string();
+            assert!(err.contains("robot.stale_after_ms") && err.contains("(0, 1000]"), "{v}: {err}");
+        }
     }
 
     #[test]

@@ -76,6 +76,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.stiffness.is_finite() && args.stiffness >= 0.0 && args.surface_z.is_finite()) {
         anyhow::bail!("--stiffness must be a finite number >= 0 and --surface-z finite");
     }
+    let serve_for =
+        match args.seconds {
+            None => None,
+            Some(s) => Some(Duration::try_from_secs_f64(s).map_err(|_| {
+                anyhow::anyhow!("--seconds {s}: expected a finite number >= 0 (at most 1.8e19)")
+            })?),
+        };
     let mut config = ServerConfig::new(args.model);
     config.faults = args.faults;
     config.lockstep = args.lockstep;
@@ -96,11 +103,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "virtual {:?} robot: rtde {}, script {}, dashboard {} (ctrl+c to stop)",
         args.model, robot.rtde_addr, robot.script_addr, robot.dashboard_addr
     );
-    match args.seconds {
-        Some(s) if s.is_finite() && s >= 0.0 => {
-            let _ = rx.recv_timeout(Duration::from_secs_f64(s));
+    match serve_for {
+        Some(d) => {
+            let _ = rx.recv_timeout(d);
         }
-        Some(s) => anyhow::bail!("--seconds {s} is not a finite number >= 0"),
         None => {
             let _ = rx.recv();
         }
