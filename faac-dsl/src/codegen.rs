@@ -85,6 +85,9 @@ pub enum DefuzzParseError {
     /// The sample count is missing, not a number or too small.
     #[error("bad sample count in `{0}`; expected `samples:N` with N >= 2 or `midpoint:N` with N >= 1")]
     BadCount(String),
+    /// The sample count is above the limit that files have too ([`crate::lower::MAX_SAMPLES`]).
+    #[error("sample count in `{0}` is above the limit of 1000000 samples that files have too")]
+    TooMany(String),
 }
 
 /// Parses a defuzzifier override: `exact`, `samples:N` (N ≥ 2) or `midpoint:N` (N ≥ 1).
@@ -95,6 +98,9 @@ pub fn parse_defuzz(text: &str) -> Result<Defuzz, DefuzzParseError> {
     }
     let (kind, count) = text.split_once(':').ok_or_else(|| DefuzzParseError::Unknown(text.to_string()))?;
     let n: u32 = count.trim().parse().map_err(|_| DefuzzParseError::BadCount(text.to_string()))?;
+    if f64::from(n) > crate::lower::MAX_SAMPLES {
+        return Err(DefuzzParseError::TooMany(text.to_string()));
+    }
     match kind.trim() {
         "samples" if n >= 2 => Ok(Defuzz::Samples(n)),
         "midpoint" if n >= 1 => Ok(Defuzz::Midpoint(n)),
@@ -1172,6 +1178,9 @@ mod tests {
         assert!(matches!(parse_defuzz("samples:1"), Err(DefuzzParseError::BadCount(_))));
         assert!(matches!(parse_defuzz("midpoint:x"), Err(DefuzzParseError::BadCount(_))));
         assert!(matches!(parse_defuzz("mean"), Err(DefuzzParseError::Unknown(_))));
+        assert_eq!(parse_defuzz("samples:1000000"), Ok(Defuzz::Samples(1_000_000)));
+        assert!(matches!(parse_defuzz("samples:1000000000"), Err(DefuzzParseError::TooMany(_))));
+        assert!(matches!(parse_defuzz("midpoint:1000001"), Err(DefuzzParseError::TooMany(_))));
     }
 
     #[test]

@@ -174,3 +174,16 @@ fn export_reads_back_as_the_same_maps() {
         assert_eq!(read(&stdout(&o)).unwrap(), vec![systems[2].clone()]);
     }
 }
+
+/// Sizes that would take minutes or gigabytes are usage errors, not long runs: the grid is at
+/// most 2001 points per input and a sample count at most 10⁶, as in files.
+#[test]
+fn surface_sizes_are_bounded() {
+    for bad in [&["--grid", "100000"][..], &["--grid", "3", "--defuzz", "samples:1000000000"]] {
+        let mut args = vec!["surface", RULES, "--map", "mafm"];
+        args.extend(bad);
+        let o = faac(&args);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+        assert!(stderr(&o).contains("invalid value"), "{bad:?}: {}", stderr(&o));
+    }
+}

@@ -32,8 +32,8 @@ pub struct Args {
     /// The map to evaluate.
     #[arg(long)]
     pub map: String,
-    /// Points per input (at least 2): the grid has N² points.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(2..))]
+    /// Points per input, 2 to 2001: the grid has N² points.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=2001))]
     pub grid: u32,
     /// Replace the map's defuzzifier: `exact`, `samples:N` or `midpoint:N`.
     #[arg(long, value_parser = parse_defuzz)]
