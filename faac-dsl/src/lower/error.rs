@@ -156,6 +156,9 @@ pub(super) enum ValueError {
     Universe { variable: String, fault: UniverseFault, span: Span },
     /// Uniform terms that overflow (the universe is finite, its spacing is not).
     UniformOverflow { variable: String, span: Span },
+    /// Uniform terms that cannot be told apart: the spacing between their peaks rounds away
+    /// (`[0, 5e-324]`, or a narrow universe far from zero).
+    UniformTooNarrow { variable: String, span: Span },
     /// A triangle whose vertices, as written, are not in increasing order.
     TriangleOrder { term: String, vertices: [f64; 3], span: Span },
     /// Terms of the scale (`missing`, in scale order) that an explicit term list gives no triangle.
@@ -610,6 +613,13 @@ impl From<ValueError> for Diagnostic {
                 span,
                 "too large",
                 "use a smaller universe",
+            ),
+            ValueError::UniformTooNarrow { variable, span } => error(
+                "universe-too-narrow",
+                format!("the uniform terms of `{variable}` cannot be told apart"),
+                span,
+                "too narrow for its terms",
+                "widen the universe: the spacing of its terms, (hi − lo)/(terms − 1), must be a number that shifts its ends",
             ),
             ValueError::TriangleOrder { term, vertices: [a, b, c], span } => error(
                 "triangle-order",

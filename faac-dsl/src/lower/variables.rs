@@ -83,9 +83,14 @@ impl Lowerer {
             return (Vec::new(), u.ok);
         }
         let terms = uniform_partition(u.lo, u.hi, self.scale.len());
-        if terms.iter().any(|t| !(t.a < t.b && t.b < t.c && t.a.is_finite() && t.c.is_finite())) {
+        let finite = terms.iter().all(|t| t.a.is_finite() && t.c.is_finite());
+        if !finite || terms.iter().any(|t| !(t.a < t.b && t.b < t.c)) {
             let (variable, span) = (v.name.name.clone(), v.universe.span.clone());
-            self.report(ValueError::UniformOverflow { variable, span });
+            self.report(if finite {
+                ValueError::UniformTooNarrow { variable, span }
+            } else {
+                ValueError::UniformOverflow { variable, span }
+            });
             return (terms, false);
         }
         (terms, true)
