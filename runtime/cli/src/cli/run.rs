@@ -21,6 +21,7 @@ use serde::Deserialize;
 
 use faac_cli::study::metrics::{segment, SegmentSpec};
 use faac_cli::study::plot::{save, Profile, Series};
+use faac_control::config::ControllerConfig;
 use faac_ur::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
 use faac_ur::robot::safety::{Limits, LimitsError, SafeRobot};
 use faac_ur::robot::script::ServoParams;
@@ -226,6 +227,13 @@ impl RunConfig {
         if !self.task.f_d.iter().all(|f| f.is_finite()) {
             bail!("task.f_d must be finite");
         }
+        let f_d = Vector3::from(self.task.f_d).norm();
+        if f_d > self.limits.max_force {
+            bail!("task.f_d has magnitude {f_d} N, above limits.max_force = {} N", self.limits.max_force);
+        }
+        if self.phases.is_empty() && self.controller != "hold" {
+            bail!("no [[phases]]: a task needs at least one phase");
+        }
         for p in &self.teaching_points {
             if !p.pose.iter().all(|x| x.is_finite()) || !self.limits.in_workspace(&p.pose) {
                 bail!("teaching point `{}` {:?} is not inside the workspace box", p.name, p.pose);
@@ -287,6 +295,7 @@ impl RunConfig {
             watchdog_hz: s.watchdog_hz.unwrap_or(d.watchdog_hz),
             stop_decel: s.stop_decel.unwrap_or(d.stop_decel),
         });
+        check_program_values(&c)?;
         Ok(c)
     }
 
@@ -325,6 +334,46 @@ impl RunConfig {
 /// A `[limits]` error, named as the file names it.
 fn limits_error(e: LimitsError) -> anyhow::Error {
     anyhow!("limits: {e}")
+}
+
+/// The servo values and registers as the uploaded program will have them, checked whether or
+/// not this run uploads it, so that a dry run refuses what the real run refuses: every number
+/// in its range ([`faac_ur::robot::script::render`]) and the command and heartbeat in two
+/// different input registers.
+fn check_program_values(c: &RtdeRobotConfig) -> anyhow::Result<()> {
+    let servo = c.servo.unwrap_or_else(|| ServoParams::for_period(0.002));
+    faac_ur::robot::script::render(&servo, &c.registers).context("[servo] or [registers]")?;
+    if c.registers.command == c.registers.heartbeat {
+        bail!(
+            "registers: command and heartbeat are both input_int_register_{}; they must differ",
+            c.registers.command
+        );
+    }
+    Ok(())
+}
+
+/// The file's controller variant (`None` for `hold`), checked against the robot's control
+/// period: one controller step per data package. The dry run and the real run both call it.
+fn controller_config(
+    config: &RunConfig,
+    robot: &RtdeRobotConfig,
+) -> anyhow::Result<Option<ControllerConfig>> {
+    if config.controller == "hold" {
+        return Ok(None);
+    }
+    let cfg = faac_control::variants::config(&config.controller)?;
+    let period = robot.servo.map_or(cfg.params.sample_time, |s| s.t);
+    if (period - cfg.params.sample_time).abs() > 1e-12 {
+        bail!(
+            "the robot's period {period} s differs from variant `{}`'s sample_time {} s (one control step \
+             per data package); use a variant with `set sample_time = {} ms`, such as `faac_cb3` for a \
+             CB3 at 125 Hz",
+            config.controller,
+            cfg.params.sample_time,
+            period * 1e3
+        );
+    }
+    Ok(Some(cfg))
 }
 
 /// Connects to the robot (uploading the servo program when `robot` names a script port)
@@ -391,6 +440,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let flag = Arc::clone(&stop);
     ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
         .context("cannot install the ctrl+c handler")?;
+    controller_config(&config, &robot)?;
     let rate = 1.0 / robot.servo.map_or(0.002, |s| s.t);
     if args.dry_run {
         dry_run(&config, robot, (rate * 0.5).ceil() as u64, stop, Box::new(std::io::stderr()))?;
@@ -427,18 +477,10 @@ pub fn execute(
     out: Option<&std::path::Path>,
     status: bool,
 ) -> anyhow::Result<TaskRun> {
-    let cfg = faac_control::variants::config(&config.controller)?;
+    let Some(cfg) = controller_config(config, &robot)? else {
+        bail!("controller `hold` runs no task");
+    };
     let period = robot.servo.map_or(cfg.params.sample_time, |s| s.t);
-    if (period - cfg.params.sample_time).abs() > 1e-12 {
-        bail!(
-            "the robot's period {period} s differs from variant `{}`'s sample_time {} s (one control step \
-             per data package); use a variant with `set sample_time = {} ms`, such as `faac_cb3` for a \
-             CB3 at 125 Hz",
-            config.controller,
-            cfg.params.sample_time,
-            period * 1e3
-        );
-    }
     let task = config.task(period);
     let csv = match out {
         Some(dir) => {
@@ -590,6 +632,35 @@ mod tests {
         assert_eq!(rc.servo.unwrap().watchdog_hz, 50.0);
         assert!(rc.script.is_some());
         assert!(c.robot_config("127.0.0.1", true).unwrap().script.is_none());
+    }
+
+    /// What the real run refuses, the config check and the dry run refuse too.
+    #[test]
+    fn run_and_dry_run_refuse_the_same_configs() {
+        let refused = |from: &str, to: &str, why: &str| {
+            let text = EXAMPLE.replacen(from, to, 1);
+            assert_ne!(text, EXAMPLE, "the edit `{from}` did not apply");
+            let checked = RunConfig::parse(&text).and_then(|c| {
+                let robot = c.robot_config("127.0.0.1", true)?;
+                controller_config(&c, &robot).map(|_| ())
+            });
+            let err = format!("{:#}", checked.expect_err(why));
+            assert!(err.contains(why), "{from} -> {to}: {err}");
+        };
+        refused("controller = \"faac\"", "controller = \"nope\"", "no controller variant `nope`");
+        refused("controller = \"faac\"", "controller = \"\"", "no controller variant ``");
+        refused("controller = \"faac\"", "controller = \"faac_cb3\"", "differs from variant `faac_cb3`");
+        refused("lookahead = 0.1", "lookahead = 5.0", "outside [0.03, 0.2] s");
+        refused("gain = 300.0", "gain = 0.0", "outside [100, 2000]");
+        refused("heartbeat = 25", "heartbeat = 24", "command and heartbeat are both input_int_register_24");
+        refused("f_d = [0.0, 0.0, 10.0]", "f_d = [0.0, 0.0, 1e6]", "above limits.max_force");
+    }
+
+    #[test]
+    fn a_task_needs_a_phase() {
+        let start = EXAMPLE.find("[[phases]]").expect("the example has phases");
+        let err = RunConfig::parse(&EXAMPLE[..start]).unwrap_err().to_string();
+        assert!(err.contains("no [[phases]]"), "{err}");
     }
 
     #[test]
