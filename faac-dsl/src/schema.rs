@@ -66,6 +66,9 @@ pub enum Domain {
     NonNegative,
     /// A whole number ≥ 2 (window lengths).
     Count,
+    /// A control period from 0.1 ms (10 kHz) to 1 s: what a robot loop runs at, and what keeps
+    /// a simulation's sample count and memory bounded.
+    Period,
 }
 
 /// One schema entry.
@@ -87,7 +90,7 @@ const fn p(name: &'static str, kind: Kind, dim: Dim, domain: Domain, paper: &'st
     ParamSpec { name, kind, dim, domain, paper }
 }
 
-use Domain::{Count, NonNegative, Positive};
+use Domain::{Count, NonNegative, Period, Positive};
 use Kind::{Range, Scalar};
 
 /// Every parameter a variant must define, in flattening order.
@@ -107,7 +110,7 @@ pub const PARAMS: &[ParamSpec] = &[
     p("gamma_d", Scalar, Dim::NONE, NonNegative, "γ_D, Table 7"),
     p("rho", Scalar, Dim::NONE, Positive, "ρ, Table 7"),
     // Operating point (the paper is silent; see rules/faac.fz).
-    p("sample_time", Scalar, Dim::TIME, Positive, "T_s, §4.2.1 and §5.1"),
+    p("sample_time", Scalar, Dim::TIME, Period, "T_s, §4.2.1 and §5.1"),
     p("lambda_m3_init", Scalar, Dim::MASS, Positive, "λ_M,3(0) = λ_M,nom"),
     p("lambda_d3_init", Scalar, Dim::DAMPING, Positive, "λ_D,3(0) = λ_D,nom"),
     p("r_md_init", Scalar, Dim::NONE, Positive, "r_MD(0)"),

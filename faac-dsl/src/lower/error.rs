@@ -669,6 +669,7 @@ impl From<ParamError> for Diagnostic {
                     Domain::Positive => "must be positive",
                     Domain::NonNegative => "must not be negative",
                     Domain::Count => "must be a whole number of at least 2",
+                    Domain::Period => "must be from 0.1 ms to 1 s",
                 };
                 error(
                     "out-of-domain",

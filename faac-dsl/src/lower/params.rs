@@ -99,6 +99,7 @@ impl Lowerer {
             Domain::Positive => v <= 0.0,
             Domain::NonNegative => v < 0.0,
             Domain::Count => v.fract() != 0.0 || v < 2.0 || v > f64::from(u32::MAX),
+            Domain::Period => !(1e-4..=1.0).contains(&v),
         };
         if outside {
             self.report(ParamError::OutOfDomain {
