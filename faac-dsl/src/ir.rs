@@ -162,6 +162,24 @@ pub struct Map {
 }
 
 impl Map {
+    /// A map with the given signature, no rules (`n_terms²` empty cells) and the default
+    /// settings: Mamdani operators (`and min`, `implication min`, `aggregation max`),
+    /// `centroid exact`, `outside clamp`, no default, no base.
+    pub fn with_defaults(name: String, inputs: [VarId; 2], output: VarId, n_terms: usize) -> Self {
+        Map {
+            name,
+            inputs,
+            output,
+            rules: vec![None; n_terms * n_terms],
+            rows_input: 0,
+            ops: Operators { and: Op::Min, implication: Op::Min, aggregation: Op::Max },
+            defuzz: Defuzz::Exact,
+            out_of_range: OutOfRange::Clamp,
+            default: None,
+            base: None,
+        }
+    }
+
     /// The consequent of the rule for input terms `(i0, i1)` in signature order.
     pub fn rule(&self, i0: TermId, i1: TermId, n_terms: usize) -> Option<TermId> {
         self.rules[i0 * n_terms + i1]

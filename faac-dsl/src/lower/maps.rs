@@ -6,7 +6,7 @@ use super::derive::Visit;
 use super::error::{Declared, Derived, Duplicated, MapError};
 use super::{Lowerer, MapInfo};
 use crate::ast::{self, Cell, Ident, MapHead, MapItem, RuleOverride, Span};
-use crate::ir::{self, Defuzz, Op, OutOfRange, Role, TermId, VarId};
+use crate::ir::{self, Role, TermId};
 
 impl Lowerer {
     /// Lowers every map: names first (a name declared twice keeps the first), so that a derived
@@ -83,7 +83,12 @@ impl Lowerer {
             ok = false;
         }
         let n = self.scale.len();
-        let mut map = default_map(decl, [in0.unwrap_or(0), in1.unwrap_or(0)], out.unwrap_or(0), n);
+        let mut map = ir::Map::with_defaults(
+            decl.name.name.clone(),
+            [in0.unwrap_or(0), in1.unwrap_or(0)],
+            out.unwrap_or(0),
+            n,
+        );
         let mut spans = vec![None; n * n];
         let settings_ok = self.settings(&mut map, decl, out, false, i);
         ok &= self.base_table(&mut map, &mut spans, decl, inputs, ok);
@@ -234,23 +239,5 @@ impl Lowerer {
             }
         }
         (pos, ok)
-    }
-}
-
-/// A map with the given signature, no rules and the default settings: Mamdani operators
-/// (`and min`, `implication min`, `aggregation max`), `centroid exact`, `outside clamp`, no
-/// default.
-fn default_map(decl: &ast::MapDecl, inputs: [VarId; 2], output: VarId, n: usize) -> ir::Map {
-    ir::Map {
-        name: decl.name.name.clone(),
-        inputs,
-        output,
-        rules: vec![None; n * n],
-        rows_input: 0,
-        ops: ir::Operators { and: Op::Min, implication: Op::Min, aggregation: Op::Max },
-        defuzz: Defuzz::Exact,
-        out_of_range: OutOfRange::Clamp,
-        default: None,
-        base: None,
     }
 }

@@ -1,7 +1,7 @@
 //! Unit tests of lowering: coverage, cross checks, derived maps and variants.
 
 use super::{uncovered_point, uniform_partition};
-use crate::ir::{self, Defuzz, Op, OutOfRange, Role, TermId, Triangle};
+use crate::ir::{self, Defuzz, Role, TermId, Triangle};
 
 const SMALL: &str = include_str!("../../tests/data/small.fz");
 
@@ -67,18 +67,7 @@ fn uniform_units_are_converted() {
 }
 
 fn small_map(rules: Vec<Option<TermId>>) -> ir::Map {
-    ir::Map {
-        name: "m".into(),
-        inputs: [0, 1],
-        output: 2,
-        rules,
-        rows_input: 0,
-        ops: ir::Operators { and: Op::Min, implication: Op::Min, aggregation: Op::Max },
-        defuzz: Defuzz::Exact,
-        out_of_range: OutOfRange::Clamp,
-        default: None,
-        base: None,
-    }
+    ir::Map { rules, ..ir::Map::with_defaults("m".into(), [0, 1], 2, 3) }
 }
 
 fn var(terms: Vec<Triangle>, lo: f64, hi: f64) -> ir::Variable {

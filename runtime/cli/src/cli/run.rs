@@ -288,14 +288,15 @@ impl RunConfig {
             1.0 / self.robot.frequency.unwrap_or(if self.robot.model == "ur10" { 125.0 } else { 500.0 });
         let d = ServoParams::for_period(period);
         let s = self.servo;
-        c.servo = Some(ServoParams {
+        let servo = ServoParams {
             t: period,
             lookahead: s.lookahead.unwrap_or(d.lookahead),
             gain: s.gain.unwrap_or(d.gain),
             watchdog_hz: s.watchdog_hz.unwrap_or(d.watchdog_hz),
             stop_decel: s.stop_decel.unwrap_or(d.stop_decel),
-        });
-        check_program_values(&c)?;
+        };
+        check_program_values(&servo, &c.registers)?;
+        c.servo = Some(servo);
         Ok(c)
     }
 
@@ -340,13 +341,12 @@ fn limits_error(e: LimitsError) -> anyhow::Error {
 /// not this run uploads it, so that a dry run refuses what the real run refuses: every number
 /// in its range ([`faac_ur::robot::script::render`]) and the command and heartbeat in two
 /// different input registers.
-fn check_program_values(c: &RtdeRobotConfig) -> anyhow::Result<()> {
-    let servo = c.servo.unwrap_or_else(|| ServoParams::for_period(0.002));
-    faac_ur::robot::script::render(&servo, &c.registers).context("[servo] or [registers]")?;
-    if c.registers.command == c.registers.heartbeat {
+fn check_program_values(servo: &ServoParams, registers: &Registers) -> anyhow::Result<()> {
+    faac_ur::robot::script::render(servo, registers).context("[servo] or [registers]")?;
+    if registers.command == registers.heartbeat {
         bail!(
             "registers: command and heartbeat are both input_int_register_{}; they must differ",
-            c.registers.command
+            registers.command
         );
     }
     Ok(())
@@ -440,13 +440,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let flag = Arc::clone(&stop);
     ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
         .context("cannot install the ctrl+c handler")?;
-    controller_config(&config, &robot)?;
+    let variant = controller_config(&config, &robot)?;
     let rate = 1.0 / robot.servo.map_or(0.002, |s| s.t);
     if args.dry_run {
         dry_run(&config, robot, (rate * 0.5).ceil() as u64, stop, Box::new(std::io::stderr()))?;
         return Ok(ExitCode::SUCCESS);
     }
-    if config.controller == "hold" {
+    let Some(cfg) = variant else {
         let cycles = (config.duration().max(1.0) * rate).ceil() as u64;
         let mut hold: Option<Pose> = None;
         let report = control(&config, robot, cycles, stop, Box::new(std::io::stderr()), |s| {
@@ -454,8 +454,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         })?;
         eprintln!("held for {} cycles", report.cycles);
         return Ok(ExitCode::SUCCESS);
-    }
-    let run = execute(&config, robot, stop, Box::new(std::io::stderr()), Some(&args.out), !args.quiet)?;
+    };
+    let run = execute(&config, &cfg, robot, stop, Box::new(std::io::stderr()), Some(&args.out), !args.quiet)?;
     let summary = write_results(&config, &run, &args.out)?;
     eprintln!("{summary}");
     match run.outcome {
@@ -467,19 +467,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// Connects (uploading the servo program), runs the configured controller variant over the
-/// task through the safety layer and collects the log (also written to `out/trace.csv`).
+/// Connects (uploading the servo program), runs the controller variant `cfg` (from
+/// [`controller_config`]) over the task through the safety layer and collects the log (also
+/// written to `out/trace.csv`).
 pub fn execute(
     config: &RunConfig,
+    cfg: &ControllerConfig,
     robot: RtdeRobotConfig,
     stop: Arc<AtomicBool>,
     log: Box<dyn Write + Send>,
     out: Option<&std::path::Path>,
     status: bool,
 ) -> anyhow::Result<TaskRun> {
-    let Some(cfg) = controller_config(config, &robot)? else {
-        bail!("controller `hold` runs no task");
-    };
     let period = robot.servo.map_or(cfg.params.sample_time, |s| s.t);
     let task = config.task(period);
     let csv = match out {
@@ -500,7 +499,7 @@ pub fn execute(
         status_every: if status { ((0.2 / period).round() as u64).max(1) } else { 0 },
         phase_names: task.phases.iter().map(|p| p.name.clone()).collect(),
     };
-    Ok(run_task(&mut robot, &cfg, &task, force, log)?)
+    Ok(run_task(&mut robot, cfg, &task, force, log)?)
 }
 
 /// Cycle-timing figures of a run, µs.
