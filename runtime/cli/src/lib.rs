@@ -3,6 +3,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`mod@reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
+//! | [`run_config`] | the `faac run` configuration file, parsed and checked |
 //! | [`study`] | the comparative study (paper §4.8 and §5): scenarios, metrics, figures, report |
 //!
 //! The subcommands themselves live in the binary (`src/cli/`). This package may use the
@@ -10,4 +11,5 @@
 //! UR driver (`faac-ur`) may not.
 
 pub mod reference;
+pub mod run_config;
 pub mod study;
