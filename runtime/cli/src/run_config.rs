@@ -17,10 +17,22 @@ use faac_ur::robot::task::{Phase as TaskPhase, Task};
 use faac_ur::robot::{Pose, Registers};
 use nalgebra::Vector3;
 
-/// The longest `robot.stale_after_ms` accepted (ms): a stale-data window beyond a second would
-/// let the robot move on data that old; ur_rtde itself drops a connection after about 2.5 s of
-/// silence (docs/rtde.md §3).
-const MAX_STALE_AFTER_MS: f64 = 1000.0;
+/// The longest `robot.stale_after_ms` accepted (ms): the robot must never move on data older
+/// than a quarter second, and a stop (one stale wait, the ramp, the stop handshake) must end
+/// within a second. ur_rtde itself drops a connection after about 2.5 s of silence
+/// (docs/rtde.md §3).
+pub const MAX_STALE_AFTER_MS: f64 = 250.0;
+
+/// The slowest `robot.frequency` accepted, Hz: below it the program's watchdog (at most half
+/// the rate, at least 10 Hz) has no valid value.
+pub const MIN_FREQUENCY_HZ: f64 = 20.0;
+
+/// The longest task accepted, s (all phases together): a day.
+pub const MAX_TASK_SECONDS: f64 = 86_400.0;
+
+/// The simulator timing profile's stale-data threshold, ms: a loaded 2-core machine running
+/// the virtual robot beside the client delays packages by tens of ms.
+pub const SIMULATOR_STALE_AFTER_MS: f64 = 200.0;
 
 /// The whole configuration file.
 #[derive(Debug, Clone, Deserialize)]
@@ -85,8 +97,23 @@ pub struct RobotSection {
     pub script_port: u16,
     /// Output frequency, Hz.
     pub frequency: Option<f64>,
-    /// Stale-data threshold, ms (default two periods).
+    /// Stale-data threshold, ms (default: the timing profile's).
     pub stale_after_ms: Option<f64>,
+    /// Timing profile: the defaults of `stale_after_ms` and `[servo] watchdog_hz`.
+    #[serde(default)]
+    pub timing: TimingProfile,
+}
+
+/// `[robot] timing`: where the defaults of the link's timeouts come from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimingProfile {
+    /// A real robot: stale after two control periods, watchdog after ten.
+    #[default]
+    Robot,
+    /// The virtual robot on this machine: stale after [`SIMULATOR_STALE_AFTER_MS`], watchdog at
+    /// the slowest accepted rate (10 Hz). Refused unless the robot host is a loopback address.
+    Simulator,
 }
 
 fn default_rtde_port() -> u16 {
@@ -181,9 +208,17 @@ impl RunConfig {
         }
         self.limits.validate().map_err(limits_error)?;
         if let Some(f) = self.robot.frequency {
-            if !(f.is_finite() && f > 0.0) {
-                bail!("robot.frequency = {f} must be a finite number > 0");
+            let max = self.model().rate();
+            if !(MIN_FREQUENCY_HZ..=max).contains(&f) {
+                bail!(
+                    "robot.frequency = {f} must be a number in [{MIN_FREQUENCY_HZ}, {max}] Hz (a {} sends at most {max} Hz)",
+                    self.robot.model
+                );
             }
+        }
+        let total = self.duration();
+        if total.is_nan() || total > MAX_TASK_SECONDS {
+            bail!("the phases last {total} s together; a task lasts at most {MAX_TASK_SECONDS} s (a day)");
         }
         if let Some(ms) = self.robot.stale_after_ms {
             if !(ms.is_finite() && ms > 0.0 && ms <= MAX_STALE_AFTER_MS) {
@@ -226,23 +261,52 @@ impl RunConfig {
         Limits { require_program: !dry_run, ..self.limits.clone() }
     }
 
-    /// The robot connection settings for `host`.
+    /// The robot model (checked by `validate`).
+    fn model(&self) -> faac_ur::rtde::server::Model {
+        faac_ur::rtde::server::Model::from_name(&self.robot.model)
+            .unwrap_or(faac_ur::rtde::server::Model::Ur10e)
+    }
+
+    /// The control period, s: 1 / `robot.frequency`, by default the model's rate.
+    pub fn period(&self) -> f64 {
+        1.0 / self.robot.frequency.unwrap_or(self.model().rate())
+    }
+
+    /// The address of `host`'s port `port`.
+    fn resolve(host: &str, port: u16) -> anyhow::Result<SocketAddr> {
+        (host, port)
+            .to_socket_addrs()
+            .with_context(|| format!("cannot resolve {host}"))?
+            .next()
+            .with_context(|| format!("{host} resolves to no address"))
+    }
+
+    /// The script port the servo program is uploaded to, on `host`.
+    pub fn script_addr(&self, host: &str) -> anyhow::Result<SocketAddr> {
+        Self::resolve(host, self.robot.script_port)
+    }
+
+    /// The robot connection settings for `host` (with the script port to upload to unless
+    /// `dry_run`).
     pub fn robot_config(&self, host: &str, dry_run: bool) -> anyhow::Result<RtdeRobotConfig> {
-        let resolve = |port: u16| -> anyhow::Result<SocketAddr> {
-            (host, port)
-                .to_socket_addrs()
-                .with_context(|| format!("cannot resolve {host}"))?
-                .next()
-                .with_context(|| format!("{host} resolves to no address"))
-        };
-        let mut c = RtdeRobotConfig::new(resolve(self.robot.rtde_port)?, None);
+        let rtde = Self::resolve(host, self.robot.rtde_port)?;
+        if self.robot.timing == TimingProfile::Simulator && !rtde.ip().is_loopback() {
+            bail!(
+                "robot.timing = \"simulator\" is for the virtual robot on this machine, but {host} is {}, not a \
+                 loopback address; a real robot takes the default timing = \"robot\"",
+                rtde.ip()
+            );
+        }
+        let mut c = RtdeRobotConfig::new(rtde, None);
         if !dry_run {
-            c.script = Some(resolve(self.robot.script_port)?);
+            c.script = Some(self.script_addr(host)?);
         }
         c.frequency = self.robot.frequency;
         c.ft_raw_wrench = self.force.source == ForceSourceName::FtRawWrench;
+        let period = self.period();
+        let (stale_after_ms, watchdog_hz) = self.timeouts();
         // `validate` bounds the value, so the conversion cannot overflow.
-        c.stale_after = self.robot.stale_after_ms.map(|ms| Duration::from_secs_f64(ms / 1000.0));
+        c.stale_after = Some(Duration::from_secs_f64(stale_after_ms / 1000.0));
         let r = self.registers;
         c.registers = Registers {
             target: r.target,
@@ -250,20 +314,62 @@ impl RunConfig {
             heartbeat: r.heartbeat,
             handshake: r.handshake,
         };
-        let period =
-            1.0 / self.robot.frequency.unwrap_or(if self.robot.model == "ur10" { 125.0 } else { 500.0 });
         let d = ServoParams::for_period(period);
         let s = self.servo;
         let servo = ServoParams {
             t: period,
             lookahead: s.lookahead.unwrap_or(d.lookahead),
             gain: s.gain.unwrap_or(d.gain),
-            watchdog_hz: s.watchdog_hz.unwrap_or(d.watchdog_hz),
+            watchdog_hz,
             stop_decel: s.stop_decel.unwrap_or(d.stop_decel),
         };
         check_program_values(&servo, &c.registers)?;
         c.servo = Some(servo);
         Ok(c)
+    }
+
+    /// The link's stale-data threshold (ms) and the program's watchdog rate (Hz): the file's
+    /// values, or the timing profile's defaults.
+    pub fn timeouts(&self) -> (f64, f64) {
+        let period = self.period();
+        let (stale, watchdog) = match self.robot.timing {
+            TimingProfile::Robot => (2.0 * period * 1e3, ServoParams::for_period(period).watchdog_hz),
+            TimingProfile::Simulator => (SIMULATOR_STALE_AFTER_MS, faac_ur::robot::script::MIN_WATCHDOG_HZ),
+        };
+        (self.robot.stale_after_ms.unwrap_or(stale), self.servo.watchdog_hz.unwrap_or(watchdog))
+    }
+
+    /// One line saying which timing applies, for the run's output.
+    pub fn timing_line(&self) -> String {
+        let (stale, watchdog) = self.timeouts();
+        let which = match self.robot.timing {
+            TimingProfile::Robot => "robot (tight: for a real arm)",
+            TimingProfile::Simulator => {
+                "simulator (loose: for the virtual robot on this machine, loopback only)"
+            }
+        };
+        format!("timing profile {which}: stale after {stale} ms, watchdog {watchdog} Hz")
+    }
+
+    /// Checks the robot's first state against the task: the orientation the task commands
+    /// from the first cycle (the first teaching point's) must be within one cycle's
+    /// `max_rotation_step` of the robot's, or the safety layer would stop the run at its first
+    /// command. The dry run calls it, so that it refuses what the run would stop on.
+    pub fn check_start(&self, state: &faac_ur::robot::RobotState) -> anyhow::Result<()> {
+        let Some(first) = self.teaching_points.first() else { return Ok(()) };
+        let turn = faac_ur::robot::safety::rotation_angle(&state.tcp_pose, &first.pose);
+        if turn.is_nan() || turn > self.limits.max_rotation_step {
+            bail!(
+                "the task commands teaching point `{}`'s orientation {:?} from the first cycle, {turn:.4} rad \
+                 from the robot's {:?}, above limits.max_rotation_step = {} rad per cycle: jog the tool to \
+                 that orientation first",
+                first.name,
+                &first.pose[3..],
+                &state.tcp_pose[3..],
+                self.limits.max_rotation_step
+            );
+        }
+        Ok(())
     }
 
     /// Total duration of the phases, s.
@@ -398,18 +504,56 @@ mod tests {
     #[test]
     fn stale_after_is_bounded() {
         let set = |v: &str| EXAMPLE.replace("# stale_after_ms = 4.0", &format!("stale_after_ms = {v}"));
-        assert!(RunConfig::parse(&set("300.0")).is_ok());
-        for v in ["1e300", "1e9", "1000.5", "0.0", "-1.0", "nan"] {
+        assert!(RunConfig::parse(&set("200.0")).is_ok());
+        for v in ["1e300", "1e9", "1000.0", "250.5", "0.0", "-1.0", "nan"] {
             let err = RunConfig::parse(&set(v)).unwrap_err().to_string();
-            assert!(err.contains("robot.stale_after_ms") && err.contains("(0, 1000]"), "{v}: {err}");
+            assert!(err.contains("robot.stale_after_ms") && err.contains("(0, 250]"), "{v}: {err}");
         }
+    }
+
+    #[test]
+    fn frequency_and_duration_are_bounded() {
+        let freq = |v: &str| EXAMPLE.replace("# frequency = 500.0", &format!("frequency = {v}"));
+        assert_eq!(RunConfig::parse(&freq("250.0")).unwrap().period(), 0.004);
+        for v in ["1e-300", "0.0", "19.9", "500.1", "nan", "inf"] {
+            let err = RunConfig::parse(&freq(v)).unwrap_err().to_string();
+            assert!(err.contains("robot.frequency") && err.contains("[20, 500] Hz"), "{v}: {err}");
+        }
+        let cb3 = freq("200.0").replace("model = \"ur10e\"", "model = \"ur10\"");
+        assert!(RunConfig::parse(&cb3).unwrap_err().to_string().contains("[20, 125] Hz"));
+        let long = EXAMPLE.replace("duration = 8.0", "duration = 1e12");
+        assert!(RunConfig::parse(&long).unwrap_err().to_string().contains("at most 86400 s"));
+    }
+
+    #[test]
+    fn timing_profiles() {
+        let real = RunConfig::parse(EXAMPLE).unwrap();
+        assert_eq!(real.timeouts(), (4.0, 50.0));
+        assert!(real.timing_line().starts_with("timing profile robot"), "{}", real.timing_line());
+        let sim_text = EXAMPLE
+            .replace("rtde_port = 30004", "rtde_port = 30004\ntiming = \"simulator\"")
+            .replace("watchdog_hz = 50.0", "");
+        let sim = RunConfig::parse(&sim_text).unwrap();
+        assert_eq!(sim.timeouts(), (SIMULATOR_STALE_AFTER_MS, 10.0));
+        let rc = sim.robot_config("127.0.0.1", false).unwrap();
+        assert_eq!(rc.stale_after, Some(Duration::from_millis(200)));
+        assert_eq!(rc.servo.unwrap().watchdog_hz, 10.0);
+        // Never against a robot elsewhere on the network.
+        let err = sim.robot_config("192.0.2.7", false).unwrap_err().to_string();
+        assert!(err.contains("not a loopback address"), "{err}");
+        // A value in the file wins over the profile.
+        let own = sim_text.replace("[servo]", "[servo]\nwatchdog_hz = 25.0");
+        assert_eq!(RunConfig::parse(&own).unwrap().timeouts(), (SIMULATOR_STALE_AFTER_MS, 25.0));
     }
 
     #[test]
     fn bad_configs_are_refused() {
         let swap = EXAMPLE.replace("workspace_min = [0.2, -0.4, -0.01]", "workspace_min = [0.2, 0.5, -0.01]");
         let err = RunConfig::parse(&swap).unwrap_err();
-        assert_eq!(err.to_string(), "limits: workspace_min[1] = 0.5 must be below workspace_max[1] = 0.4");
+        assert_eq!(
+            err.to_string(),
+            "limits: workspace_min[1] = 0.5 must be below workspace_max[1] = 0.4, both within ±2 m"
+        );
         let unknown = EXAMPLE.replace("max_step = 0.002", "max_stp = 0.002");
         assert!(format!("{:#}", RunConfig::parse(&unknown).unwrap_err()).contains("unknown field `max_stp`"));
         let model = EXAMPLE.replace("model = \"ur10e\"", "model = \"ur5\"");

@@ -285,16 +285,17 @@ fn robot_uploads_program_and_follows_targets() {
     assert_eq!(vr.runtime_state(), 1);
 }
 
-/// In real time, the program's watchdog stops it once the heartbeat stops (5 Hz → 200 ms,
-/// generous so that a descheduled test thread cannot trip it during connect).
+/// In real time, the program's watchdog stops it once the heartbeat stops (10 Hz → 100 ms, the
+/// slowest watchdog the program accepts, so that a descheduled test thread is unlikely to trip
+/// it during connect).
 #[test]
 fn watchdog_stops_the_program_when_the_heartbeat_stops() {
     let vr = VirtualRobot::start(ServerConfig::new(Model::Ur10e), loopback()).unwrap();
     let mut config = RtdeRobotConfig::new(vr.rtde_addr, Some(vr.script_addr));
     config.stale_after = Some(rtde_common::TEST_STALE_AFTER);
-    config.servo = Some(ServoParams { watchdog_hz: 5.0, ..ServoParams::for_period(0.002) });
+    config.servo = Some(ServoParams { watchdog_hz: 10.0, ..ServoParams::for_period(0.002) });
     let mut robot = RtdeRobot::connect(config).unwrap();
-    assert!(vr.program_text().unwrap().contains("\"input_int_register_25\", 5, \"stop\")"));
+    assert!(vr.program_text().unwrap().contains("\"input_int_register_25\", 10, \"stop\")"));
     let s = robot.read_state().unwrap();
     robot.send_hold().unwrap();
     let t0 = s.timestamp;
@@ -307,7 +308,7 @@ fn watchdog_stops_the_program_when_the_heartbeat_stops() {
         }
     }
     let t1 = stopped_at.expect("the watchdog never stopped the program");
-    assert!(t1 - t0 >= 0.2, "stopped {} s after the last heartbeat", t1 - t0);
+    assert!(t1 - t0 >= 0.1, "stopped {} s after the last heartbeat", t1 - t0);
     assert_eq!(vr.runtime_state(), 1);
 }
 

@@ -58,20 +58,35 @@ fn connect(
     SafeRobot::try_new(inner, config.limits(dry_run), stop, log).map_err(limits_error)
 }
 
-/// Connects through the safety layer and checks `cycles` states without moving.
+/// Connects through the safety layer and checks `cycles` states without moving: modes,
+/// limits and data as the run checks them, the task's start orientation against the robot's
+/// ([`RunConfig::check_start`]), and that `script` (the port the run uploads the servo
+/// program to, already rendered and checked by `robot_config`) accepts a connection.
 pub fn dry_run(
     config: &RunConfig,
     robot: RtdeRobotConfig,
+    script: Option<std::net::SocketAddr>,
     cycles: u64,
     stop: Arc<AtomicBool>,
     log: Box<dyn Write + Send>,
 ) -> anyhow::Result<LoopReport> {
+    if let Some(addr) = script {
+        let timeout = robot.client.connect_timeout;
+        std::net::TcpStream::connect_timeout(&addr, timeout).with_context(|| {
+            format!(
+                "the script port {addr} (robot.script_port, where the run uploads the servo program) refuses"
+            )
+        })?;
+    }
     let mut robot = connect(config, robot, true, stop, log)?;
     let version = robot.inner().controller_version();
     let mut report = LoopReport { cycles: 0, last_state: None };
     let result = (|| -> anyhow::Result<()> {
         while report.cycles < cycles {
             let s = robot.read_state()?;
+            if report.cycles == 0 {
+                config.check_start(&s)?;
+            }
             report.cycles += 1;
             report.last_state = Some(s);
             robot.send_hold()?;
@@ -81,7 +96,7 @@ pub fn dry_run(
     let stopped = robot.stop();
     result?;
     stopped?;
-    eprintln!("dry run: controller {version}, {} cycles, modes and limits ok", report.cycles);
+    eprintln!("dry run: controller {version}, {} cycles, modes, limits and start pose ok", report.cycles);
     Ok(report)
 }
 
@@ -107,12 +122,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let robot = config.robot_config(&args.robot, args.dry_run)?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
-    ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
-        .context("cannot install the ctrl+c handler")?;
+    ctrlc::set_handler(move || {
+        if flag.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            // The servo program's watchdog (at least 10 Hz) stops the arm once the heartbeat ends.
+            eprintln!("\nsecond ctrl+c: exiting at once; the robot program's watchdog stops the arm");
+            std::process::exit(130);
+        }
+        eprintln!("\nctrl+c: controlled stop (press again to exit at once)");
+    })
+    .context("cannot install the ctrl+c handler")?;
+    eprintln!("{}", config.timing_line());
     let variant = controller_config(&config, &robot)?;
     let rate = 1.0 / robot.servo.map_or(0.002, |s| s.t);
     if args.dry_run {
-        dry_run(&config, robot, (rate * 0.5).ceil() as u64, stop, Box::new(std::io::stderr()))?;
+        let script = config.script_addr(&args.robot)?;
+        let cycles = (rate * 0.5).ceil() as u64;
+        dry_run(&config, robot, Some(script), cycles, stop, Box::new(std::io::stderr()))?;
         return Ok(ExitCode::SUCCESS);
     }
     let Some(cfg) = variant else {
@@ -296,8 +321,15 @@ mod tests {
         rc.rtde = vr.rtde_addr;
         rc.stale_after = Some(Duration::from_millis(300));
         let before = vr.pose();
-        let report =
-            dry_run(&c, rc, 50, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink())).unwrap();
+        let report = dry_run(
+            &c,
+            rc,
+            Some(vr.script_addr),
+            50,
+            Arc::new(AtomicBool::new(false)),
+            Box::new(std::io::sink()),
+        )
+        .unwrap();
         assert_eq!(report.cycles, 50);
         assert_eq!(vr.pose(), before);
         assert_eq!(vr.program(), None);
@@ -314,11 +346,37 @@ mod tests {
         let mut rc = c.robot_config("127.0.0.1", true).unwrap();
         rc.rtde = vr.rtde_addr;
         rc.stale_after = Some(Duration::from_millis(300));
-        let err =
-            dry_run(&c, rc, 50, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink())).unwrap_err();
+        let err = dry_run(&c, rc, None, 50, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink()))
+            .unwrap_err();
         assert_eq!(
             err.to_string(),
             "safety stop at cycle 0 (t = 0.0020 s): actual position [0.5000, 0.0000, 0.2000] outside the workspace box [0.5200, -0.4000, -0.0100] .. [0.9000, 0.4000, 0.5000]"
         );
+    }
+
+    /// A task whose orientation is far from the robot's is refused by the dry run (the run's
+    /// safety layer would stop at the first command), and so is a script port that refuses.
+    #[test]
+    fn dry_run_refuses_a_far_orientation_and_a_closed_script_port() {
+        let mut sc = ServerConfig::new(Model::Ur10e);
+        sc.lockstep = true;
+        let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
+        let dry = |text: &str, script| {
+            let c = RunConfig::parse(text).unwrap();
+            let mut rc = c.robot_config("127.0.0.1", true).unwrap();
+            rc.rtde = vr.rtde_addr;
+            rc.stale_after = Some(Duration::from_millis(300));
+            dry_run(&c, rc, script, 20, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink()))
+        };
+        // The virtual robot's home orientation is [0, π, 0]; the example's is 7e-6 rad away.
+        assert!(dry(EXAMPLE, Some(vr.script_addr)).is_ok());
+        let turned = EXAMPLE.replacen("0.2, 0.0, 3.1416, 0.0]", "0.2, 0.0, 0.0, 0.0]", 1);
+        let err = format!("{:#}", dry(&turned, Some(vr.script_addr)).unwrap_err());
+        assert!(err.contains("teaching point `start`") && err.contains("max_rotation_step"), "{err}");
+        // A port nothing listens on.
+        let closed = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+        let err = format!("{:#}", dry(EXAMPLE, Some(closed)).unwrap_err());
+        assert!(err.contains("script port") && err.contains("refuses"), "{err}");
+        assert_eq!(vr.program(), None);
     }
 }

@@ -6,7 +6,12 @@
 //! wait, cycle by cycle and bounded, for `runtime_state == PLAYING` and the handshake.
 
 use std::net::SocketAddr;
-use std::time::Duration;
+use std::time::{Duration, Instant};
+
+/// The longest [`RtdeRobot::stop`] waits for the program to confirm the stop, wall time. The
+/// program runs `stopj` on the command whether or not the confirmation arrives, and its watchdog
+/// stops it if the link is gone.
+pub const STOP_WAIT: Duration = Duration::from_millis(300);
 
 use super::script::{self, ServoParams};
 use super::{command, Pose, Registers, Robot, RobotError, RobotState, RUNTIME_PLAYING};
@@ -248,8 +253,8 @@ impl Robot for RtdeRobot {
         self.send_command(pose, command::HOLD)
     }
 
-    /// Sends the stop command, waits (bounded, 50 cycles) for the program to leave PLAYING,
-    /// then pauses and closes.
+    /// Sends the stop command and waits for the program to leave PLAYING, resending the
+    /// command each cycle, for at most [`STOP_WAIT`] of wall time; then closes the link.
     fn stop(&mut self) -> Result<(), RobotError> {
         if self.client.is_none() {
             return Ok(());
@@ -257,9 +262,13 @@ impl Robot for RtdeRobot {
         let pose = self.last_target;
         let sent = self.send_command(pose, command::STOP);
         if sent.is_ok() {
-            let timeout = self.stale_after.max(Duration::from_millis(100));
-            for _ in 0..50 {
-                match self.read_with(timeout) {
+            let deadline = Instant::now() + STOP_WAIT;
+            loop {
+                let left = deadline.saturating_duration_since(Instant::now());
+                if left.is_zero() {
+                    break;
+                }
+                match self.read_with(left.min(self.stale_after.max(Duration::from_millis(100)))) {
                     Ok(s) if s.runtime_state != RUNTIME_PLAYING => break,
                     Ok(_) => {
                         if self.send_command(pose, command::STOP).is_err() {

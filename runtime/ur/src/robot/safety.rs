@@ -18,6 +18,9 @@
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use nalgebra::{Rotation3, Vector3};
 
 use super::{Pose, Robot, RobotError, RobotState, ROBOT_MODE_RUNNING, RUNTIME_PLAYING, SAFETY_MODE_NORMAL};
 use crate::rtde::client::ClientError;
@@ -40,13 +43,18 @@ pub struct Limits {
     pub max_tcp_speed: f64,
     /// Maximum change of the commanded position per cycle, m.
     pub max_step: f64,
+    /// Maximum change of the commanded orientation per cycle (the angle of the rotation from
+    /// the last command, or from the actual pose before the first command), rad.
+    #[serde(default = "default_max_rotation_step")]
+    pub max_rotation_step: f64,
     /// Maximum force magnitude (x, y, z), N.
     pub max_force: f64,
     /// Packages with a timestamp that has not advanced, tolerated before stopping minus one:
     /// the stop happens at the `frozen_cycles`-th such package.
     #[serde(default = "default_frozen_cycles")]
     pub frozen_cycles: u32,
-    /// Cycles over which the commanded velocity is ramped to zero.
+    /// Cycles over which the commanded velocity is ramped to zero (0: stop at once, leaving
+    /// the deceleration to the robot's `stopj`).
     #[serde(default = "default_ramp_cycles")]
     pub ramp_cycles: u32,
     /// Require `runtime_state == PLAYING` (false for a dry run).
@@ -62,6 +70,10 @@ fn default_ramp_cycles() -> u32 {
     5
 }
 
+fn default_max_rotation_step() -> f64 {
+    0.005
+}
+
 fn default_require_program() -> bool {
     true
 }
@@ -73,6 +85,7 @@ impl Default for Limits {
             workspace_max: [1.3, 1.3, 1.3],
             max_tcp_speed: 0.25,
             max_step: 0.002,
+            max_rotation_step: default_max_rotation_step(),
             max_force: 150.0,
             frozen_cycles: default_frozen_cycles(),
             ramp_cycles: default_ramp_cycles(),
@@ -81,11 +94,35 @@ impl Default for Limits {
     }
 }
 
+/// The ranges [`Limits::validate`] accepts (docs/deploy.md §5). A value outside them is
+/// refused before anything connects.
+pub mod ranges {
+    /// Every workspace coordinate lies in ±`WORKSPACE` m: a UR10's reach is 1.3 m.
+    pub const WORKSPACE: f64 = 2.0;
+    /// `max_tcp_speed` in (0, `MAX_TCP_SPEED`] m/s: above a UR's own 1.5 m/s default tool speed
+    /// limit, it would not be a limit.
+    pub const MAX_TCP_SPEED: f64 = 2.0;
+    /// `max_step` in (0, `MAX_STEP`] m per cycle (5 m/s at 500 Hz).
+    pub const MAX_STEP: f64 = 0.01;
+    /// `max_rotation_step` in (0, `MAX_ROTATION_STEP`] rad per cycle (25 rad/s at 500 Hz).
+    pub const MAX_ROTATION_STEP: f64 = 0.05;
+    /// `max_force` in (0, `MAX_FORCE`] N.
+    pub const MAX_FORCE: f64 = 1000.0;
+    /// `frozen_cycles` in 1..=`MAX_FROZEN_CYCLES`.
+    pub const MAX_FROZEN_CYCLES: u32 = 50;
+    /// `ramp_cycles` in 0..=`MAX_RAMP_CYCLES`: at most 0.1 s at 500 Hz, 0.4 s at 125 Hz, so
+    /// that a stop always ends within a second ([`super::STOP_RAMP_BUDGET`]).
+    pub const MAX_RAMP_CYCLES: u32 = 50;
+}
+
 /// Limits that cannot be enforced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LimitsError {
-    /// A workspace box with an empty or non-finite side.
-    #[error("workspace_min[{axis}] = {min} must be below workspace_max[{axis}] = {max}")]
+    /// A workspace box with an empty or non-finite side, or outside the robot's reach.
+    #[error(
+        "workspace_min[{axis}] = {min} must be below workspace_max[{axis}] = {max}, both within ±{} m",
+        ranges::WORKSPACE
+    )]
     Workspace {
         /// The axis (0 x, 1 y, 2 z).
         axis: usize,
@@ -94,40 +131,62 @@ pub enum LimitsError {
         /// `workspace_max[axis]`.
         max: f64,
     },
-    /// A speed, step or force limit that is not a finite number above 0.
-    #[error("{name} = {value} must be a finite number > 0")]
-    NotPositive {
+    /// A speed, step or force limit outside its range.
+    #[error("{name} = {value} must be a number in (0, {max}] {unit}")]
+    OutOfRange {
         /// The limit's name.
         name: &'static str,
         /// Its value.
         value: f64,
+        /// The largest value accepted.
+        max: f64,
+        /// Its unit.
+        unit: &'static str,
     },
-    /// `frozen_cycles` is 0.
-    #[error("frozen_cycles must be at least 1")]
-    FrozenCycles,
+    /// A cycle count outside its range.
+    #[error("{name} = {value} must be in {min}..={max}")]
+    Cycles {
+        /// The limit's name.
+        name: &'static str,
+        /// Its value.
+        value: u32,
+        /// The smallest value accepted.
+        min: u32,
+        /// The largest value accepted.
+        max: u32,
+    },
 }
 
 impl Limits {
-    /// Checks that the limits can be enforced: a workspace box with finite sides, min below
-    /// max on every axis; finite speed, step and force limits above 0; `frozen_cycles` ≥ 1.
+    /// Checks that the limits can be enforced and are in their ranges ([`ranges`]): a
+    /// workspace box with finite sides within reach, min below max on every axis; speed, step,
+    /// rotation step and force limits in (0, max]; `frozen_cycles` in 1..=50 and
+    /// `ramp_cycles` in 0..=50.
     pub fn validate(&self) -> Result<(), LimitsError> {
         for axis in 0..3 {
             let (min, max) = (self.workspace_min[axis], self.workspace_max[axis]);
-            if !(min.is_finite() && max.is_finite() && min < max) {
+            let reach = |x: f64| x.abs() <= ranges::WORKSPACE;
+            if !(min.is_finite() && max.is_finite() && min < max && reach(min) && reach(max)) {
                 return Err(LimitsError::Workspace { axis, min, max });
             }
         }
-        for (name, value) in [
-            ("max_tcp_speed", self.max_tcp_speed),
-            ("max_step", self.max_step),
-            ("max_force", self.max_force),
+        for (name, value, max, unit) in [
+            ("max_tcp_speed", self.max_tcp_speed, ranges::MAX_TCP_SPEED, "m/s"),
+            ("max_step", self.max_step, ranges::MAX_STEP, "m"),
+            ("max_rotation_step", self.max_rotation_step, ranges::MAX_ROTATION_STEP, "rad"),
+            ("max_force", self.max_force, ranges::MAX_FORCE, "N"),
         ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(LimitsError::NotPositive { name, value });
+            if !(value > 0.0 && value <= max) {
+                return Err(LimitsError::OutOfRange { name, value, max, unit });
             }
         }
-        if self.frozen_cycles == 0 {
-            return Err(LimitsError::FrozenCycles);
+        for (name, value, min, max) in [
+            ("frozen_cycles", self.frozen_cycles, 1, ranges::MAX_FROZEN_CYCLES),
+            ("ramp_cycles", self.ramp_cycles, 0, ranges::MAX_RAMP_CYCLES),
+        ] {
+            if !(min..=max).contains(&value) {
+                return Err(LimitsError::Cycles { name, value, min, max });
+            }
         }
         Ok(())
     }
@@ -164,6 +223,8 @@ pub enum Limit {
     Workspace,
     /// Commanded step above the maximum.
     Step,
+    /// Commanded rotation per cycle above the maximum.
+    RotationStep,
 }
 
 /// Why and when the safety layer stopped the robot.
@@ -205,6 +266,21 @@ fn fmt3(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
     format!("[{}]", parts.join(", "))
 }
+
+/// The angle of the rotation from pose `a`'s orientation to pose `b`'s (rotation vectors in
+/// entries 3..6), rad, in [0, π]; NaN if either is not finite.
+pub fn rotation_angle(a: &Pose, b: &Pose) -> f64 {
+    let r = |p: &Pose| Rotation3::from_scaled_axis(Vector3::new(p[3], p[4], p[5]));
+    if a.iter().chain(b).any(|x| !x.is_finite()) {
+        return f64::NAN;
+    }
+    r(a).angle_to(&r(b))
+}
+
+/// The longest the stop ramp may take, wall time: with the robot's stop handshake
+/// (`RtdeRobot::stop`, at most `STOP_WAIT`) and the log writer's bounded wait, a stop ends
+/// well within a second.
+pub const STOP_RAMP_BUDGET: Duration = Duration::from_millis(300);
 
 fn norm3(v: &[f64]) -> f64 {
     v.iter().take(3).map(|x| x * x).sum::<f64>().sqrt()
@@ -359,8 +435,8 @@ impl<R: Robot> SafeRobot<R> {
         let from = self.commanded.or(self.last_state.map(|s| s.tcp_pose))?;
         let d = [target[0] - from[0], target[1] - from[1], target[2] - from[2]];
         let step = norm3(&d);
-        (step > self.limits.max_step).then(|| {
-            (
+        if step > self.limits.max_step {
+            return Some((
                 Limit::Step,
                 format!(
                     "commanded step {step:.5} m exceeds the per-cycle limit {} m (from {} to {})",
@@ -368,11 +444,55 @@ impl<R: Robot> SafeRobot<R> {
                     fmt3(&from[..3]),
                     fmt3(&target[..3])
                 ),
+            ));
+        }
+        let turn = rotation_angle(&from, target);
+        (turn.is_nan() || turn > self.limits.max_rotation_step).then(|| {
+            (
+                Limit::RotationStep,
+                format!(
+                    "commanded rotation {turn:.5} rad exceeds the per-cycle limit {} rad (from {} to {})",
+                    self.limits.max_rotation_step,
+                    fmt3(&from[3..]),
+                    fmt3(&target[3..])
+                ),
             )
         })
     }
 
-    /// The controlled stop: ramp, stop, close, log, flush.
+    /// The stop ramp: from the last command, the last commanded position step scaled by
+    /// n/(n+1), (n−1)/(n+1), …, 1/(n+1) (n = `ramp_cycles`), each target clamped into the
+    /// workspace box, the orientation held at the last command's. So every ramp step is
+    /// finite, inside the box, at most the last accepted step (itself within `max_step`) times
+    /// a factor that falls each cycle, and turns by 0 rad: a deceleration to a hold, never the
+    /// pre-stop velocity and never a jump. The ramp ends early on any link error and after
+    /// [`STOP_RAMP_BUDGET`] of wall time.
+    fn ramp(&mut self) {
+        let (Some(last), Some(prev)) = (self.commanded, self.previous) else { return };
+        let v = [last[0] - prev[0], last[1] - prev[1], last[2] - prev[2]];
+        let n = self.limits.ramp_cycles;
+        let (lo, hi) = (self.limits.workspace_min, self.limits.workspace_max);
+        let started = Instant::now();
+        let mut p = last;
+        for k in 1..=n {
+            if started.elapsed() >= STOP_RAMP_BUDGET {
+                break;
+            }
+            let scale = 1.0 - f64::from(k) / (f64::from(n) + 1.0);
+            for i in 0..3 {
+                p[i] = (p[i] + v[i] * scale).clamp(lo[i], hi[i]);
+            }
+            if p.iter().any(|x| !x.is_finite())
+                || self.inner.send_target(&p).is_err()
+                || self.inner.read_state().is_err()
+            {
+                break;
+            }
+        }
+    }
+
+    /// The controlled stop: ramp ([`SafeRobot::ramp`], when the link and the robot still
+    /// allow motion), stop, close, log, flush.
     ///
     /// `cycle` is the offending cycle; `state` the offending state, if one arrived.
     fn controlled_stop(
@@ -390,24 +510,7 @@ impl<R: Robot> SafeRobot<R> {
                 && s.runtime_state == RUNTIME_PLAYING
         });
         if link_usable && motion_allowed {
-            if let (Some(mut p), Some(prev)) = (self.commanded, self.previous) {
-                let v: Vec<f64> = (0..6).map(|i| p[i] - prev[i]).collect();
-                let n = self.limits.ramp_cycles;
-                for k in 1..=n {
-                    let scale = 1.0 - f64::from(k) / f64::from(n + 1);
-                    for (x, v) in p.iter_mut().zip(&v) {
-                        *x += v * scale;
-                    }
-                    // The ramp never leaves the workspace box.
-                    let (lo, hi) = (self.limits.workspace_min, self.limits.workspace_max);
-                    for ((x, lo), hi) in p.iter_mut().zip(lo).zip(hi) {
-                        *x = x.max(lo).min(hi);
-                    }
-                    if self.inner.send_target(&p).is_err() || self.inner.read_state().is_err() {
-                        break;
-                    }
-                }
-            }
+            self.ramp();
         }
         let stop = self.inner.stop();
         let _ = writeln!(self.log, "{report}");
@@ -583,5 +686,58 @@ mod tests {
         // Stopped by the layer, and again (idempotently) by run_loop.
         assert!(*stops.lock().unwrap() >= 1);
         assert!(matches!(robot.read_state(), Err(RobotError::Stopped)));
+    }
+
+    #[test]
+    fn limits_outside_their_ranges_are_refused() {
+        let ok = Limits::default();
+        assert_eq!(ok.validate(), Ok(()));
+        let cases = [
+            (Limits { ramp_cycles: u32::MAX, ..ok.clone() }, "ramp_cycles = 4294967295 must be in 0..=50"),
+            (Limits { ramp_cycles: 51, ..ok.clone() }, "ramp_cycles = 51 must be in 0..=50"),
+            (Limits { frozen_cycles: 0, ..ok.clone() }, "frozen_cycles = 0 must be in 1..=50"),
+            (Limits { max_step: 0.5, ..ok.clone() }, "max_step = 0.5 must be a number in (0, 0.01] m"),
+            (
+                Limits { max_rotation_step: f64::NAN, ..ok.clone() },
+                "max_rotation_step = NaN must be a number in (0, 0.05] rad",
+            ),
+            (Limits { max_force: 1e308, ..ok.clone() }, "max_force = 100000000"),
+            (
+                Limits { workspace_max: [1.3, 1.3, 50.0], ..ok.clone() },
+                "workspace_min[2] = -0.1 must be below workspace_max[2] = 50, both within ±2 m",
+            ),
+        ];
+        for (limits, want) in cases {
+            let got = limits.validate().unwrap_err().to_string();
+            assert!(got.starts_with(want), "{got}");
+        }
+    }
+
+    #[test]
+    fn a_turn_above_the_rotation_limit_is_not_sent() {
+        let sent = Arc::new(Mutex::new(Vec::new()));
+        let mock = Mock { cycle: 0, spike_at: u64::MAX, sent: Arc::clone(&sent), stops: Arc::default() };
+        let mut robot = SafeRobot::new(
+            mock,
+            Limits::default(),
+            Arc::new(AtomicBool::new(false)),
+            Box::new(std::io::sink()),
+        );
+        let mut k = 0.0;
+        let result = crate::robot::run_loop(&mut robot, 100, |s| {
+            k += 1.0;
+            let mut t = s.tcp_pose;
+            // 4 mrad per cycle is inside the 5 mrad limit; the fifth cycle turns by 10 mrad.
+            t[4] -= if k < 5.0 { 0.004 * k } else { 0.016 + 0.010 };
+            Some(t)
+        });
+        let Err(RobotError::SafetyStop(report)) = result else { panic!("no safety stop: {result:?}") };
+        assert_eq!(report.limit, Limit::RotationStep);
+        assert!(report.message.starts_with("commanded rotation 0.01"), "{}", report.message);
+        let sent = sent.lock().unwrap();
+        assert!(sent.iter().all(|p| (p[4] - std::f64::consts::PI).abs() <= 0.016 + 1e-12), "{sent:?}");
+        // The ramp holds the last commanded orientation.
+        let last_law = sent[3];
+        assert!(sent[4..].iter().all(|p| p[3..] == last_law[3..]));
     }
 }

@@ -2,7 +2,8 @@
 //!
 //! `runtime/ur/script/faac_servo.script` holds `{{NAME}}` placeholders. [`render`] replaces them
 //! with numbers only, after checking every one (servo time t > 0, lookahead in [0.03, 0.2] s,
-//! gain in [100, 2000], register indices inside 0..=47, watchdog frequency > 0); anything
+//! gain in [100, 2000], register indices inside 0..=47, watchdog frequency in [10 Hz, half
+//! the control rate]); anything
 //! else is refused, so no text from a config file ever reaches the controller.
 
 use std::io::Write;
@@ -12,6 +13,10 @@ use std::time::Duration;
 use thiserror::Error;
 
 use super::Registers;
+
+/// The slowest watchdog accepted, Hz: a client that goes silent (killed, hung, unplugged)
+/// stops the program within 1/`MIN_WATCHDOG_HZ` = 0.1 s.
+pub const MIN_WATCHDOG_HZ: f64 = 10.0;
 
 /// The template, as shipped.
 pub const TEMPLATE: &str = include_str!("../../script/faac_servo.script");
@@ -88,7 +93,15 @@ pub fn render(servo: &ServoParams, regs: &Registers) -> Result<String, ScriptErr
             check("lookahead", servo.lookahead, (0.03..=0.2).contains(&servo.lookahead), "[0.03, 0.2] s")?,
         ),
         ("SERVO_GAIN", check("gain", servo.gain, (100.0..=2000.0).contains(&servo.gain), "[100, 2000]")?),
-        ("WATCHDOG_HZ", check("watchdog_hz", servo.watchdog_hz, servo.watchdog_hz > 0.0, "(0, inf) Hz")?),
+        (
+            "WATCHDOG_HZ",
+            check(
+                "watchdog_hz",
+                servo.watchdog_hz,
+                (MIN_WATCHDOG_HZ..=0.5 / servo.t).contains(&servo.watchdog_hz),
+                "[10, 1/(2 servo_t)] Hz",
+            )?,
+        ),
         (
             "STOP_DECEL",
             check(
@@ -157,7 +170,7 @@ mod tests {
     fn refuses_out_of_range_parameters() {
         let regs = Registers::default();
         let base = ServoParams::for_period(0.008);
-        let cases: [(ServoParams, &str); 7] = [
+        let cases: [(ServoParams, &str); 9] = [
             (ServoParams { t: 0.0, ..base }, "script parameter `servo_t` = 0 is outside (0, 1] s"),
             (ServoParams { t: f64::NAN, ..base }, "script parameter `servo_t` = NaN is outside (0, 1] s"),
             (
@@ -171,7 +184,15 @@ mod tests {
             (ServoParams { gain: 2001.0, ..base }, "script parameter `gain` = 2001 is outside [100, 2000]"),
             (
                 ServoParams { watchdog_hz: 0.0, ..base },
-                "script parameter `watchdog_hz` = 0 is outside (0, inf) Hz",
+                "script parameter `watchdog_hz` = 0 is outside [10, 1/(2 servo_t)] Hz",
+            ),
+            (
+                ServoParams { watchdog_hz: 1e-9, ..base },
+                "script parameter `watchdog_hz` = 0.000000001 is outside [10, 1/(2 servo_t)] Hz",
+            ),
+            (
+                ServoParams { watchdog_hz: 251.0, ..base },
+                "script parameter `watchdog_hz` = 251 is outside [10, 1/(2 servo_t)] Hz",
             ),
             (
                 ServoParams { stop_decel: f64::INFINITY, ..base },

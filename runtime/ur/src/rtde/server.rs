@@ -257,6 +257,12 @@ impl VirtualRobot {
         Ok(robot)
     }
 
+    /// Injects a fault while the robot runs (at controller time `fault.at`, or at the next
+    /// cycle if that time has passed): for tests that fault a run after its connect.
+    pub fn inject(&self, fault: Fault) {
+        self.shared.control().world.inject(fault);
+    }
+
     /// Controller time at which a fault fired, if it has.
     pub fn fault_fired_at(&self, kind: FaultKind) -> Option<f64> {
         self.shared.control().world.fault_fired_at(kind)

@@ -204,6 +204,11 @@ impl World {
         }
     }
 
+    /// Adds a fault, to fire at its time (at the next tick if that time has passed).
+    pub(super) fn inject(&mut self, fault: Fault) {
+        self.faults.push((fault, None));
+    }
+
     /// Controller time, s.
     pub(super) fn time(&self) -> f64 {
         self.tick as f64 / self.model.rate()
