@@ -198,60 +198,97 @@ impl RunConfig {
     /// Parses and validates a config file's text.
     pub fn parse(text: &str) -> anyhow::Result<Self> {
         let c: Self = toml::from_str(text).context("invalid run config")?;
-        c.validate()?;
+        c.validate().map_err(|e| {
+            let at = position(text, &e.key)
+                .map_or(String::new(), |(line, col)| format!("line {line}, column {col}: "));
+            anyhow!("{at}{}", e.message)
+        })?;
         Ok(c)
     }
 
-    pub fn validate(&self) -> anyhow::Result<()> {
+    pub fn validate(&self) -> Result<(), ValueError> {
         if faac_ur::rtde::server::Model::from_name(&self.robot.model).is_none() {
-            bail!("robot.model `{}` is not ur10 or ur10e", self.robot.model);
+            return refuse("robot.model", format!("robot.model `{}` is not ur10 or ur10e", self.robot.model));
         }
-        self.limits.validate().map_err(limits_error)?;
+        if let Err(e) = self.limits.validate() {
+            let key = format!("limits.{}", e.key());
+            return refuse(&key, limits_error(e).to_string());
+        }
         if let Some(f) = self.robot.frequency {
             let max = self.model().rate();
             if !(MIN_FREQUENCY_HZ..=max).contains(&f) {
-                bail!(
-                    "robot.frequency = {f} must be a number in [{MIN_FREQUENCY_HZ}, {max}] Hz (a {} sends at most {max} Hz)",
-                    self.robot.model
+                return refuse(
+                    "robot.frequency",
+                    format!(
+                        "robot.frequency = {f} must be a number in [{MIN_FREQUENCY_HZ}, {max}] Hz (a {} sends at most {max} Hz)",
+                        self.robot.model
+                    ),
                 );
             }
         }
         let total = self.duration();
         if total.is_nan() || total > MAX_TASK_SECONDS {
-            bail!("the phases last {total} s together; a task lasts at most {MAX_TASK_SECONDS} s (a day)");
+            return refuse(
+                "phases",
+                format!(
+                    "the phases last {total} s together; a task lasts at most {MAX_TASK_SECONDS} s (a day)"
+                ),
+            );
         }
         if let Some(ms) = self.robot.stale_after_ms {
             if !(ms.is_finite() && ms > 0.0 && ms <= MAX_STALE_AFTER_MS) {
-                bail!("robot.stale_after_ms = {ms} must be a number in (0, {MAX_STALE_AFTER_MS}]");
+                return refuse(
+                    "robot.stale_after_ms",
+                    format!("robot.stale_after_ms = {ms} must be a number in (0, {MAX_STALE_AFTER_MS}]"),
+                );
             }
         }
         if !self.task.f_d.iter().all(|f| f.is_finite()) {
-            bail!("task.f_d must be finite");
+            return refuse("task.f_d", "task.f_d must be finite".into());
         }
         let f_d = Vector3::from(self.task.f_d).norm();
         if f_d > self.limits.max_force {
-            bail!("task.f_d has magnitude {f_d} N, above limits.max_force = {} N", self.limits.max_force);
+            return refuse(
+                "task.f_d",
+                format!(
+                    "task.f_d has magnitude {f_d} N, above limits.max_force = {} N",
+                    self.limits.max_force
+                ),
+            );
         }
         if self.phases.is_empty() && self.controller != "hold" {
-            bail!("no [[phases]]: a task needs at least one phase");
+            return refuse("", "no [[phases]]: a task needs at least one phase".into());
         }
-        for p in &self.teaching_points {
+        for (i, p) in self.teaching_points.iter().enumerate() {
             if !p.pose.iter().all(|x| x.is_finite()) || !self.limits.in_workspace(&p.pose) {
-                bail!("teaching point `{}` {:?} is not inside the workspace box", p.name, p.pose);
+                return refuse(
+                    &format!("teaching_points.{i}.pose"),
+                    format!("teaching point `{}` {:?} is not inside the workspace box", p.name, p.pose),
+                );
             }
         }
-        for p in &self.phases {
+        for (i, p) in self.phases.iter().enumerate() {
             if !(p.duration.is_finite() && p.duration > 0.0) {
-                bail!("phase `{}`: duration {} must be > 0", p.name, p.duration);
+                return refuse(
+                    &format!("phases.{i}.duration"),
+                    format!("phase `{}`: duration {} must be > 0", p.name, p.duration),
+                );
             }
-            for point in [&p.from, &p.to].into_iter().flatten() {
+            for (key, point) in [("from", &p.from), ("to", &p.to)] {
+                let Some(point) = point else { continue };
                 if !self.teaching_points.iter().any(|t| &t.name == point) {
-                    bail!("phase `{}`: no teaching point `{point}`", p.name);
+                    return refuse(
+                        &format!("phases.{i}.{key}"),
+                        format!("phase `{}`: no teaching point `{point}`", p.name),
+                    );
                 }
             }
         }
         if self.force.source == ForceSourceName::FtRawWrench && self.robot.model == "ur10" {
-            bail!("force.source = \"ft_raw_wrench\" needs an e-Series robot (ur10e)");
+            return refuse(
+                "force.source",
+                "force.source = \"ft_raw_wrench\" needs an e-Series robot (ur10e)".into(),
+            );
         }
         Ok(())
     }
@@ -404,6 +441,49 @@ impl RunConfig {
     }
 }
 
+/// A value the file gives that is out of its range, with the dotted path of its key
+/// (`robot.stale_after_ms`, `phases.2.duration`; empty for the file as a whole).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct ValueError {
+    /// The key's path: table names, array indices and the key, dot-separated.
+    pub key: String,
+    /// What is wrong, naming the key and its range.
+    pub message: String,
+}
+
+fn refuse(key: &str, message: String) -> Result<(), ValueError> {
+    Err(ValueError { key: key.to_owned(), message })
+}
+
+/// Line and column (from 1; the column in characters) where the value of `key` (a
+/// [`ValueError::key`] path) starts in `text`; for a missing key, the table that lacks it.
+pub fn position(text: &str, key: &str) -> Option<(usize, usize)> {
+    use toml::de::{DeTable, DeValue};
+    let root = DeTable::parse(text).ok()?;
+    let mut span = root.span();
+    let mut table = Some(root.get_ref());
+    let mut array: Option<&[toml::Spanned<DeValue<'_>>]> = None;
+    for segment in key.split('.').filter(|s| !s.is_empty()) {
+        let value = match (table, array) {
+            (Some(t), _) => t.iter().find(|(k, _)| k.get_ref().as_ref() == segment).map(|(_, v)| v),
+            (None, Some(a)) => segment.parse::<usize>().ok().and_then(|i| a.get(i)),
+            (None, None) => None,
+        };
+        let Some(value) = value else { break };
+        span = value.span();
+        (table, array) = match value.get_ref() {
+            DeValue::Table(t) => (Some(t), None),
+            DeValue::Array(a) => (None, Some(&a[..])),
+            _ => (None, None),
+        };
+    }
+    let before = &text[..span.start.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    Some((line, col))
+}
+
 /// A `[limits]` error, named as the file names it.
 pub fn limits_error(e: LimitsError) -> anyhow::Error {
     anyhow!("limits: {e}")
@@ -552,21 +632,27 @@ mod tests {
         let err = RunConfig::parse(&swap).unwrap_err();
         assert_eq!(
             err.to_string(),
-            "limits: workspace_min[1] = 0.5 must be below workspace_max[1] = 0.4, both within ±2 m"
+            "line 29, column 17: limits: workspace_min[1] = 0.5 must be below workspace_max[1] = 0.4, both within ±2 m"
         );
         let unknown = EXAMPLE.replace("max_step = 0.002", "max_stp = 0.002");
         assert!(format!("{:#}", RunConfig::parse(&unknown).unwrap_err()).contains("unknown field `max_stp`"));
         let model = EXAMPLE.replace("model = \"ur10e\"", "model = \"ur5\"");
         assert_eq!(
             RunConfig::parse(&model).unwrap_err().to_string(),
-            "robot.model `ur5` is not ur10 or ur10e"
+            "line 10, column 9: robot.model `ur5` is not ur10 or ur10e"
         );
         let outside = EXAMPLE.replace("pose = [0.55, 0.2, 0.2", "pose = [0.55, 0.6, 0.2");
-        assert!(RunConfig::parse(&outside).unwrap_err().to_string().starts_with("teaching point `end`"));
+        let err = RunConfig::parse(&outside).unwrap_err().to_string();
+        assert!(err.starts_with("line 53, column 8: teaching point `end`"), "{err}");
         let missing = EXAMPLE.replace("to = \"above\"", "to = \"nowhere\"");
         assert_eq!(
             RunConfig::parse(&missing).unwrap_err().to_string(),
-            "phase `retract`: no teaching point `nowhere`"
+            "line 76, column 6: phase `retract`: no teaching point `nowhere`"
+        );
+        let ramp = EXAMPLE.replace("ramp_cycles = 5", "ramp_cycles = 4294967295");
+        assert_eq!(
+            RunConfig::parse(&ramp).unwrap_err().to_string(),
+            "line 35, column 15: limits: ramp_cycles = 4294967295 must be in 0..=50"
         );
     }
 }

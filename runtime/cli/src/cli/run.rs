@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use anyhow::Context;
 
-use faac_cli::run_config::{controller_config, limits_error, ForceSourceName, RunConfig};
+use faac_cli::run_config::{controller_config, limits_error, ForceSourceName, RunConfig, TimingProfile};
 use faac_cli::study::metrics::{segment, SegmentSpec};
 use faac_cli::study::plot::{save, Profile, Series};
 use faac_control::config::ControllerConfig;
@@ -43,6 +43,10 @@ pub struct Args {
     /// No live status line.
     #[arg(long)]
     quiet: bool,
+    /// Timing profile, overriding the file's `[robot] timing`: `simulator` (loose timeouts
+    /// for the virtual robot on this machine; loopback hosts only) or `robot`.
+    #[arg(long, value_parser = ["robot", "simulator"])]
+    timing: Option<String>,
 }
 
 /// Connects to the robot (uploading the servo program when `robot` names a script port)
@@ -118,7 +122,10 @@ pub fn control(
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(&args.config)
         .with_context(|| format!("cannot read {}", args.config.display()))?;
-    let config = RunConfig::parse(&text).with_context(|| format!("in {}", args.config.display()))?;
+    let mut config = RunConfig::parse(&text).with_context(|| format!("in {}", args.config.display()))?;
+    if let Some(t) = &args.timing {
+        config.robot.timing = if t == "simulator" { TimingProfile::Simulator } else { TimingProfile::Robot };
+    }
     let robot = config.robot_config(&args.robot, args.dry_run)?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);

@@ -41,8 +41,9 @@ pub struct Args {
     /// or `simple` (20 Hz critically damped tracking against the plane).
     #[arg(long, default_value = "paper", value_parser = ["paper", "simple"])]
     plant: String,
-    /// Height of the contact plane, m.
-    #[arg(long, default_value_t = 0.0)]
+    /// Height of the contact plane, m (default 5 mm below the home pose's z = 0.2 m, within
+    /// reach of runtime/examples/polishing.toml's approach).
+    #[arg(long, default_value_t = 0.195)]
     surface_z: f64,
     /// Contact stiffness, N/m.
     #[arg(long, default_value_t = 1.0e4)]

@@ -157,6 +157,16 @@ pub enum LimitsError {
     },
 }
 
+impl LimitsError {
+    /// The `[limits]` key at fault (`workspace_min` for a box error).
+    pub fn key(&self) -> &'static str {
+        match self {
+            LimitsError::Workspace { .. } => "workspace_min",
+            LimitsError::OutOfRange { name, .. } | LimitsError::Cycles { name, .. } => name,
+        }
+    }
+}
+
 impl Limits {
     /// Checks that the limits can be enforced and are in their ranges ([`ranges`]): a
     /// workspace box with finite sides within reach, min below max on every axis; speed, step,
