@@ -610,9 +610,7 @@ mod tests {
         let real = RunConfig::parse(EXAMPLE).unwrap();
         assert_eq!(real.timeouts(), (4.0, 50.0));
         assert!(real.timing_line().starts_with("timing profile robot"), "{}", real.timing_line());
-        let sim_text = EXAMPLE
-            .replace("rtde_port = 30004", "rtde_port = 30004\ntiming = \"simulator\"")
-            .replace("watchdog_hz = 50.0", "");
+        let sim_text = EXAMPLE.replace("rtde_port = 30004", "rtde_port = 30004\ntiming = \"simulator\"");
         let sim = RunConfig::parse(&sim_text).unwrap();
         assert_eq!(sim.timeouts(), (SIMULATOR_STALE_AFTER_MS, 10.0));
         let rc = sim.robot_config("127.0.0.1", false).unwrap();

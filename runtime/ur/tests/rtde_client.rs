@@ -51,6 +51,33 @@ fn handshake_and_stream_100_packages_at_500_hz() {
     c.close();
 }
 
+/// After the client sleeps through 25 packages, `receive_latest_into` returns the newest one
+/// and counts the ones it skipped; `receive_into` would have returned the oldest.
+#[test]
+fn receive_latest_skips_a_backlog_to_the_newest_package() {
+    let vr = VirtualRobot::start(ServerConfig::new(Model::Ur10e), loopback()).unwrap();
+    let mut c = Client::connect(vr.rtde_addr, ClientConfig::default()).unwrap();
+    c.setup_outputs(None, &["timestamp"]).unwrap();
+    c.start().unwrap();
+    let mut values = Vec::new();
+    let time = |v: &[Value]| match v[0] {
+        Value::Double(t) => t,
+        ref other => panic!("timestamp is not a double: {other:?}"),
+    };
+    assert_eq!(c.receive_latest_into(TIMEOUT, &mut values).unwrap(), 0, "no backlog at the start");
+    let before = time(&values);
+    std::thread::sleep(Duration::from_millis(50));
+    let skipped = c.receive_latest_into(TIMEOUT, &mut values).unwrap();
+    let after = time(&values);
+    // At least 25 packages came in 50 ms; all but the newest were skipped, and the timestamp
+    // moved by one period per package taken.
+    assert!(skipped >= 20, "skipped {skipped}");
+    let ticks = ((after - before) * 500.0).round() as u32;
+    assert_eq!(ticks, skipped + 1, "timestamps {before} -> {after}");
+    c.pause().unwrap();
+    c.close();
+}
+
 #[test]
 fn ur10_is_cb3_at_125_hz_without_ft_raw_wrench() {
     let vr = VirtualRobot::start(ServerConfig::new(Model::Ur10), loopback()).unwrap();

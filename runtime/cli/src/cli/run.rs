@@ -357,7 +357,7 @@ mod tests {
             .unwrap_err();
         assert_eq!(
             err.to_string(),
-            "safety stop at cycle 0 (t = 0.0020 s): actual position [0.5000, 0.0000, 0.2000] outside the workspace box [0.5200, -0.4000, -0.0100] .. [0.9000, 0.4000, 0.5000]"
+            "safety stop at cycle 0 (0.000 s into the run; robot clock 0.0020 s): actual position [0.5000, 0.0000, 0.2000] outside the workspace box [0.5200, -0.4000, -0.0100] .. [0.9000, 0.4000, 0.5000]"
         );
     }
 

@@ -206,7 +206,9 @@ impl RtdeRobot {
 
     fn read_with(&mut self, timeout: Duration) -> Result<RobotState, RobotError> {
         let client = self.client.as_mut().ok_or(RobotError::Stopped)?;
-        client.receive_into(timeout, &mut self.values)?;
+        // The newest package: after a stall the older ones are stale (counted as missed cycles
+        // from the timestamp gap by the task loop).
+        client.receive_latest_into(timeout, &mut self.values)?;
         let (values, f) = (&self.values, &self.fields);
         let get = |i: usize| values.get(i).copied().unwrap_or(Value::Bool(false));
         let timestamp = match get(f.timestamp) {

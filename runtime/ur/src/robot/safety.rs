@@ -247,13 +247,19 @@ pub struct StopReport {
     /// Index of the offending cycle (0 = the first state read through the layer).
     pub cycle: u64,
     /// Estimated controller time of the offending cycle: the last advancing timestamp plus
-    /// one period per cycle since.
+    /// one period per cycle since (the robot's clock, which starts at the controller's boot).
     pub time: f64,
+    /// The same time from the first state read through the layer (the run's clock), s.
+    pub run_time: f64,
 }
 
 impl std::fmt::Display for StopReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "safety stop at cycle {} (t = {:.4} s): {}", self.cycle, self.time, self.message)
+        write!(
+            f,
+            "safety stop at cycle {} ({:.3} s into the run; robot clock {:.4} s): {}",
+            self.cycle, self.run_time, self.time, self.message
+        )
     }
 }
 
@@ -265,6 +271,8 @@ pub struct SafeRobot<R: Robot> {
     log: Box<dyn Write + Send>,
     cycle: u64,
     last_time: Option<f64>,
+    /// The first finite timestamp read: the start of the run's clock.
+    first_time: Option<f64>,
     cycles_since_advance: u32,
     last_state: Option<RobotState>,
     commanded: Option<Pose>,
@@ -320,6 +328,7 @@ impl<R: Robot> SafeRobot<R> {
             log,
             cycle: 0,
             last_time: None,
+            first_time: None,
             cycles_since_advance: 0,
             last_state: None,
             commanded: None,
@@ -513,7 +522,9 @@ impl<R: Robot> SafeRobot<R> {
         state: Option<RobotState>,
         link_usable: bool,
     ) -> RobotError {
-        let report = StopReport { limit, message, cycle, time: self.time_estimate() };
+        let time = self.time_estimate();
+        let run_time = self.first_time.map_or(0.0, |t0| time - t0);
+        let report = StopReport { limit, message, cycle, time, run_time };
         let motion_allowed = state.or(self.last_state).is_some_and(|s| {
             s.robot_mode == ROBOT_MODE_RUNNING
                 && s.safety_mode == SAFETY_MODE_NORMAL
@@ -574,6 +585,7 @@ impl<R: Robot> Robot for SafeRobot<R> {
             }
             _ if state.timestamp.is_finite() => {
                 self.last_time = Some(state.timestamp);
+                self.first_time.get_or_insert(state.timestamp);
                 self.cycles_since_advance = 0;
             }
             _ => self.cycles_since_advance += 1,

@@ -344,25 +344,80 @@ impl Client {
     /// kept as [`Client::last_message`]. Allocates nothing for a data package once `values` has
     /// the recipe's length as capacity: the payload is read into a buffer the client keeps.
     pub fn receive_into(&mut self, timeout: Duration, values: &mut Vec<Value>) -> Result<(), ClientError> {
-        let id = self.outputs.as_ref().ok_or(ClientError::NoRecipe("output"))?.id;
         let deadline = Instant::now() + timeout;
         loop {
             let kind = self.read_package_into(deadline, timeout, "a data package")?;
-            if kind == kind::DATA_PACKAGE {
-                let (recipe_id, fields) = split_output_data(self.protocol, &self.rx)?;
-                if let Some(got) = recipe_id {
-                    if got != id {
-                        return Err(CodecError::RecipeMismatch { expected: id, got }.into());
-                    }
+            if self.take_package(kind, values)? {
+                return Ok(());
+            }
+        }
+    }
+
+    /// The package in `self.rx`, of `kind`: a data package is decoded into `values` (true); a
+    /// text message is kept as [`Client::last_message`] (false); anything else is an error.
+    fn take_package(&mut self, kind: u8, values: &mut Vec<Value>) -> Result<bool, ClientError> {
+        let id = self.outputs.as_ref().ok_or(ClientError::NoRecipe("output"))?.id;
+        if kind == kind::DATA_PACKAGE {
+            let (recipe_id, fields) = split_output_data(self.protocol, &self.rx)?;
+            if let Some(got) = recipe_id {
+                if got != id {
+                    return Err(CodecError::RecipeMismatch { expected: id, got }.into());
                 }
-                let recipe = self.outputs.as_ref().ok_or(ClientError::NoRecipe("output"))?;
-                return Ok(recipe.decode_into(fields, values)?);
             }
-            let raw = RawPackage { kind, payload: self.rx.clone() };
-            match Reply::decode(self.protocol, &raw)? {
-                Reply::Text(m) => self.last_message = Some(m),
-                other => return Err(unexpected(other.kind(), "a data package")),
+            let recipe = self.outputs.as_ref().ok_or(ClientError::NoRecipe("output"))?;
+            recipe.decode_into(fields, values)?;
+            return Ok(true);
+        }
+        let raw = RawPackage { kind, payload: self.rx.clone() };
+        match Reply::decode(self.protocol, &raw)? {
+            Reply::Text(m) => {
+                self.last_message = Some(m);
+                Ok(false)
             }
+            other => Err(unexpected(other.kind(), "a data package")),
+        }
+    }
+
+    /// Like [`Client::receive_into`], then skips to the newest data package already received
+    /// (framed, or waiting in the socket): after the client was descheduled, the packages the
+    /// controller sent meanwhile are stale, and acting on each in turn would run the control
+    /// law that many steps in a burst against a robot that did not move. Returns how many data
+    /// packages were skipped (they show as a gap in `timestamp`). Never waits beyond the first
+    /// package; allocates nothing once `values` has the recipe's length as capacity.
+    pub fn receive_latest_into(
+        &mut self,
+        timeout: Duration,
+        values: &mut Vec<Value>,
+    ) -> Result<u32, ClientError> {
+        self.receive_into(timeout, values)?;
+        let mut skipped = 0;
+        loop {
+            match self.framer.next_package_into(&mut self.rx)? {
+                Some(kind) => skipped += u32::from(self.take_package(kind, values)?),
+                None if self.read_ready()? => {}
+                None => return Ok(skipped),
+            }
+        }
+    }
+
+    /// Reads what the socket holds without waiting; whether anything arrived.
+    fn read_ready(&mut self) -> Result<bool, ClientError> {
+        let mut buf = [0u8; 4096];
+        let io = |source| ClientError::Io { during: "reading without waiting".into(), source };
+        self.stream.set_nonblocking(true).map_err(io)?;
+        let got = self.stream.read(&mut buf);
+        self.stream.set_nonblocking(false).map_err(io)?;
+        match got {
+            Ok(0) => Err(ClientError::Closed { waiting_for: "a data package".into() }),
+            Ok(n) => {
+                self.framer.push(&buf[..n]);
+                Ok(true)
+            }
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::Interrupted) => Ok(false),
+            Err(e) if matches!(e.kind(), ErrorKind::ConnectionReset | ErrorKind::ConnectionAborted) => {
+                Err(ClientError::Closed { waiting_for: "a data package".into() })
+            }
+            Err(source) => Err(io(source)),
         }
     }
 
