@@ -756,12 +756,12 @@ pub enum Request {
     SetupOutputs {
         /// Frequency in Hz (v2; `None` in v1).
         frequency: Option<f64>,
-        /// Field names (empty names dropped on decode).
+        /// Field names (empty names dropped on decode; a non-ASCII byte decodes as U+FFFD).
         names: Vec<String>,
     },
     /// 'I': register an input recipe.
     SetupInputs {
-        /// Field names (empty names dropped on decode).
+        /// Field names (empty names dropped on decode; a non-ASCII byte decodes as U+FFFD).
         names: Vec<String>,
     },
     /// 'S'.
@@ -863,6 +863,17 @@ fn join_names(
 fn split_names(package: u8, what: &'static str, bytes: &[u8]) -> Result<Vec<String>, CodecError> {
     let text = from_ascii(package, what, bytes)?;
     Ok(text.split(',').filter(|s| !s.is_empty()).map(str::to_owned).collect())
+}
+
+/// Splits the names of a setup request ('O', 'I') and drops empty entries. A byte that is not
+/// ASCII decodes as U+FFFD, one per byte: no field name has one, so the controller answers
+/// `NOT_FOUND` for that name instead of failing the whole package, and a name keeps one char
+/// per byte sent (docs/rtde.md §2).
+fn split_request_names(bytes: &[u8]) -> Vec<String> {
+    let name = |s: &[u8]| {
+        s.iter().map(|&b| if b.is_ascii() { char::from(b) } else { char::REPLACEMENT_CHARACTER }).collect()
+    };
+    bytes.split(|b| *b == b',').filter(|s| !s.is_empty()).map(name).collect()
 }
 
 fn split_types(package: u8, bytes: &[u8]) -> Result<Vec<FieldType>, CodecError> {
@@ -1002,9 +1013,7 @@ impl Request {
                 Self::Pause
             }
             kind::SETUP_OUTPUTS => match version {
-                ProtocolVersion::V1 => {
-                    Self::SetupOutputs { frequency: None, names: split_names(k, "names", p)? }
-                }
+                ProtocolVersion::V1 => Self::SetupOutputs { frequency: None, names: split_request_names(p) },
                 ProtocolVersion::V2 => {
                     let (freq, names) =
                         p.split_first_chunk::<8>().ok_or_else(|| CodecError::PayloadLength {
@@ -1014,11 +1023,11 @@ impl Request {
                         })?;
                     Self::SetupOutputs {
                         frequency: Some(f64::from_be_bytes(*freq)),
-                        names: split_names(k, "names", names)?,
+                        names: split_request_names(names),
                     }
                 }
             },
-            kind::SETUP_INPUTS => Self::SetupInputs { names: split_names(k, "names", p)? },
+            kind::SETUP_INPUTS => Self::SetupInputs { names: split_request_names(p) },
             kind::DATA_PACKAGE => {
                 let (recipe_id, rest) = split_id(k, p)?;
                 Self::Data { recipe_id, payload: rest.to_vec() }
@@ -1344,6 +1353,23 @@ mod tests {
             Request::decode(ProtocolVersion::V1, &one(&bytes)).unwrap(),
             Request::SetupOutputs { frequency: None, names: vec!["actual_q".into(), "actual_qd".into()] }
         );
+    }
+
+    #[test]
+    fn a_non_ascii_name_decodes_with_one_replacement_char_per_byte() {
+        let mut p = 125.0f64.to_be_bytes().to_vec();
+        p.extend_from_slice("timestamp,f\u{e9},".as_bytes());
+        let raw = RawPackage { kind: b'O', payload: p };
+        let names = vec!["timestamp".to_owned(), "f\u{fffd}\u{fffd}".to_owned()];
+        assert_eq!(
+            Request::decode(ProtocolVersion::V2, &raw).unwrap(),
+            Request::SetupOutputs { frequency: Some(125.0), names: names.clone() }
+        );
+        let raw = RawPackage { kind: b'I', payload: "timestamp,f\u{e9}".as_bytes().to_vec() };
+        assert_eq!(Request::decode(ProtocolVersion::V1, &raw).unwrap(), Request::SetupInputs { names });
+        // A reply's types stay strict: a controller never sends non-ASCII there.
+        let raw = RawPackage { kind: b'I', payload: b"\x01DOUBLE,\xff".to_vec() };
+        assert!(matches!(Reply::decode(ProtocolVersion::V2, &raw), Err(CodecError::NotAscii { .. })));
     }
 
     #[test]

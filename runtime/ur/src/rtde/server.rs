@@ -13,10 +13,15 @@
 //! (tests) there is no ticker: every input data package advances one tick and is answered by
 //! one output data package, so tests synchronise on packages, never on sleeps.
 //!
-//! When a program uploaded to the script port is recognised (`def name():` … `end`), it is
-//! "run": runtime_state becomes PLAYING and its `global *_reg = N` lines and
-//! `rtde_set_watchdog` call tell which registers carry the target pose, the command and the
-//! heartbeat. Command 1 servos the plant to the target, command 2 stops the program.
+//! When a program uploaded to the script port is this project's servo program (`def
+//! faac_servo():` … `end`, runtime/ur/script/faac_servo.script), it is "run": runtime_state
+//! becomes PLAYING and its `global *_reg = N` lines and `rtde_set_watchdog` call tell which
+//! registers carry the target pose, the command and the heartbeat. Command 1 servos the plant
+//! to the target, command 2 stops the program. Any other program (ur_rtde's `rtde_control`,
+//! say) is refused: logged, runtime_state STOPPED, and named by the dashboard's `programState`.
+//!
+//! What the protocol cannot carry (why a setup was refused, an input value not applied, a
+//! refused program) goes to [`ServerConfig::log`], one line each.
 //!
 //! Two layers. The robot itself is pure: `world` (time, plant, registers, modes, program,
 //! faults), `session` (one RTDE connection's state and replies), `program` (the script port's
@@ -27,6 +32,7 @@
 
 mod control;
 mod dashboard;
+mod io;
 mod program;
 mod session;
 mod world;
@@ -85,6 +91,9 @@ pub struct ServerConfig {
     pub allow_remote: bool,
     /// The motion model.
     pub plant: Box<dyn VirtualPlant>,
+    /// Where the virtual robot logs what the protocol cannot carry (a refused setup or
+    /// program, an input not applied), one line each; stderr by default.
+    pub log: Box<dyn Write + Send>,
 }
 
 /// Initial TCP pose of the default plant: 0.2 m above the contact plane at z = 0.
@@ -92,7 +101,7 @@ pub const HOME_POSE: [f64; 6] = [0.5, 0.0, 0.2, 0.0, std::f64::consts::PI, 0.0];
 
 impl ServerConfig {
     /// Defaults: real-time, protocol 2, loopback only, the placeholder plant at
-    /// [`HOME_POSE`] with 20 Hz bandwidth and a 10 kN/m plane at z = 0.
+    /// [`HOME_POSE`] with 20 Hz bandwidth and a 10 kN/m plane at z = 0, logging to stderr.
     pub fn new(model: Model) -> Self {
         Self {
             model,
@@ -101,6 +110,7 @@ impl ServerConfig {
             max_protocol: 2,
             allow_remote: false,
             plant: Box::new(TrackingContactPlant::new(HOME_POSE, 20.0, 0.0, 1.0e4)),
+            log: Box::new(std::io::stderr()),
         }
     }
 }
@@ -140,6 +150,7 @@ fn send(writer: &mut TcpStream, out: &Outbound) -> bool {
 
 struct Shared {
     control: Mutex<UrControl>,
+    log: Mutex<Box<dyn Write + Send>>,
     /// Every RTDE connection.
     links: Mutex<Vec<Arc<Link>>>,
     /// The script and dashboard connections, for shutdown.
@@ -161,6 +172,15 @@ impl Shared {
 
     fn others(&self) -> MutexGuard<'_, Vec<(u64, TcpStream)>> {
         self.others.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Writes `line` to the log, if there is one; a log that cannot be written is not an
+    /// error of the robot.
+    fn log(&self, line: Option<String>) {
+        if let Some(line) = line {
+            let mut log = self.log.lock().unwrap_or_else(|e| e.into_inner());
+            let _ = writeln!(log, "virtual robot: {line}");
+        }
     }
 
     fn link(&self, id: u64) -> Option<Arc<Link>> {
@@ -220,12 +240,14 @@ fn local(l: &TcpListener, addr: SocketAddr) -> Result<SocketAddr, ServerError> {
 
 impl VirtualRobot {
     /// Binds the three ports and starts serving.
-    pub fn start(config: ServerConfig, listen: Listen) -> Result<Self, ServerError> {
+    pub fn start(mut config: ServerConfig, listen: Listen) -> Result<Self, ServerError> {
         let rtde = bind(listen.rtde, config.allow_remote)?;
         let script = bind(listen.script, config.allow_remote)?;
         let dashboard = bind(listen.dashboard, config.allow_remote)?;
         let lockstep = config.lockstep;
+        let log = std::mem::replace(&mut config.log, Box::new(std::io::sink()));
         let shared = Arc::new(Shared {
+            log: Mutex::new(log),
             control: Mutex::new(UrControl::new(config)),
             links: Mutex::new(Vec::new()),
             others: Mutex::new(Vec::new()),
@@ -421,7 +443,10 @@ fn read_loop(shared: &Shared, link: &Link, mut stream: TcpStream) {
                 }
                 answer
             };
-            if !answer.replies.iter().all(|reply| send(&mut writer, reply)) {
+            let sent = answer.replies.iter().all(|reply| send(&mut writer, reply));
+            drop(writer);
+            shared.log(answer.log);
+            if !sent {
                 return;
             }
         }
@@ -465,7 +490,8 @@ fn serve_script(shared: Arc<Shared>, mut stream: TcpStream) {
         }
     }
     let text = String::from_utf8_lossy(&text).into_owned();
-    shared.control().world.upload(text);
+    let refused = shared.control().upload(text);
+    shared.log(refused);
 }
 
 fn serve_dashboard(shared: Arc<Shared>, stream: TcpStream) {

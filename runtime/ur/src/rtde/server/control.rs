@@ -19,6 +19,10 @@ pub(super) struct Answer {
     pub(super) replies: Vec<Outbound>,
     /// The world's cycle fired a drop: close every RTDE connection first.
     pub(super) drop_connections: bool,
+    /// A line for the virtual robot's log (stderr): why a setup was refused or an input not
+    /// applied. The protocol has no room for it (one reply per request, none to an input
+    /// package).
+    pub(super) log: Option<String>,
 }
 
 /// What one controller tick (real-time mode) asks of the socket layer.
@@ -93,9 +97,15 @@ impl UrControl {
             }
             Request::GetUrcontrolVersion => session.controller_version(world.model),
             Request::SetupOutputs { frequency, names } => {
-                session.setup_outputs(world.model, frequency, &names)
+                let (reply, refusal) = session.setup_outputs(world.model, frequency, &names);
+                answer.log = refusal.map(|r| format!("refused an output setup: {r}"));
+                reply
             }
-            Request::SetupInputs { names } => session.setup_inputs(&mut self.owners, &names),
+            Request::SetupInputs { names } => {
+                let (reply, refusal) = session.setup_inputs(&mut self.owners, &names);
+                answer.log = refusal.map(|r| format!("refused an input setup: {r}"));
+                reply
+            }
             Request::Start => {
                 let reply = session.start();
                 answer.replies.push(reply);
@@ -106,7 +116,7 @@ impl UrControl {
             }
             Request::Pause => session.pause(),
             Request::Data { recipe_id, payload } => {
-                session.apply_inputs(world, recipe_id, &payload);
+                answer.log = session.note(session.apply_inputs(world, recipe_id, &payload));
                 if self.lockstep && session.started {
                     answer.drop_connections = world.advance();
                     answer.replies.extend(session.data_package(world));
@@ -133,6 +143,12 @@ impl UrControl {
         Tick { packages, drop_connections }
     }
 
+    /// A complete upload on the script port; the answer is a line for the log when the program
+    /// was refused.
+    pub(super) fn upload(&mut self, text: String) -> Option<String> {
+        self.world.upload(text)
+    }
+
     /// The dashboard's answer line to `command`.
     pub(super) fn dashboard(&mut self, command: &str) -> String {
         dashboard::answer(&mut self.world, command)
@@ -143,6 +159,7 @@ impl UrControl {
 mod tests {
     use super::*;
     use crate::rtde::codec::{DataType, FieldType, ProtocolVersion, Recipe, Reply, Value};
+    use crate::rtde::modes::runtime_state;
     use crate::rtde::server::{Fault, FaultKind, Model};
 
     fn control(model: Model, lockstep: bool, faults: Vec<Fault>) -> UrControl {
@@ -312,10 +329,271 @@ mod tests {
         assert_eq!(c.dashboard("power on"), "Powering on");
         assert_eq!(c.dashboard("robotmode"), "Robotmode: IDLE");
         assert_eq!(c.dashboard("programState"), "STOPPED <unnamed>");
-        c.world.upload("def prog():\n  sync()\nend\n".into());
-        assert_eq!(c.dashboard("programState"), "PLAYING prog");
+        assert_eq!(c.upload(SERVO.into()), None);
+        assert_eq!(c.dashboard("programState"), "PLAYING faac_servo");
         assert_eq!(c.dashboard("stop"), "Stopped");
-        assert_eq!(c.dashboard("programState"), "STOPPED prog");
+        assert_eq!(c.dashboard("programState"), "STOPPED faac_servo");
         assert_eq!(c.dashboard("dance"), "could not understand: 'dance'");
+    }
+
+    /// A minimal program with the servo program's name.
+    const SERVO: &str = "def faac_servo():\n  sync()\nend\n";
+
+    /// One reply and the log line of a request.
+    fn reply_and_log(c: &mut UrControl, id: u64, request: Request) -> (Reply, Option<String>) {
+        let answer = c.request(id, request);
+        let log = answer.log.clone();
+        let [reply] = &replies(answer)[..] else { panic!("not one reply") };
+        (reply.clone(), log)
+    }
+
+    fn inputs(c: &mut UrControl, id: u64, fields: &[&str]) -> (Reply, Option<String>) {
+        reply_and_log(c, id, Request::SetupInputs { names: names(fields) })
+    }
+
+    fn outputs(c: &mut UrControl, id: u64, frequency: f64, fields: &[&str]) -> (Reply, Option<String>) {
+        reply_and_log(c, id, Request::SetupOutputs { frequency: Some(frequency), names: names(fields) })
+    }
+
+    const REFUSED_O: Reply = Reply::SetupOutputs { recipe_id: Some(0), types: Vec::new() };
+    const REFUSED_I: Reply = Reply::SetupInputs { recipe_id: 0, types: Vec::new() };
+
+    #[test]
+    fn a_refused_input_setup_reserves_nothing() {
+        let mut c = control(Model::Ur10e, false, Vec::new());
+        c.open(1);
+        c.open(2);
+        for i in 1..=255u8 {
+            let (reply, _) = inputs(&mut c, 1, &["input_int_register_24"]);
+            assert_eq!(
+                reply,
+                Reply::SetupInputs { recipe_id: i, types: vec![FieldType::Type(DataType::Int32)] }
+            );
+        }
+        // The 256th recipe has no id left: refused, and its field stays free.
+        let (reply, log) = inputs(&mut c, 1, &["input_double_register_30"]);
+        assert_eq!(reply, REFUSED_I);
+        assert_eq!(
+            log.as_deref(),
+            Some("refused an input setup: 'I' setup: this connection already has 255 input recipes, the most one byte of recipe id numbers")
+        );
+        let (reply, _) = inputs(&mut c, 2, &["input_double_register_30"]);
+        assert_eq!(
+            reply,
+            Reply::SetupInputs { recipe_id: 1, types: vec![FieldType::Type(DataType::Double)] }
+        );
+        // A recipe refused for one field reserves none of the others either.
+        let (reply, log) = inputs(&mut c, 2, &["input_int_register_30", "input_int_register_24"]);
+        assert_eq!(log, None);
+        assert_eq!(
+            reply,
+            Reply::SetupInputs {
+                recipe_id: 0,
+                types: vec![FieldType::Type(DataType::Int32), FieldType::InUse]
+            }
+        );
+        c.open(3);
+        let (reply, _) = inputs(&mut c, 3, &["input_int_register_30"]);
+        assert_eq!(reply, Reply::SetupInputs { recipe_id: 1, types: vec![FieldType::Type(DataType::Int32)] });
+    }
+
+    #[test]
+    fn a_setup_over_the_name_limit_gets_a_refusal_and_the_connection_goes_on() {
+        let mut c = control(Model::Ur10e, false, Vec::new());
+        c.open(1);
+        // 1400 actual_q would make a 67 kB data package; 30000 one-letter names a 300 kB reply.
+        let big = vec!["actual_q"; 1400];
+        let (reply, log) = outputs(&mut c, 1, 500.0, &big);
+        assert_eq!(reply, REFUSED_O);
+        assert_eq!(
+            log.as_deref(),
+            Some("refused an output setup: 'O' setup: its field names take 12599 bytes, more than the 2048 a controller takes")
+        );
+        let many = vec!["a"; 30000];
+        assert_eq!(outputs(&mut c, 1, 500.0, &many).0, REFUSED_O);
+        assert_eq!(inputs(&mut c, 1, &many).0, REFUSED_I);
+        // At the limit, the largest data package and the largest reply fit their size field.
+        let widest = vec!["actual_q"; 227];
+        assert_eq!(widest.join(",").len(), 2042);
+        assert!(matches!(
+            outputs(&mut c, 1, 500.0, &widest).0,
+            Reply::SetupOutputs { recipe_id: Some(1), .. }
+        ));
+        let package = c.sessions[0].data_package(&c.world).unwrap();
+        assert!(package.reply.encode(ProtocolVersion::V2).is_ok_and(|b| b.len() == 3 + 1 + 227 * 48));
+        let longest = vec!["a"; 1024];
+        let (reply, log) = outputs(&mut c, 1, 500.0, &longest);
+        assert_eq!(
+            (reply.encode(ProtocolVersion::V2).map(|b| b.len()), log),
+            (Ok(3 + 1 + 1024 * 10 - 1), None)
+        );
+        // The connection goes on, its last accepted recipe in force.
+        assert_eq!(replies(c.request(1, Request::Start)), [Reply::Start { accepted: true }]);
+    }
+
+    #[test]
+    fn a_non_ascii_name_is_not_found() {
+        let mut c = control(Model::Ur10e, false, Vec::new());
+        c.open(1);
+        let mut payload = 500.0f64.to_be_bytes().to_vec();
+        payload.extend_from_slice("timestamp,actual_\u{3c4},".as_bytes());
+        let answer = c.receive(1, &RawPackage { kind: b'O', payload }).expect("the connection stays open");
+        assert_eq!(
+            replies(answer),
+            [Reply::SetupOutputs {
+                recipe_id: Some(0),
+                types: vec![FieldType::Type(DataType::Double), FieldType::NotFound]
+            }]
+        );
+        let answer = c.receive(1, &RawPackage { kind: b'I', payload: b"\xff".to_vec() }).unwrap();
+        assert_eq!(replies(answer), [Reply::SetupInputs { recipe_id: 0, types: vec![FieldType::NotFound] }]);
+    }
+
+    #[test]
+    fn an_output_frequency_outside_the_controllers_range_is_refused() {
+        for (model, good, bad) in [
+            (Model::Ur10e, [500.0, 125.0, 0.5], [0.0, -1.0, f64::NAN, f64::INFINITY, 500.5]),
+            (Model::Ur10, [125.0, 62.5, 1e-9], [0.0, -125.0, f64::NAN, 125.01, 500.0]),
+        ] {
+            let mut c = control(model, false, Vec::new());
+            c.open(1);
+            for f in bad {
+                let (reply, log) = outputs(&mut c, 1, f, &["timestamp"]);
+                assert_eq!(reply, REFUSED_O, "{f} Hz on {model:?}");
+                let max = model.rate();
+                assert_eq!(
+                    log,
+                    Some(format!("refused an output setup: 'O' setup: output frequency {f} Hz is outside (0, {max}] Hz, the range of this controller"))
+                );
+            }
+            // A period too long to count in controller cycles.
+            let (reply, log) = outputs(&mut c, 1, 1e-300, &["timestamp"]);
+            assert_eq!(reply, REFUSED_O);
+            let cycles = model.rate() / 1e-300;
+            assert_eq!(
+                log,
+                Some(format!("refused an output setup: 'O' setup: output frequency 1e-300 Hz has a period of {cycles:e} controller cycles, more than the virtual robot counts (2^64)"))
+            );
+            // Nothing subscribed yet: 'S' is refused.
+            assert_eq!(replies(c.request(1, Request::Start)), [Reply::Start { accepted: false }]);
+            for f in good {
+                let (reply, log) = outputs(&mut c, 1, f, &["timestamp"]);
+                assert!(
+                    matches!(reply, Reply::SetupOutputs { recipe_id: Some(1), .. }) && log.is_none(),
+                    "{f} Hz"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_setup_naming_no_field_is_refused() {
+        let mut c = control(Model::Ur10e, false, Vec::new());
+        c.open(1);
+        let (reply, log) = outputs(&mut c, 1, 500.0, &[]);
+        assert_eq!(
+            (reply, log.as_deref()),
+            (REFUSED_O, Some("refused an output setup: 'O' setup names no field"))
+        );
+        // What ur_rtde would send for an empty list: a lone comma.
+        let mut payload = 500.0f64.to_be_bytes().to_vec();
+        payload.push(b',');
+        assert_eq!(replies(c.receive(1, &RawPackage { kind: b'O', payload }).unwrap()), [REFUSED_O]);
+        let (reply, log) = inputs(&mut c, 1, &[]);
+        assert_eq!(
+            (reply, log.as_deref()),
+            (REFUSED_I, Some("refused an input setup: 'I' setup names no field"))
+        );
+        assert_eq!(replies(c.request(1, Request::Start)), [Reply::Start { accepted: false }]);
+    }
+
+    #[test]
+    fn a_foreign_program_is_refused_and_stops_the_running_one() {
+        let mut c = control(Model::Ur10e, false, Vec::new());
+        assert_eq!(c.upload(SERVO.into()), None);
+        assert_eq!(c.world.runtime_state, runtime_state::PLAYING);
+        let log = c.upload("def rtde_control():\n  textmsg(\"hi\")\nend\n".into());
+        assert_eq!(
+            log.as_deref(),
+            Some("refused program `rtde_control` from the script port: only this project's servo program (`faac_servo`, runtime/ur/script/faac_servo.script) runs on the virtual robot")
+        );
+        assert_eq!(c.world.runtime_state, runtime_state::STOPPED);
+        assert_eq!(
+            c.dashboard("programState"),
+            "STOPPED rtde_control (refused: the virtual robot runs only faac_servo)"
+        );
+        // The servo program runs again, and the dashboard forgets the refusal.
+        assert_eq!(c.upload(SERVO.into()), None);
+        assert_eq!(c.dashboard("programState"), "PLAYING faac_servo");
+        // Text that is no program is not a refusal.
+        assert_eq!(c.upload("textmsg(1)\n".into()), None);
+    }
+
+    #[test]
+    fn io_inputs_are_reflected_in_the_outputs() {
+        let mut c = control(Model::Ur10e, true, Vec::new());
+        c.open(1);
+        let fields = ["actual_digital_output_bits", "target_speed_fraction", "input_bit_register_70"];
+        outputs(&mut c, 1, 500.0, &fields);
+        let io = [
+            "standard_digital_output_mask",
+            "standard_digital_output",
+            "speed_slider_mask",
+            "speed_slider_fraction",
+            "input_bit_register_70",
+        ];
+        let (reply, _) = inputs(&mut c, 1, &io);
+        assert!(matches!(reply, Reply::SetupInputs { recipe_id: 1, .. }));
+        let recipe = Recipe {
+            id: 1,
+            fields: io
+                .iter()
+                .map(|n| ((*n).to_owned(), crate::rtde::codec::input_type(n).unwrap()))
+                .collect(),
+        };
+        let out = Recipe {
+            id: 1,
+            fields: fields
+                .iter()
+                .map(|n| ((*n).to_owned(), crate::rtde::codec::output_type(n).unwrap()))
+                .collect(),
+        };
+        let read = |reply: &Reply| {
+            let Reply::Data { payload, .. } = reply else { panic!("{reply:?}") };
+            out.decode(payload).unwrap()
+        };
+        let start = replies(c.request(1, Request::Start));
+        assert_eq!(read(&start[1]), [Value::Uint64(0), Value::Double(1.0), Value::Bool(false)]);
+        let values =
+            [Value::Uint8(0x84), Value::Uint8(0x80), Value::Uint32(1), Value::Double(0.4), Value::Bool(true)];
+        let data = c.request(1, Request::Data { recipe_id: 1, payload: recipe.encode(&values).unwrap() });
+        assert_eq!(data.log, None);
+        assert_eq!(read(&replies(data)[0]), [Value::Uint64(0x80), Value::Double(0.4), Value::Bool(true)]);
+        // A fraction out of range is not applied, and logged once however often it comes.
+        let values =
+            [Value::Uint8(0), Value::Uint8(0), Value::Uint32(1), Value::Double(2.0), Value::Bool(true)];
+        let payload = recipe.encode(&values).unwrap();
+        let data = c.request(1, Request::Data { recipe_id: 1, payload: payload.clone() });
+        assert_eq!(
+            data.log.as_deref(),
+            Some("speed_slider_fraction 2 is outside [0, 1]: the speed slider stays at 0.4")
+        );
+        assert_eq!(read(&replies(data)[0]), [Value::Uint64(0x80), Value::Double(0.4), Value::Bool(true)]);
+        assert_eq!(c.request(1, Request::Data { recipe_id: 1, payload }).log, None);
+        // external_force_torque would have no effect (no ft_rtde_input_enable): refused.
+        let (reply, _) = inputs(&mut c, 1, &["input_int_register_0", "external_force_torque"]);
+        assert_eq!(
+            reply,
+            Reply::SetupInputs {
+                recipe_id: 0,
+                types: vec![FieldType::Type(DataType::Int32), FieldType::NotFound]
+            }
+        );
+        // A package for a recipe this connection never set up is logged.
+        let log = c.request(1, Request::Data { recipe_id: 9, payload: Vec::new() }).log;
+        assert_eq!(
+            log.as_deref(),
+            Some("ignored a data package for input recipe 9, which this connection did not set up")
+        );
     }
 }

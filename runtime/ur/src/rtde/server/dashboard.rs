@@ -1,6 +1,7 @@
 //! The dashboard's line protocol without the socket: a greeting, then one answer line per
 //! command (docs/rtde.md §4).
 
+use super::program::servo_program_name;
 use super::world::World;
 use crate::rtde::modes::{
     runtime_state, ROBOT_MODE_IDLE, ROBOT_MODE_POWER_OFF, ROBOT_MODE_POWER_ON, ROBOT_MODE_RUNNING,
@@ -41,6 +42,12 @@ pub(super) fn answer(w: &mut World, command: &str) -> String {
             format!("Robotmode: {name}")
         }
         "programState" => {
+            if let Some(refused) = &w.refused_program {
+                return format!(
+                    "STOPPED {refused} (refused: the virtual robot runs only {})",
+                    servo_program_name()
+                );
+            }
             let name = w.program.as_ref().map_or("<unnamed>", |p| p.name.as_str()).to_owned();
             let state = if w.runtime_state == runtime_state::PLAYING { "PLAYING" } else { "STOPPED" };
             format!("{state} {name}")

@@ -1,5 +1,6 @@
 //! The script port's side of the virtual robot, without the socket: when uploaded text is a
-//! complete program, and which registers the program uses (docs/rtde.md §4).
+//! complete program, whether it is this project's servo program (the only one that runs), and
+//! which registers the program uses (docs/rtde.md §4).
 
 /// Registers used by a recognised program.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,6 +56,12 @@ pub fn parse_program(text: &str) -> Option<Program> {
     Some(p)
 }
 
+/// The name of this project's servo program, the only program the virtual robot runs: the
+/// name its template (`runtime/ur/script/faac_servo.script`) defines.
+pub(super) fn servo_program_name() -> String {
+    parse_program(crate::robot::script::TEMPLATE).map(|p| p.name).unwrap_or_default()
+}
+
 /// The most text one script connection may send, bytes; beyond it the upload is dropped.
 pub(super) const MAX_UPLOAD: usize = 1 << 20;
 
@@ -73,5 +80,12 @@ mod tests {
         assert!(upload_complete(b"def prog():\n  sync()\nend\n"));
         assert!(!upload_complete(b"textmsg(1)\nend\n"));
         assert!(!upload_complete(b"def prog():\n  \xff\nend\n"));
+    }
+
+    #[test]
+    fn the_servo_program_is_named_by_its_template() {
+        assert_eq!(servo_program_name(), "faac_servo");
+        // A foreign program is still a complete upload, so that it can be refused.
+        assert!(upload_complete(b"def rtde_control():\n  sync()\nend\n"));
     }
 }

@@ -4,7 +4,8 @@
 
 use thiserror::Error;
 
-use super::program::{parse_program, Program};
+use super::io::{Io, Touched};
+use super::program::{parse_program, servo_program_name, Program};
 use crate::rtde::codec::{output_type, ControllerVersion, DataType, Value};
 use crate::rtde::modes::{
     runtime_state, ROBOT_MODE_POWER_ON, ROBOT_MODE_RUNNING, SAFETY_BIT_NORMAL, SAFETY_BIT_PROTECTIVE_STOP,
@@ -168,6 +169,9 @@ pub(super) struct World {
     pub(super) program: Option<Program>,
     /// The text of the recognised program.
     pub(super) program_text: Option<String>,
+    /// The name of the last program uploaded, when it was refused (not this project's).
+    pub(super) refused_program: Option<String>,
+    io: Io,
     heartbeat_tick: u64,
     faults: Vec<(Fault, Option<u64>)>,
     /// Data packages are no longer sent ([`FaultKind::Stall`]).
@@ -195,6 +199,8 @@ impl World {
             safety_status_bits: SAFETY_BIT_NORMAL,
             program: None,
             program_text: None,
+            refused_program: None,
+            io: Io::new(),
             heartbeat_tick: 0,
             faults: faults.iter().map(|f| (*f, None)).collect(),
             stalled: false,
@@ -287,14 +293,29 @@ impl World {
         self.target = self.plant.pose();
     }
 
-    /// Text received on the script port: runs it when it is a program (docs/rtde.md §4).
-    pub(super) fn upload(&mut self, text: String) {
-        if let Some(program) = parse_program(&text) {
-            self.program_text = Some(text);
-            self.program = Some(program);
-            self.heartbeat_tick = self.tick;
-            self.runtime_state = runtime_state::PLAYING;
+    /// Text received on the script port (docs/rtde.md §4): runs it when it is this project's
+    /// servo program. Another program is refused: it replaces the running one, as on a real
+    /// controller, but does not run, so runtime_state is STOPPED; the answer is the line
+    /// saying so. Text that is no program is ignored.
+    pub(super) fn upload(&mut self, text: String) -> Option<String> {
+        let program = parse_program(&text)?;
+        let ours = servo_program_name();
+        if program.name != ours {
+            self.stop_program();
+            let line = format!(
+                "refused program `{}` from the script port: only this project's servo program \
+                 (`{ours}`, runtime/ur/script/faac_servo.script) runs on the virtual robot",
+                program.name
+            );
+            self.refused_program = Some(program.name);
+            return Some(line);
         }
+        self.refused_program = None;
+        self.program_text = Some(text);
+        self.program = Some(program);
+        self.heartbeat_tick = self.tick;
+        self.runtime_state = runtime_state::PLAYING;
+        None
     }
 
     /// Controller time at which a fault of this kind fired, if one has.
@@ -306,34 +327,46 @@ impl World {
             .and_then(|(_, fired)| fired.map(|t| t as f64 / rate))
     }
 
-    /// Writes an input field received in a data package.
-    pub(super) fn write_input(&mut self, name: &str, value: Value) {
-        let register = |prefix: &str| {
-            name.strip_prefix(prefix).and_then(|i| i.parse::<usize>().ok()).filter(|i| *i < 48)
-        };
-        match value {
-            Value::Int32(v) => {
-                if let Some(i) = register("input_int_register_") {
+    /// Whether the virtual robot takes input field `name`: a general-purpose int or double
+    /// register, or I/O it reflects in its outputs ([`Io::takes`]). Any other name is
+    /// answered `NOT_FOUND` at setup.
+    pub(super) fn takes_input(name: &str) -> bool {
+        register_index(name, "input_int_register_").is_some()
+            || register_index(name, "input_double_register_").is_some()
+            || Io::takes(name)
+    }
+
+    /// Writes the fields of one input data package, then applies the I/O they touched; the
+    /// answer is a line when a value was not applied (out of range).
+    pub(super) fn write_inputs<'a>(
+        &mut self,
+        fields: impl Iterator<Item = (&'a str, Value)>,
+    ) -> Option<String> {
+        let mut touched = Touched::default();
+        for (name, value) in fields {
+            let int = register_index(name, "input_int_register_");
+            let double = register_index(name, "input_double_register_");
+            match (value, int, double) {
+                (Value::Int32(v), Some(i), _) => {
                     self.in_int[i] = v;
                     if self.program.as_ref().and_then(|p| p.heartbeat_reg) == Some(i) {
                         self.heartbeat_tick = self.tick;
                     }
                 }
-            }
-            Value::Double(v) => {
-                if let Some(i) = register("input_double_register_") {
-                    self.in_double[i] = v;
+                (Value::Double(v), _, Some(i)) => self.in_double[i] = v,
+                _ => {
+                    if let Some(group) = self.io.write(name, value) {
+                        touched.add(group);
+                    }
                 }
             }
-            _ => {}
         }
+        self.io.apply(touched)
     }
 
     /// The value of output field `name` of type `t` at this tick.
     pub(super) fn output(&self, name: &str, t: DataType) -> Value {
-        let register = |prefix: &str| {
-            name.strip_prefix(prefix).and_then(|i| i.parse::<usize>().ok()).filter(|i| *i < 48)
-        };
+        let register = |prefix: &str| register_index(name, prefix);
         let force = || {
             let mut f = self.plant.force();
             if self.force_spike {
@@ -358,9 +391,12 @@ impl World {
             "robot_status_bits" => Value::Uint32(
                 u32::from(self.robot_mode >= ROBOT_MODE_POWER_ON) | (u32::from(program_running) << 1),
             ),
-            "speed_scaling" | "target_speed_fraction" => Value::Double(1.0),
+            // The plant does not slow down with the speed slider (target_speed_fraction).
+            "speed_scaling" => Value::Double(1.0),
             _ => {
-                if let Some(i) = register("output_int_register_") {
+                if let Some(v) = self.io.output(name) {
+                    v
+                } else if let Some(i) = register("output_int_register_") {
                     Value::Int32(self.out_int[i])
                 } else if let Some(i) = register("output_double_register_") {
                     Value::Double(self.out_double[i])
@@ -374,4 +410,9 @@ impl World {
             }
         }
     }
+}
+
+/// Index `N` of register `{prefix}N`, N in 0..48.
+fn register_index(name: &str, prefix: &str) -> Option<usize> {
+    name.strip_prefix(prefix).and_then(|i| i.parse::<usize>().ok()).filter(|i| *i < 48)
 }
