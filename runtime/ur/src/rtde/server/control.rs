@@ -375,7 +375,7 @@ mod tests {
         assert_eq!(reply, REFUSED_I);
         assert_eq!(
             log.as_deref(),
-            Some("refused an input setup: 'I' setup: this connection already has 255 input recipes, the most one byte of recipe id numbers")
+            Some("refused an input setup: 'I' setup: this connection already has 255 input recipes, the most a one-byte recipe id can number")
         );
         let (reply, _) = inputs(&mut c, 2, &["input_double_register_30"]);
         assert_eq!(

@@ -91,8 +91,9 @@ impl Io {
         Self { speed_slider: 1.0, slider_fraction: 1.0, analog_out: [ANALOG_AMPS.0; 2], ..Self::default() }
     }
 
-    /// Whether input field `name` is I/O this module takes (the one list is [`Io::write`]). `external_force_torque` is not
-    /// taken: it acts only under `ft_rtde_input_enable`, which no program here calls.
+    /// Whether input field `name` is I/O this module takes (the one list is [`Io::write`]).
+    /// `external_force_torque` is not taken: it acts only under `ft_rtde_input_enable`, which
+    /// no program here calls.
     pub(super) fn takes(name: &str) -> bool {
         input_type(name).is_some_and(|t| Self::new().write(name, Value::zero(t)).is_some())
     }

@@ -75,8 +75,9 @@ impl Session {
 
     /// 'O': subscribes to `names` at `frequency` (v1 sends none: the controller's rate).
     /// `NOT_FOUND` for a name `model` lacks, and then recipe id 0. A request refused as a whole
-    /// ([`Refusal`]: no name, names over [`MAX_NAMES`] bytes, a frequency outside
-    /// (0, rate] or with a period past the cycle counter) is answered with recipe id 0 and no types, and the previous recipe stays.
+    /// ([`Refusal`]: no name, names over [`MAX_NAMES`] bytes, a frequency outside (0, rate] or
+    /// with a period past the cycle counter) is answered with recipe id 0 and no types, and the
+    /// previous recipe stays.
     pub(super) fn setup_outputs(
         &mut self,
         model: Model,
@@ -276,7 +277,7 @@ pub(super) enum Refusal {
     },
     /// The connection has used every input recipe id (1 to 255).
     #[error(
-        "'I' setup: this connection already has 255 input recipes, the most one byte of recipe id numbers"
+        "'I' setup: this connection already has 255 input recipes, the most a one-byte recipe id can number"
     )]
     NoRecipeId,
 }
