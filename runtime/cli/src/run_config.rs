@@ -626,31 +626,43 @@ mod tests {
 
     #[test]
     fn bad_configs_are_refused() {
+        // Where `needle` starts in `text`, as "line L, column C" (from 1).
+        let at = |text: &str, needle: &str| {
+            let start = text.find(needle).expect("the edit applied");
+            let line = text[..start].matches('\n').count() + 1;
+            let col = start - text[..start].rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {col}")
+        };
         let swap = EXAMPLE.replace("workspace_min = [0.2, -0.4, -0.01]", "workspace_min = [0.2, 0.5, -0.01]");
-        let err = RunConfig::parse(&swap).unwrap_err();
         assert_eq!(
-            err.to_string(),
-            "line 29, column 17: limits: workspace_min[1] = 0.5 must be below workspace_max[1] = 0.4, both within ±2 m"
+            RunConfig::parse(&swap).unwrap_err().to_string(),
+            format!(
+                "{}: limits: workspace_min[1] = 0.5 must be below workspace_max[1] = 0.4, both within ±2 m",
+                at(&swap, "[0.2, 0.5, -0.01]")
+            )
         );
         let unknown = EXAMPLE.replace("max_step = 0.002", "max_stp = 0.002");
         assert!(format!("{:#}", RunConfig::parse(&unknown).unwrap_err()).contains("unknown field `max_stp`"));
         let model = EXAMPLE.replace("model = \"ur10e\"", "model = \"ur5\"");
         assert_eq!(
             RunConfig::parse(&model).unwrap_err().to_string(),
-            "line 10, column 9: robot.model `ur5` is not ur10 or ur10e"
+            format!("{}: robot.model `ur5` is not ur10 or ur10e", at(&model, "\"ur5\""))
         );
         let outside = EXAMPLE.replace("pose = [0.55, 0.2, 0.2", "pose = [0.55, 0.6, 0.2");
         let err = RunConfig::parse(&outside).unwrap_err().to_string();
-        assert!(err.starts_with("line 53, column 8: teaching point `end`"), "{err}");
+        assert!(
+            err.starts_with(&format!("{}: teaching point `end`", at(&outside, "[0.55, 0.6, 0.2"))),
+            "{err}"
+        );
         let missing = EXAMPLE.replace("to = \"above\"", "to = \"nowhere\"");
         assert_eq!(
             RunConfig::parse(&missing).unwrap_err().to_string(),
-            "line 76, column 6: phase `retract`: no teaching point `nowhere`"
+            format!("{}: phase `retract`: no teaching point `nowhere`", at(&missing, "\"nowhere\""))
         );
         let ramp = EXAMPLE.replace("ramp_cycles = 5", "ramp_cycles = 4294967295");
         assert_eq!(
             RunConfig::parse(&ramp).unwrap_err().to_string(),
-            "line 35, column 15: limits: ramp_cycles = 4294967295 must be in 0..=50"
+            format!("{}: limits: ramp_cycles = 4294967295 must be in 0..=50", at(&ramp, "4294967295"))
         );
     }
 }
