@@ -72,18 +72,30 @@ pub fn plant(name: &str, model: Model, surface_z: f64, stiffness: f64) -> Box<dy
     }
 }
 
+/// The stiffest contact plane accepted, N/m: a steel-on-steel contact is about 10⁸ N/m; beyond
+/// it the plant's explicit integration at 500 Hz is no model of anything.
+const MAX_STIFFNESS: f64 = 1e8;
+
+/// The farthest contact plane accepted, m: a UR10's reach is 1.3 m.
+const MAX_SURFACE_Z: f64 = 2.0;
+
 /// Runs `faac virtual-robot`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if !(args.stiffness.is_finite() && args.stiffness >= 0.0 && args.surface_z.is_finite()) {
-        anyhow::bail!("--stiffness must be a finite number >= 0 and --surface-z finite");
+    if !(0.0..=MAX_STIFFNESS).contains(&args.stiffness) {
+        anyhow::bail!("--stiffness {:?}: expected a number in [0, {MAX_STIFFNESS:e}] N/m", args.stiffness);
     }
-    let serve_for =
-        match args.seconds {
-            None => None,
-            Some(s) => Some(Duration::try_from_secs_f64(s).map_err(|_| {
-                anyhow::anyhow!("--seconds {s}: expected a finite number >= 0 (at most 1.8e19)")
-            })?),
-        };
+    if !(args.surface_z.abs() <= MAX_SURFACE_Z) {
+        anyhow::bail!(
+            "--surface-z {:?}: expected a number in [-{MAX_SURFACE_Z}, {MAX_SURFACE_Z}] m",
+            args.surface_z
+        );
+    }
+    let serve_for = match args.seconds {
+        None => None,
+        Some(s) => Some(Duration::try_from_secs_f64(s).map_err(|_| {
+            anyhow::anyhow!("--seconds {s:?}: expected a finite number >= 0 (at most 1.8e19)")
+        })?),
+    };
     let mut config = ServerConfig::new(args.model);
     config.faults = args.faults;
     config.lockstep = args.lockstep;
