@@ -9,6 +9,7 @@ use std::time::Duration;
 use anyhow::{anyhow, bail, Context};
 use serde::Deserialize;
 
+use crate::study::engine::Engine;
 use faac_control::config::ControllerConfig;
 use faac_ur::robot::rtde_robot::RtdeRobotConfig;
 use faac_ur::robot::safety::{Limits, LimitsError};
@@ -504,16 +505,19 @@ pub fn check_program_values(servo: &ServoParams, registers: &Registers) -> anyho
     Ok(())
 }
 
-/// The file's controller variant (`None` for `hold`), checked against the robot's control
-/// period: one controller step per data package. The dry run and the real run both call it.
+/// The file's controller variant (`None` for `hold`) from `engine` (the compiled variants, or
+/// the reference evaluator over `faac run --rules FILE`: any variant the file declares),
+/// checked against the robot's control period: one controller step per data package. The dry
+/// run and the real run both call it.
 pub fn controller_config(
     config: &RunConfig,
     robot: &RtdeRobotConfig,
+    engine: &Engine,
 ) -> anyhow::Result<Option<ControllerConfig>> {
     if config.controller == "hold" {
         return Ok(None);
     }
-    let cfg = faac_control::variants::config(&config.controller)?;
+    let cfg = engine.config(&config.controller)?;
     let period = robot.servo.map_or(cfg.params.sample_time, |s| s.t);
     if (period - cfg.params.sample_time).abs() > 1e-12 {
         bail!(
@@ -560,7 +564,7 @@ mod tests {
             assert_ne!(text, EXAMPLE, "the edit `{from}` did not apply");
             let checked = RunConfig::parse(&text).and_then(|c| {
                 let robot = c.robot_config("127.0.0.1", true)?;
-                controller_config(&c, &robot).map(|_| ())
+                controller_config(&c, &robot, &Engine::Compiled).map(|_| ())
             });
             let err = format!("{:#}", checked.expect_err(why));
             assert!(err.contains(why), "{from} -> {to}: {err}");

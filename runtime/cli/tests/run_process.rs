@@ -160,3 +160,31 @@ fn ctrl_c_stops_and_a_second_one_exits_at_once() {
     assert_eq!(code, Some(130), "{err}");
     assert!(err.contains("second ctrl+c: exiting at once"), "{err}");
 }
+
+/// `faac run --rules FILE` runs a variant the file declares (here one added by the user) with
+/// the reference evaluator, no rebuild; a variant the file lacks and a file that does not
+/// compile are refused before anything connects.
+#[test]
+fn rules_file_runs_a_variant_it_declares() {
+    let rig = rig("rules", &["--lockstep"]);
+    let shipped = include_str!("../../../rules/faac.fz");
+    let rules = rig.dir.join("mine.fz");
+    std::fs::write(&rules, format!("{shipped}\nvariant mine : faac {{\n    tank off\n}}\n")).unwrap();
+    let text = std::fs::read_to_string(&rig.config)
+        .unwrap()
+        .replace("controller = \"faac\"", "controller = \"mine\"");
+    std::fs::write(&rig.config, text).unwrap();
+    let rules_arg = rules.display().to_string();
+    let (code, err) = finish(run(&rig, &["--rules", &rules_arg]), Duration::from_secs(120));
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(metrics(&rig.dir)["controller"], "mine");
+    // Without --rules, `mine` is no compiled variant.
+    let (code, err) = finish(run(&rig, &["--dry-run"]), Duration::from_secs(30));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no controller variant `mine`"), "{err}");
+    // A rules file that does not compile: its diagnostic, nothing connects.
+    std::fs::write(&rules, "this is not fz").unwrap();
+    let (code, err) = finish(run(&rig, &["--rules", &rules_arg, "--dry-run"]), Duration::from_secs(30));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("does not compile") && err.contains("mine.fz:1:"), "{err}");
+}

@@ -17,6 +17,7 @@ use std::sync::Arc;
 use anyhow::Context;
 
 use faac_cli::run_config::{controller_config, limits_error, ForceSourceName, RunConfig, TimingProfile};
+use faac_cli::study::engine::Engine;
 use faac_cli::study::metrics::{segment, SegmentSpec};
 use faac_cli::study::plot::{save, Profile, Series};
 use faac_control::config::ControllerConfig;
@@ -43,6 +44,10 @@ pub struct Args {
     /// No live status line.
     #[arg(long)]
     quiet: bool,
+    /// Rules file: run its variant `controller` with the reference evaluator (no rebuild; any
+    /// variant the file declares, with the checks of a compiled one).
+    #[arg(long)]
+    rules: Option<PathBuf>,
     /// Timing profile, overriding the file's `[robot] timing`: `simulator` (loose timeouts
     /// for the virtual robot on this machine; loopback hosts only) or `robot`.
     #[arg(long, value_parser = ["robot", "simulator"])]
@@ -139,7 +144,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
     .context("cannot install the ctrl+c handler")?;
     eprintln!("{}", config.timing_line());
-    let variant = controller_config(&config, &robot)?;
+    let engine = match &args.rules {
+        Some(path) => super::study::reference_engine(Some(path))?,
+        None => Engine::Compiled,
+    };
+    let variant = controller_config(&config, &robot, &engine)?;
     let rate = 1.0 / robot.servo.map_or(0.002, |s| s.t);
     if args.dry_run {
         let script = config.script_addr(&args.robot)?;
@@ -157,7 +166,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     };
     let run = execute(&config, &cfg, robot, stop, Box::new(std::io::stderr()), Some(&args.out), !args.quiet)?;
-    let summary = write_results(&config, &run, &args.out)?;
+    let summary = write_results(&config, &cfg, &run, &args.out)?;
     eprintln!("{summary}");
     match run.outcome {
         Ok(()) => Ok(ExitCode::SUCCESS),
@@ -235,9 +244,13 @@ pub fn timing(records: &[Record]) -> Timing {
 
 /// Writes `metrics.json` (per contact phase, study::metrics), `timing.json` and the profile
 /// figure into `out`; returns a human summary.
-pub fn write_results(config: &RunConfig, run: &TaskRun, out: &std::path::Path) -> anyhow::Result<String> {
+pub fn write_results(
+    config: &RunConfig,
+    cfg: &ControllerConfig,
+    run: &TaskRun,
+    out: &std::path::Path,
+) -> anyhow::Result<String> {
     let recs = &run.log.records;
-    let cfg = faac_control::variants::config(&config.controller)?;
     let dt = cfg.params.sample_time;
     let task = config.task(dt);
     let mut phases = Vec::new();

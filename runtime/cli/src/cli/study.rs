@@ -54,6 +54,19 @@ fn parse_controller(s: &str) -> Result<String, String> {
     }
 }
 
+/// The reference engine over the rules file `rules` (the shipped rules when `None`): the
+/// study's `--engine reference` and `faac run --rules`.
+pub fn reference_engine(rules: Option<&std::path::Path>) -> anyhow::Result<Engine> {
+    let (name, source) = match rules {
+        Some(p) => (
+            p.display().to_string(),
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+        ),
+        None => (super::SHIPPED_RULES_NAME.to_string(), super::SHIPPED_RULES.to_string()),
+    };
+    Ok(Engine::Reference(Arc::new(compile_program(&name, &source)?)))
+}
+
 /// Runs `faac study`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let engine = match args.engine {
@@ -65,16 +78,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
             Engine::Compiled
         }
-        EngineArg::Reference => {
-            let (name, source) = match &args.rules {
-                Some(p) => (
-                    p.display().to_string(),
-                    std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
-                ),
-                None => (super::SHIPPED_RULES_NAME.to_string(), super::SHIPPED_RULES.to_string()),
-            };
-            Engine::Reference(Arc::new(compile_program(&name, &source)?))
-        }
+        EngineArg::Reference => reference_engine(args.rules.as_deref())?,
     };
     let mut cases = args.cases;
     cases.dedup();
