@@ -84,7 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(0.0..=MAX_STIFFNESS).contains(&args.stiffness) {
         anyhow::bail!("--stiffness {:?}: expected a number in [0, {MAX_STIFFNESS:e}] N/m", args.stiffness);
     }
-    if !(args.surface_z.abs() <= MAX_SURFACE_Z) {
+    if !(-MAX_SURFACE_Z..=MAX_SURFACE_Z).contains(&args.surface_z) {
         anyhow::bail!(
             "--surface-z {:?}: expected a number in [-{MAX_SURFACE_Z}, {MAX_SURFACE_Z}] m",
             args.surface_z
