@@ -221,7 +221,7 @@ impl RunConfig {
                 return refuse(
                     "robot.frequency",
                     format!(
-                        "robot.frequency = {f} must be a number in [{MIN_FREQUENCY_HZ}, {max}] Hz (a {} sends at most {max} Hz)",
+                        "robot.frequency = {f:?} must be a number in [{MIN_FREQUENCY_HZ}, {max}] Hz (a {} sends at most {max} Hz)",
                         self.robot.model
                     ),
                 );
@@ -232,7 +232,7 @@ impl RunConfig {
             return refuse(
                 "phases",
                 format!(
-                    "the phases last {total} s together; a task lasts at most {MAX_TASK_SECONDS} s (a day)"
+                    "the phases last {total:?} s together; a task lasts at most {MAX_TASK_SECONDS} s (a day)"
                 ),
             );
         }
@@ -240,7 +240,7 @@ impl RunConfig {
             if !(ms.is_finite() && ms > 0.0 && ms <= MAX_STALE_AFTER_MS) {
                 return refuse(
                     "robot.stale_after_ms",
-                    format!("robot.stale_after_ms = {ms} must be a number in (0, {MAX_STALE_AFTER_MS}]"),
+                    format!("robot.stale_after_ms = {ms:?} must be a number in (0, {MAX_STALE_AFTER_MS}]"),
                 );
             }
         }
@@ -252,7 +252,7 @@ impl RunConfig {
             return refuse(
                 "task.f_d",
                 format!(
-                    "task.f_d has magnitude {f_d} N, above limits.max_force = {} N",
+                    "task.f_d has magnitude {f_d:?} N, above limits.max_force = {} N",
                     self.limits.max_force
                 ),
             );
@@ -272,7 +272,7 @@ impl RunConfig {
             if !(p.duration.is_finite() && p.duration > 0.0) {
                 return refuse(
                     &format!("phases.{i}.duration"),
-                    format!("phase `{}`: duration {} must be > 0", p.name, p.duration),
+                    format!("phase `{}`: duration {:?} must be > 0", p.name, p.duration),
                 );
             }
             for (key, point) in [("from", &p.from), ("to", &p.to)] {
@@ -522,8 +522,8 @@ pub fn controller_config(
     if (period - cfg.params.sample_time).abs() > 1e-12 {
         bail!(
             "the robot's period {period} s differs from variant `{}`'s sample_time {} s (one control step \
-             per data package); use a variant with `set sample_time = {} ms`, such as `faac_cb3` for a \
-             CB3 at 125 Hz",
+             per data package); use a variant whose sample_time is {} ms (shipped: `faac`, 2 ms, for a \
+             UR10e at 500 Hz; `faac_cb3`, 8 ms, for a CB3 UR10 at 125 Hz)",
             config.controller,
             cfg.params.sample_time,
             period * 1e3

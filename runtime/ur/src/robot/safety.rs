@@ -132,7 +132,7 @@ pub enum LimitsError {
         max: f64,
     },
     /// A speed, step or force limit outside its range.
-    #[error("{name} = {value} must be a number in (0, {max}] {unit}")]
+    #[error("{name} = {value:?} must be a number in (0, {max}] {unit}")]
     OutOfRange {
         /// The limit's name.
         name: &'static str,
@@ -723,7 +723,7 @@ mod tests {
                 Limits { max_rotation_step: f64::NAN, ..ok.clone() },
                 "max_rotation_step = NaN must be a number in (0, 0.05] rad",
             ),
-            (Limits { max_force: 1e308, ..ok.clone() }, "max_force = 100000000"),
+            (Limits { max_force: 1e308, ..ok.clone() }, "max_force = 1e308 must be a number in (0, 1000] N"),
             (
                 Limits { workspace_max: [1.3, 1.3, 50.0], ..ok.clone() },
                 "workspace_min[2] = -0.1 must be below workspace_max[2] = 50, both within ±2 m",
