@@ -6,7 +6,8 @@ mod rtde_common;
 
 use faac_control::plant::{InnerLoopParams, Plane, SensingCase, SensorParams};
 use faac_control::sim::{simulate, Scenario};
-use faac_ur::robot::safety::Limits;
+use faac_ur::robot::safety::{Limits, SafeRobot};
+use faac_ur::robot::sensed::SensedRobot;
 use faac_ur::robot::task::{rotation_matrix, run_task, ForceSource, LogConfig, Phase, Task};
 use faac_ur::rtde::plant::PaperPlant;
 use faac_ur::rtde::server::{Model, ServerConfig, VirtualRobot};
@@ -129,7 +130,7 @@ struct StopAfter {
 }
 
 impl faac_ur::robot::task::ForceSensor for StopAfter {
-    fn wrench(&mut self) -> std::io::Result<[f64; 6]> {
+    fn wrench(&mut self, _state: &faac_ur::robot::RobotState) -> std::io::Result<[f64; 6]> {
         self.calls += 1;
         if self.calls == self.at {
             self.flag.store(true, std::sync::atomic::Ordering::SeqCst);
@@ -147,12 +148,14 @@ fn stop_flag_mid_run_stops_safely_and_keeps_the_log() {
     sc.lockstep = true;
     sc.plant = Box::new(PaperPlant::new(START, 0.002, InnerLoopParams::paper(), 0.0, K_E));
     let vr = VirtualRobot::start(sc, rtde_common::loopback()).unwrap();
-    let (mut robot, flag, _log) = rtde_common::safe_robot(&vr, Limits::default());
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let sensor = StopAfter { calls: 0, at: 100, flag: std::sync::Arc::clone(&flag) };
+    let sensed = SensedRobot::new(rtde_common::rtde_robot(&vr), Box::new(sensor));
+    let mut robot = SafeRobot::new(sensed, Limits::default(), flag, Box::new(std::io::sink()));
     let task =
         Task { phases: vec![phase("free", 1000, true)], f_d: Vector3::new(0.0, 0.0, 5.0), rotation: None };
-    let sensor = StopAfter { calls: 0, at: 100, flag };
     let log = LogConfig { csv: None, capacity: None, status_every: 0, phase_names: vec![] };
-    let run = run_task(&mut robot, &cfg, &task, ForceSource::External(Box::new(sensor)), log).unwrap();
+    let run = run_task(&mut robot, &cfg, &task, ForceSource::External, log).unwrap();
     let err = run.outcome.unwrap_err().to_string();
     assert!(err.starts_with("safety stop at cycle 99"), "{err}");
     // 100 cycles logged (0..=99); the target computed in cycle 99 was refused by the safety layer.

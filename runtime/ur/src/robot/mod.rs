@@ -5,9 +5,11 @@
 //! controller. [`run_loop`] is the control loop the controller plugs into: a
 //! `FnMut(&RobotState) -> Option<Pose>` called once per cycle.
 
+pub mod netft;
 pub mod rtde_robot;
 pub mod safety;
 pub mod script;
+pub mod sensed;
 pub mod task;
 
 use thiserror::Error;
@@ -99,6 +101,10 @@ pub enum RobotError {
     /// An operation after the robot was stopped.
     #[error("robot already stopped")]
     Stopped,
+    /// The external force sensor failed (`sensed::SensedRobot`): no fresh reading, a fault it
+    /// reports, or a bias it cannot zero.
+    #[error("force sensor: {0}")]
+    Sensor(#[source] std::io::Error),
 }
 
 /// A robot the control loop can drive, one cycle at a time.

@@ -116,38 +116,49 @@ fn reference(segments: &[Segment], f_d: Vector3<f64>, k: u64) -> (usize, Vector3
     (i, x_r, if s.contact { f_d } else { Vector3::zeros() })
 }
 
-/// An external force/torque sensor read once per cycle.
+/// An external force/torque sensor, read once per cycle by a [`SensedRobot`](super::sensed::SensedRobot) (below the safety
+/// layer, so that a sensor fault is a safety stop and its reading is checked like the robot's).
+///
+/// [`super::netft::NetFt`] implements it for the ATI Net F/T; other sensors can too.
 pub trait ForceSensor: Send {
-    /// The wrench the environment exerts on the tool, world frame, N and N·m.
-    fn wrench(&mut self) -> std::io::Result<Pose>;
+    /// The wrench the environment exerts on the tool, in the robot's **base frame** (as
+    /// `actual_TCP_force`), N and N·m, for the cycle whose robot state is `state`: a sensor on
+    /// the tool flange rotates its reading with `state.tcp_pose`'s orientation. An `Err` (no
+    /// fresh reading, a sensor fault) stops the run; it must not return NaN instead.
+    fn wrench(&mut self, state: &RobotState) -> std::io::Result<Pose>;
+
+    /// One cycle of bias zeroing while the robot holds still before the task (`state` is that
+    /// cycle's): `Ok(true)` once zeroed, `Ok(false)` while it needs more cycles, `Err` when the
+    /// sensor cannot be zeroed (noisy, loaded, silent). Default: nothing to zero.
+    fn zero(&mut self, state: &RobotState) -> std::io::Result<bool> {
+        let _ = state;
+        Ok(true)
+    }
+
+    /// The bias subtracted from every reading (sensor frame), once zeroed; `None` if none.
+    fn bias(&self) -> Option<Pose> {
+        None
+    }
 }
 
-/// Where the controller's F_ext comes from.
+/// Where the controller's F_ext comes from; every source is a field of the [`RobotState`] the
+/// safety layer has checked, in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ForceSource {
     /// `actual_TCP_force` (the controller's estimate, base frame).
     TcpForce,
     /// `ft_raw_wrench` (e-Series only; the robot must subscribe to it).
     FtRawWrench,
-    /// An external sensor.
-    External(Box<dyn ForceSensor>),
-}
-
-impl std::fmt::Debug for ForceSource {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            ForceSource::TcpForce => "TcpForce",
-            ForceSource::FtRawWrench => "FtRawWrench",
-            ForceSource::External(_) => "External",
-        })
-    }
+    /// An external [`ForceSensor`]: the robot is a [`SensedRobot`](super::sensed::SensedRobot), which puts the sensor's
+    /// base-frame wrench in `ft_raw_wrench` every cycle.
+    External,
 }
 
 impl ForceSource {
     fn read(&mut self, s: &RobotState) -> Vector3<f64> {
         let w = match self {
             ForceSource::TcpForce => s.tcp_force,
-            ForceSource::FtRawWrench => s.ft_raw_wrench.unwrap_or([f64::NAN; 6]),
-            ForceSource::External(sensor) => sensor.wrench().unwrap_or([f64::NAN; 6]),
+            ForceSource::FtRawWrench | ForceSource::External => s.ft_raw_wrench.unwrap_or([f64::NAN; 6]),
         };
         Vector3::new(w[0], w[1], w[2])
     }

@@ -282,6 +282,17 @@ impl VirtualRobot {
         self.shared.control().world.plant.pose()
     }
 
+    /// A reader of the plant's TCP pose and contact wrench (base frame, without the injected
+    /// force faults) for another thread: the source of a virtual F/T sensor
+    /// ([`super::netft_server::VirtualNetFt`]).
+    pub fn contact(&self) -> impl FnMut() -> ([f64; 6], [f64; 6]) + Send + 'static {
+        let shared = Arc::clone(&self.shared);
+        move || {
+            let c = shared.control();
+            (c.world.plant.pose(), c.world.plant.force())
+        }
+    }
+
     /// Controller time, s.
     pub fn time(&self) -> f64 {
         self.shared.control().world.time()
