@@ -10,6 +10,7 @@ use anyhow::{anyhow, bail, Context};
 use serde::Deserialize;
 
 use faac_control::config::ControllerConfig;
+use faac_ur::robot::netft::{range as netft_range, NetFtConfig, DEFAULT_PORT as NETFT_PORT};
 use faac_ur::robot::rtde_robot::RtdeRobotConfig;
 use faac_ur::robot::safety::{Limits, LimitsError};
 use faac_ur::robot::script::ServoParams;
@@ -55,9 +56,28 @@ pub struct RunConfig {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ForceSection {
-    /// `tcp_force` (`actual_TCP_force`, default) or `ft_raw_wrench` (e-Series).
+    /// `tcp_force` (`actual_TCP_force`, default), `ft_raw_wrench` (e-Series) or `netft` (an
+    /// external ATI Net F/T; the keys below).
     #[serde(default)]
     pub source: ForceSourceName,
+    /// Net F/T host name or address (required for `netft`).
+    pub host: Option<String>,
+    /// Net F/T RDT port, default 49152.
+    pub port: Option<u16>,
+    /// Counts per N, [1, 1e9], default 1e6.
+    pub counts_per_force: Option<f64>,
+    /// Counts per N·m, [1, 1e9], default 1e6.
+    pub counts_per_torque: Option<f64>,
+    /// Rotation vector of the sensor frame in the tool frame, rad, norm ≤ 2π, default 0.
+    pub sensor_rotation: Option<[f64; 3]>,
+    /// Records averaged for the bias, [10, 10000], default 100.
+    pub bias_samples: Option<u32>,
+    /// Largest peak-to-peak change of a force component while zeroing, N, (0, 100], default 1.
+    pub bias_tolerance: Option<f64>,
+    /// Largest bias force magnitude accepted, N, (0, 2000], default 50.
+    pub max_bias: Option<f64>,
+    /// Oldest record accepted (and the wait for the first), ms, [1, 1000], default 10.
+    pub timeout_ms: Option<f64>,
 }
 
 /// `[force] source`.
@@ -69,6 +89,85 @@ pub enum ForceSourceName {
     TcpForce,
     /// `ft_raw_wrench`.
     FtRawWrench,
+    /// An ATI Net F/T (RDT over UDP).
+    Netft,
+}
+
+impl ForceSection {
+    /// The Net F/T settings with the sensor at `addr`, every value range-checked; the error
+    /// names the key.
+    pub fn netft_at(&self, addr: SocketAddr) -> anyhow::Result<NetFtConfig> {
+        let d = NetFtConfig::new(addr);
+        let timeout = match self.timeout_ms {
+            None => d.timeout,
+            Some(ms) => {
+                let (lo, hi) = netft_range::TIMEOUT_MS;
+                if !(lo..=hi).contains(&ms) {
+                    bail!("force.timeout_ms = {ms} must be in [{lo}, {hi}] ms");
+                }
+                Duration::from_secs_f64(ms / 1000.0)
+            }
+        };
+        let c = NetFtConfig {
+            addr,
+            counts_per_force: self.counts_per_force.unwrap_or(d.counts_per_force),
+            counts_per_torque: self.counts_per_torque.unwrap_or(d.counts_per_torque),
+            sensor_rotation: self.sensor_rotation.unwrap_or(d.sensor_rotation),
+            bias_samples: self.bias_samples.unwrap_or(d.bias_samples),
+            bias_tolerance: self.bias_tolerance.unwrap_or(d.bias_tolerance),
+            max_bias: self.max_bias.unwrap_or(d.max_bias),
+            timeout,
+        };
+        c.validate().map_err(|e| anyhow!("force.{e}"))?;
+        Ok(c)
+    }
+
+    /// The Net F/T settings, the host resolved; `None` unless `source = "netft"`.
+    pub fn netft(&self) -> anyhow::Result<Option<NetFtConfig>> {
+        if self.source != ForceSourceName::Netft {
+            return Ok(None);
+        }
+        let host = self.host.as_deref().context("force.host is required with source = \"netft\"")?;
+        let port = self.port.unwrap_or(NETFT_PORT);
+        let addr = (host, port)
+            .to_socket_addrs()
+            .with_context(|| format!("force.host: cannot resolve {host}"))?
+            .next()
+            .with_context(|| format!("force.host: {host} resolves to no address"))?;
+        self.netft_at(addr).map(Some)
+    }
+
+    /// Checks the section without resolving the host: the Net F/T keys only with `netft`, a
+    /// host and every value in range.
+    fn validate(&self) -> anyhow::Result<()> {
+        if self.source != ForceSourceName::Netft {
+            let given = [
+                ("host", self.host.is_some()),
+                ("port", self.port.is_some()),
+                ("counts_per_force", self.counts_per_force.is_some()),
+                ("counts_per_torque", self.counts_per_torque.is_some()),
+                ("sensor_rotation", self.sensor_rotation.is_some()),
+                ("bias_samples", self.bias_samples.is_some()),
+                ("bias_tolerance", self.bias_tolerance.is_some()),
+                ("max_bias", self.max_bias.is_some()),
+                ("timeout_ms", self.timeout_ms.is_some()),
+            ];
+            if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
+                bail!("force.{key} is a Net F/T setting: it needs source = \"netft\"");
+            }
+            return Ok(());
+        }
+        match self.host.as_deref() {
+            None => bail!("force.host is required with source = \"netft\""),
+            Some("") => bail!("force.host is empty"),
+            Some(_) => {}
+        }
+        let port = self.port.unwrap_or(NETFT_PORT);
+        if port == 0 {
+            bail!("force.port = 0 must be in [1, 65535]");
+        }
+        self.netft_at(SocketAddr::from(([127, 0, 0, 1], port))).map(|_| ())
+    }
 }
 
 /// `[robot]`.
@@ -215,6 +314,7 @@ impl RunConfig {
                 }
             }
         }
+        self.force.validate()?;
         if self.force.source == ForceSourceName::FtRawWrench && self.robot.model == "ur10" {
             bail!("force.source = \"ft_raw_wrench\" needs an e-Series robot (ur10e)");
         }
@@ -389,6 +489,13 @@ mod tests {
     }
 
     #[test]
+    fn netft_example_parses() {
+        let c = RunConfig::parse(include_str!("../../examples/polishing_netft.toml")).unwrap();
+        assert_eq!(c.force.source, ForceSourceName::Netft);
+        assert_eq!(c.force.netft().unwrap().unwrap().addr.port(), 49152);
+    }
+
+    #[test]
     fn a_task_needs_a_phase() {
         let start = EXAMPLE.find("[[phases]]").expect("the example has phases");
         let err = RunConfig::parse(&EXAMPLE[..start]).unwrap_err().to_string();
@@ -403,6 +510,41 @@ mod tests {
             let err = RunConfig::parse(&set(v)).unwrap_err().to_string();
             assert!(err.contains("robot.stale_after_ms") && err.contains("(0, 1000]"), "{v}: {err}");
         }
+    }
+
+    #[test]
+    fn netft_keys_are_checked_at_load_with_their_name() {
+        let with = |keys: &str| EXAMPLE.replacen("source = \"tcp_force\"", keys, 1);
+        let ok = RunConfig::parse(&with("source = \"netft\"\nhost = \"127.0.0.1\"")).unwrap();
+        let c = ok.force.netft().unwrap().unwrap();
+        assert_eq!((c.addr.port(), c.bias_samples, c.timeout), (49152, 100, Duration::from_millis(10)));
+        assert!(RunConfig::parse(EXAMPLE).unwrap().force.netft().unwrap().is_none());
+        let refused = |keys: &str, why: &str| {
+            let err = format!("{:#}", RunConfig::parse(&with(keys)).unwrap_err());
+            assert!(err.contains(why), "{keys}: {err}");
+        };
+        refused("source = \"netft\"", "force.host is required");
+        refused("source = \"tcp_force\"\nhost = \"x\"", "force.host is a Net F/T setting");
+        refused("source = \"netft\"\nhost = \"h\"\nport = 0", "force.port = 0 must be in [1, 65535]");
+        refused(
+            "source = \"netft\"\nhost = \"h\"\ncounts_per_force = 0.0",
+            "force.counts_per_force = 0 must be in",
+        );
+        refused("source = \"netft\"\nhost = \"h\"\ncounts_per_torque = 1e12", "force.counts_per_torque");
+        refused(
+            "source = \"netft\"\nhost = \"h\"\nsensor_rotation = [7.0, 0.0, 0.0]",
+            "force.sensor_rotation",
+        );
+        refused(
+            "source = \"netft\"\nhost = \"h\"\nbias_samples = 5",
+            "force.bias_samples = 5 must be in [10, 10000]",
+        );
+        refused("source = \"netft\"\nhost = \"h\"\nbias_tolerance = -1.0", "force.bias_tolerance");
+        refused("source = \"netft\"\nhost = \"h\"\nmax_bias = 1e9", "force.max_bias");
+        for ms in ["0.0", "1e300", "nan", "2000.0"] {
+            refused(&format!("source = \"netft\"\nhost = \"h\"\ntimeout_ms = {ms}"), "force.timeout_ms");
+        }
+        refused("source = \"netft\"\nhost = \"h\"\ngain = 3", "unknown field `gain`");
     }
 
     #[test]

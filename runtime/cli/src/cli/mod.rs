@@ -4,6 +4,8 @@ pub mod check;
 pub mod emit;
 pub mod export;
 pub mod run;
+#[cfg(test)]
+mod run_netft_tests;
 pub mod source;
 pub mod study;
 pub mod surface;

@@ -16,13 +16,15 @@ use std::sync::Arc;
 
 use anyhow::Context;
 
-use faac_cli::run_config::{controller_config, limits_error, ForceSourceName, RunConfig};
+use faac_cli::force_sensor;
+use faac_cli::run_config::{controller_config, limits_error, RunConfig};
 use faac_cli::study::metrics::{segment, SegmentSpec};
 use faac_cli::study::plot::{save, Profile, Series};
 use faac_control::config::ControllerConfig;
 use faac_ur::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
 use faac_ur::robot::safety::SafeRobot;
-use faac_ur::robot::task::{percentile, run_task, ForceSource, LogConfig, Record, TaskRun};
+use faac_ur::robot::sensed::SensedRobot;
+use faac_ur::robot::task::{percentile, run_task, ForceSensor, LogConfig, Record, TaskRun};
 use faac_ur::robot::{run_loop, LoopReport, Pose, Robot, RobotState};
 
 /// Arguments of `faac run`.
@@ -46,15 +48,19 @@ pub struct Args {
 }
 
 /// Connects to the robot (uploading the servo program when `robot` names a script port)
-/// behind the safety layer with the file's limits, the program required unless `dry_run`.
+/// behind the safety layer with the file's limits, the program required unless `dry_run`;
+/// the external force `sensor`, if any (opened before, [`force_sensor::open`]), goes below the
+/// safety layer.
 fn connect(
     config: &RunConfig,
     robot: RtdeRobotConfig,
     dry_run: bool,
     stop: Arc<AtomicBool>,
     log: Box<dyn Write + Send>,
-) -> anyhow::Result<SafeRobot<RtdeRobot>> {
+    sensor: Option<Box<dyn ForceSensor>>,
+) -> anyhow::Result<SafeRobot<SensedRobot<RtdeRobot>>> {
     let inner = RtdeRobot::connect(robot).context("cannot connect to the robot")?;
+    let inner = force_sensor::sensed(inner, sensor);
     SafeRobot::try_new(inner, config.limits(dry_run), stop, log).map_err(limits_error)
 }
 
@@ -66,10 +72,12 @@ pub fn dry_run(
     stop: Arc<AtomicBool>,
     log: Box<dyn Write + Send>,
 ) -> anyhow::Result<LoopReport> {
-    let mut robot = connect(config, robot, true, stop, log)?;
-    let version = robot.inner().controller_version();
+    let sensor = force_sensor::open(config)?;
+    let mut robot = connect(config, robot, true, stop, log, sensor)?;
+    let version = robot.inner().inner().controller_version();
     let mut report = LoopReport { cycles: 0, last_state: None };
     let result = (|| -> anyhow::Result<()> {
+        force_sensor::zero(&mut robot, config, &mut std::io::stderr(), None)?;
         while report.cycles < cycles {
             let s = robot.read_state()?;
             report.cycles += 1;
@@ -95,7 +103,7 @@ pub fn control(
     log: Box<dyn Write + Send>,
     law: impl FnMut(&RobotState) -> Option<Pose>,
 ) -> anyhow::Result<LoopReport> {
-    let mut robot = connect(config, robot, false, stop, log)?;
+    let mut robot = connect(config, robot, false, stop, log, None)?;
     Ok(run_loop(&mut robot, cycles, law)?)
 }
 
@@ -157,11 +165,10 @@ pub fn execute(
         }
         None => None,
     };
-    let mut robot = connect(config, robot, false, stop, log)?;
-    let force = match config.force.source {
-        ForceSourceName::TcpForce => ForceSource::TcpForce,
-        ForceSourceName::FtRawWrench => ForceSource::FtRawWrench,
-    };
+    let sensor = force_sensor::open(config)?;
+    let mut robot = connect(config, robot, false, stop, log, sensor)?;
+    force_sensor::zero(&mut robot, config, &mut std::io::stderr(), out)?;
+    let force = force_sensor::force_source(config);
     let log = LogConfig {
         csv,
         capacity: None,

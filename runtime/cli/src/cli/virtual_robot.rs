@@ -6,6 +6,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 use faac_control::plant::InnerLoopParams;
+use faac_ur::rtde::netft_server::{NetFtServerConfig, SensorFault, VirtualNetFt};
 use faac_ur::rtde::plant::{PaperPlant, TrackingContactPlant, VirtualPlant};
 use faac_ur::rtde::server::{Fault, Listen, Model, ServerConfig, VirtualRobot, HOME_POSE};
 
@@ -50,6 +51,61 @@ pub struct Args {
     /// Exit after this many seconds of wall time (default: run until Ctrl+C).
     #[arg(long)]
     seconds: Option<f64>,
+    /// Also serve a virtual ATI Net F/T (RDT over UDP) on this port (49152 on a real sensor),
+    /// streaming the plant's contact wrench in the sensor frame at 1 kHz.
+    #[arg(long)]
+    netft_port: Option<u16>,
+    /// The virtual Net F/T's bias, added in the sensor frame (Fx, Fy, Fz in N), which zeroing
+    /// must remove.
+    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [0.0, 0.0, 0.0], allow_negative_numbers = true)]
+    netft_bias: Vec<f64>,
+    /// The virtual Net F/T's uniform noise amplitude per force component, N, [0, 100].
+    #[arg(long, default_value_t = 0.0)]
+    netft_noise: f64,
+    /// The sensor frame's rotation vector in the tool frame (rx, ry, rz), rad; the run config's
+    /// `[force] sensor_rotation` must say the same.
+    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [0.0, 0.0, 0.0], allow_negative_numbers = true)]
+    netft_rotation: Vec<f64>,
+    /// A fault of the virtual Net F/T, KIND@SECONDS after the first start request (silent,
+    /// status, repeat).
+    #[arg(long, value_name = "KIND@SECONDS", value_parser = parse_sensor_fault)]
+    netft_fault: Vec<(f64, SensorFault)>,
+}
+
+fn parse_sensor_fault(s: &str) -> Result<(f64, SensorFault), String> {
+    let (kind, at) = s.split_once('@').ok_or_else(|| format!("`{s}`: expected KIND@SECONDS"))?;
+    let fault = SensorFault::from_name(kind)
+        .ok_or_else(|| format!("unknown Net F/T fault `{kind}` (known: silent, status, repeat)"))?;
+    let at: f64 = at.parse().map_err(|_| format!("`{at}`: expected seconds"))?;
+    if !(at.is_finite() && at >= 0.0) {
+        return Err(format!("`{at}`: expected seconds >= 0"));
+    }
+    Ok((at, fault))
+}
+
+/// The virtual Net F/T of `args`, fed by `robot`'s plant, if `--netft-port` is given.
+fn netft(args: &Args, robot: &VirtualRobot) -> anyhow::Result<Option<VirtualNetFt>> {
+    let Some(port) = args.netft_port else {
+        return Ok(None);
+    };
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if !(finite(&args.netft_bias) && finite(&args.netft_rotation)) {
+        anyhow::bail!("--netft-bias and --netft-rotation must be finite");
+    }
+    if !(0.0..=100.0).contains(&args.netft_noise) {
+        anyhow::bail!("--netft-noise {} must be in [0, 100] N", args.netft_noise);
+    }
+    let b = &args.netft_bias;
+    let r = &args.netft_rotation;
+    let config = NetFtServerConfig {
+        bias: [b[0], b[1], b[2], 0.0, 0.0, 0.0],
+        noise: args.netft_noise,
+        sensor_rotation: [r[0], r[1], r[2]],
+        faults: args.netft_fault.clone(),
+        ..NetFtServerConfig::default()
+    };
+    let vs = VirtualNetFt::start(SocketAddr::new(args.listen, port), config, Box::new(robot.contact()))?;
+    Ok(Some(vs))
 }
 
 fn parse_model(s: &str) -> Result<Model, String> {
@@ -84,7 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             })?),
         };
     let mut config = ServerConfig::new(args.model);
-    config.faults = args.faults;
+    config.faults = args.faults.clone();
     config.lockstep = args.lockstep;
     config.allow_remote = args.allow_remote;
     config.plant = plant(&args.plant, args.model, args.surface_z, args.stiffness);
@@ -99,9 +155,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     })
     .context("cannot install the ctrl+c handler")?;
     let mut robot = VirtualRobot::start(config, listen)?;
+    let sensor = netft(&args, &robot)?;
     eprintln!(
-        "virtual {:?} robot: rtde {}, script {}, dashboard {} (ctrl+c to stop)",
-        args.model, robot.rtde_addr, robot.script_addr, robot.dashboard_addr
+        "virtual {:?} robot: rtde {}, script {}, dashboard {}{} (ctrl+c to stop)",
+        args.model,
+        robot.rtde_addr,
+        robot.script_addr,
+        robot.dashboard_addr,
+        sensor.as_ref().map_or(String::new(), |s| format!(", Net F/T {}", s.addr))
     );
     match serve_for {
         Some(d) => {
@@ -111,6 +172,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let _ = rx.recv();
         }
     }
+    drop(sensor);
     robot.shutdown();
     Ok(ExitCode::SUCCESS)
 }

@@ -160,7 +160,7 @@ pub mod range {
     /// `counts_per_force` and `counts_per_torque`: counts per N or N·m.
     pub const COUNTS: (f64, f64) = (1.0, 1.0e9);
     /// `bias_samples`: records averaged.
-    pub const BIAS_SAMPLES: (u32, u32) = (10, 100_000);
+    pub const BIAS_SAMPLES: (u32, u32) = (10, 10_000);
     /// `bias_tolerance`: N, in (0, max].
     pub const BIAS_TOLERANCE_MAX: f64 = 100.0;
     /// `max_bias`: N, in (0, max].
@@ -190,6 +190,12 @@ pub struct NetFtConfig {
     pub max_bias: f64,
     /// Oldest record accepted; also the wait for the first record.
     pub timeout: Duration,
+}
+
+/// The longest bias zeroing accepted: one second plus 10 ms per sample (the sensor must stream
+/// at 100 Hz or faster).
+pub fn zeroing_time(bias_samples: u32) -> Duration {
+    Duration::from_secs(1) + Duration::from_millis(10) * bias_samples
 }
 
 impl NetFtConfig {
@@ -695,7 +701,7 @@ mod tests {
         for r in [[7.0, 0.0, 0.0], [f64::NAN, 0.0, 0.0]] {
             assert_eq!(key(NetFtConfig { sensor_rotation: r, ..ok.clone() }), "sensor_rotation");
         }
-        for n in [0, 9, 100_001] {
+        for n in [0, 9, 10_001] {
             assert_eq!(key(NetFtConfig { bias_samples: n, ..ok.clone() }), "bias_samples");
         }
         for v in [0.0, -1.0, f64::NAN, 101.0] {
@@ -708,7 +714,7 @@ mod tests {
             assert_eq!(key(NetFtConfig { timeout: Duration::from_millis(ms), ..ok.clone() }), "timeout_ms");
         }
         let e = NetFtConfig { bias_samples: 5, ..ok }.validate().unwrap_err();
-        assert_eq!(e.to_string(), "bias_samples = 5 must be in [10, 100000]");
+        assert_eq!(e.to_string(), "bias_samples = 5 must be in [10, 10000]");
     }
 
     #[test]

@@ -17,6 +17,7 @@
 //! wrench.
 
 use std::io::Write;
+use std::time::{Duration, Instant};
 
 use super::safety::SafeRobot;
 use super::task::ForceSensor;
@@ -134,24 +135,28 @@ pub struct Zeroed {
 }
 
 /// Zeroes the sensor of `robot` while holding the robot, cycle by cycle through the safety
-/// layer (every state checked), for at most `max_cycles` cycles; `Ok(None)` without a sensor.
-/// A sensor that cannot be zeroed ends in the safety layer's stop, naming the cause; one that
-/// has not finished within `max_cycles` is an error too (the robot is then stopped).
+/// layer (every state checked), for at most `max_time` of wall time; `Ok(None)` without a
+/// sensor. A sensor that cannot be zeroed ends in the safety layer's stop, naming the cause;
+/// one that has not finished within `max_time` is an error too (the robot is then stopped).
 pub fn zero_bias<R: Robot>(
     robot: &mut SafeRobot<SensedRobot<R>>,
-    max_cycles: u64,
+    max_time: Duration,
     log: &mut dyn Write,
 ) -> Result<Option<Zeroed>, RobotError> {
     if !robot.inner().has_sensor() {
         return Ok(None);
     }
     let mut cycles = 0;
+    let start = Instant::now();
     while robot.inner().zeroing() {
-        if cycles == max_cycles {
+        if start.elapsed() > max_time {
             let _ = robot.stop();
             return Err(RobotError::Sensor(std::io::Error::new(
                 std::io::ErrorKind::TimedOut,
-                format!("bias zeroing did not finish within {max_cycles} cycles"),
+                format!(
+                    "bias zeroing did not finish within {:.1} s ({cycles} cycles)",
+                    max_time.as_secs_f64()
+                ),
             )));
         }
         robot.read_state()?;
