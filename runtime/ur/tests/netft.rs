@@ -181,3 +181,16 @@ fn dropping_the_client_stops_the_stream() {
         std::thread::sleep(Duration::from_millis(1));
     }
 }
+
+#[test]
+fn streams_at_about_its_rate() {
+    let vs = server(NetFtServerConfig { rate_hz: 1000.0, ..Default::default() });
+    let ft = NetFt::open(client_config(&vs)).unwrap();
+    let (n0, t0) = (vs.sent(), Instant::now());
+    std::thread::sleep(Duration::from_millis(500));
+    let rate = (vs.sent() - n0) as f64 / t0.elapsed().as_secs_f64();
+    eprintln!("virtual Net F/T: {rate:.0} records/s (nominal 1000)");
+    // A loaded shared machine may lag; far below the nominal rate is a bug.
+    assert!(rate > 300.0, "{rate} records/s");
+    drop(ft);
+}

@@ -107,7 +107,7 @@ fn a_sensor_fault_mid_run_is_a_safety_stop_naming_the_sensor() {
     let out = std::env::temp_dir().join(format!("faac-run-netft-{}", std::process::id()));
     let vs = Arc::new(vs);
     let (watch_vs, time) = (Arc::clone(&vs), vr.contact());
-    // The fault comes mid-run: as soon as the task has moved the tool (zeroing is over). The
+    // The fault comes mid-run: 20 ms after the task has moved the tool (zeroing is over). The
     // lockstep run is fast (about 10 µs a cycle here), so the approach lasts 40 s (20 000
     // cycles) to leave the watcher ample wall time.
     let watcher = std::thread::spawn(move || {
@@ -117,6 +117,7 @@ fn a_sensor_fault_mid_run_is_a_safety_stop_naming_the_sensor() {
         while time().0 == start && t0.elapsed() < Duration::from_secs(20) {
             std::thread::sleep(Duration::from_micros(200));
         }
+        std::thread::sleep(Duration::from_millis(20));
         watch_vs.set_fault(Some(SensorFault::Status(0x8000_0000)));
     });
     let log = SharedLog::default();
@@ -132,6 +133,7 @@ fn a_sensor_fault_mid_run_is_a_safety_stop_naming_the_sensor() {
     .unwrap();
     watcher.join().unwrap();
     let err = run.outcome.unwrap_err().to_string();
+    eprintln!("after {} cycles: {err}", run.sent);
     assert!(err.starts_with("safety stop at cycle"), "{err}");
     assert!(
         err.contains(&format!("force sensor: Net F/T sensor at {}: status 0x80000000", vs.addr)),

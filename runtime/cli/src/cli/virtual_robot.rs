@@ -57,14 +57,14 @@ pub struct Args {
     netft_port: Option<u16>,
     /// The virtual Net F/T's bias, added in the sensor frame (Fx, Fy, Fz in N), which zeroing
     /// must remove.
-    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [0.0, 0.0, 0.0], allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', default_values_t = [0.0, 0.0, 0.0], allow_negative_numbers = true)]
     netft_bias: Vec<f64>,
     /// The virtual Net F/T's uniform noise amplitude per force component, N, [0, 100].
     #[arg(long, default_value_t = 0.0)]
     netft_noise: f64,
     /// The sensor frame's rotation vector in the tool frame (rx, ry, rz), rad; the run config's
     /// `[force] sensor_rotation` must say the same.
-    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [0.0, 0.0, 0.0], allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', default_values_t = [0.0, 0.0, 0.0], allow_negative_numbers = true)]
     netft_rotation: Vec<f64>,
     /// A fault of the virtual Net F/T, KIND@SECONDS after the first start request (silent,
     /// status, repeat).
@@ -88,9 +88,9 @@ fn netft(args: &Args, robot: &VirtualRobot) -> anyhow::Result<Option<VirtualNetF
     let Some(port) = args.netft_port else {
         return Ok(None);
     };
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    if !(finite(&args.netft_bias) && finite(&args.netft_rotation)) {
-        anyhow::bail!("--netft-bias and --netft-rotation must be finite");
+    let three = |v: &[f64]| v.len() == 3 && v.iter().all(|x| x.is_finite());
+    if !(three(&args.netft_bias) && three(&args.netft_rotation)) {
+        anyhow::bail!("--netft-bias and --netft-rotation take three finite numbers, X,Y,Z");
     }
     if !(0.0..=100.0).contains(&args.netft_noise) {
         anyhow::bail!("--netft-noise {} must be in [0, 100] N", args.netft_noise);

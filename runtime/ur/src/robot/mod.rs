@@ -2,7 +2,8 @@
 //!
 //! [`Robot`] is implemented by [`rtde_robot::RtdeRobot`] (a UR over RTDE, real or virtual) and
 //! decorated by [`safety::SafeRobot`], which enforces the limits independently of any
-//! controller. [`run_loop`] is the control loop the controller plugs into: a
+//! controller, and, below it, by [`sensed::SensedRobot`], which adds an external force
+//! sensor's reading (such as [`netft::NetFt`]) to each state. [`run_loop`] is the control loop the controller plugs into: a
 //! `FnMut(&RobotState) -> Option<Pose>` called once per cycle.
 
 pub mod netft;

@@ -240,7 +240,9 @@ impl VirtualNetFt {
         let socket = UdpSocket::bind(addr).map_err(io)?;
         let local = socket.local_addr().map_err(io)?;
         let period = Duration::from_secs_f64(1.0 / config.rate_hz);
-        socket.set_read_timeout(Some(period.min(Duration::from_millis(1)))).map_err(io)?;
+        // Non-blocking, paced by sleeps: a socket read timeout is as coarse as the kernel's
+        // tick (4–8 ms), which would cap the rate near 125 Hz.
+        socket.set_nonblocking(true).map_err(io)?;
         let stream = Arc::new(Mutex::new(RdtStream::new(config)));
         let sent = Arc::new(AtomicU64::new(0));
         let shutdown = Arc::new(AtomicBool::new(false));
@@ -281,7 +283,8 @@ fn lock(m: &Mutex<RdtStream>) -> std::sync::MutexGuard<'_, RdtStream> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// The socket thread: read a request (waiting at most a period), send the records due.
+/// The socket thread: read the requests that arrived, send the record due, sleep until the
+/// next one (at most 1 ms, so requests and shutdown are seen promptly).
 fn serve(
     socket: &UdpSocket,
     stream: &Mutex<RdtStream>,
@@ -294,11 +297,12 @@ fn serve(
     let mut next = t0;
     let mut buf = [0u8; 64];
     while !shutdown.load(Ordering::SeqCst) {
-        if let Ok((n, from)) = socket.recv_from(&mut buf) {
+        while let Ok((n, from)) = socket.recv_from(&mut buf) {
             lock(stream).request(&buf[..n], from, t0.elapsed().as_secs_f64());
         }
         let now = Instant::now();
         if now < next {
+            std::thread::sleep((next - now).min(Duration::from_millis(1)));
             continue;
         }
         // A late thread sends one record and starts over rather than a burst.
