@@ -408,16 +408,18 @@ impl<R: Robot> SafeRobot<R> {
                 ),
             ));
         }
-        let force = norm3(&s.tcp_force);
-        if force > l.max_force {
-            return Some((
-                Limit::Force,
-                format!(
-                    "force {force:.1} N exceeds the limit {} N (actual_TCP_force {})",
-                    l.max_force,
-                    fmt3(&s.tcp_force[..3])
-                ),
-            ));
+        // Every force reading the state carries: the robot's estimate, and the raw or external
+        // sensor's wrench when there is one (whichever the controller reads, the limit holds).
+        let sensors = [("actual_TCP_force", Some(s.tcp_force)), ("ft_raw_wrench", s.ft_raw_wrench)];
+        for (name, w) in sensors {
+            let Some(w) = w else { continue };
+            let force = norm3(&w);
+            if force > l.max_force {
+                return Some((
+                    Limit::Force,
+                    format!("force {force:.1} N exceeds the limit {} N ({name} {})", l.max_force, fmt3(&w[..3])),
+                ));
+            }
         }
         let speed = norm3(&s.tcp_speed);
         if speed > l.max_tcp_speed {
