@@ -9,7 +9,7 @@ mod counting_alloc;
 mod rtde_common;
 
 use faac_ur::robot::safety::Limits;
-use faac_ur::robot::task::{run_task, ForceSource, LogConfig, Phase, Task};
+use faac_ur::robot::task::{run_task, ForceSource, LogConfig, LogWriter, Phase, Task};
 use faac_ur::robot::{Pose, Robot, RobotError, RobotState};
 use faac_ur::rtde::server::{Model, HOME_POSE};
 use nalgebra::Vector3;
@@ -67,11 +67,18 @@ fn the_rtde_control_loop_allocates_nothing_per_cycle() {
         rotation: None,
     };
     let mut robot = Counted { inner: robot, reads: 0, from: 100, to: 1900, allocations: None };
-    let log = LogConfig { csv: None, capacity: None, status_every: 0, phase_names: vec![] };
-    let run = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log).unwrap();
+    // With a CSV sink, so that the writer formats lines too (on its own thread, not counted).
+    let log = LogConfig {
+        csv: Some(Box::new(std::io::sink())),
+        capacity: None,
+        status_every: 0,
+        phase_names: vec![],
+    };
+    let log = LogWriter::start(log, 0.002).unwrap();
+    let run = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log);
     assert!(run.outcome.is_ok(), "{:?}\n{}", run.outcome, safety_log.text());
     assert_eq!(run.sent, task.cycles());
-    assert!(run.log.records.iter().any(|r| r.in_contact), "the run made contact");
+    assert!(run.log.stats.in_contact > 0, "the run made contact");
     let allocations = robot.allocations.expect("the counted window closed");
     eprintln!("allocations in cycles 100..1900 of the RTDE loop: {allocations}");
     assert_eq!(allocations, 0, "the loop allocated {allocations} times in 1800 cycles");

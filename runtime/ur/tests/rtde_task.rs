@@ -1,13 +1,17 @@
 //! End to end: the RTDE client + the FAAC controller (`robot::task::run_task`) against the
 //! virtual robot in lockstep mode on the paper plant, compared with the in-process simulation
-//! (`sim::simulate`) of the same scenario; and the log's record count.
+//! (`sim::simulate`) of the same scenario; and the log's record count. (The log writer's own
+//! failures, a blocked or failing sink, are tested against an in-process robot in
+//! `robot::task`'s tests; a FIFO `trace.csv` is refused before connecting by `faac run`.)
 
 mod rtde_common;
 
 use faac_control::plant::{InnerLoopParams, Plane, SensingCase, SensorParams};
 use faac_control::sim::{simulate, Scenario};
 use faac_ur::robot::safety::Limits;
-use faac_ur::robot::task::{rotation_matrix, run_task, ForceSource, LogConfig, Phase, Task};
+use faac_ur::robot::task::{
+    rotation_matrix, run_task, ForceSource, LogConfig, LogWriter, Phase, Task, TraceColumn,
+};
 use faac_ur::rtde::plant::PaperPlant;
 use faac_ur::rtde::server::{Model, ServerConfig, VirtualRobot};
 use nalgebra::Vector3;
@@ -60,24 +64,34 @@ fn lockstep_run(model: Model, variant: &str) {
     let dir = std::env::temp_dir().join(format!("faac-rtde-task-{variant}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("trace.csv");
-    let log = LogConfig { csv: Some(csv.clone()), capacity: None, status_every: 0, phase_names: vec![] };
-    let run = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log).unwrap();
+    let sink = Box::new(std::fs::File::create(&csv).unwrap());
+    let log = LogConfig { csv: Some(sink), capacity: None, status_every: 0, phase_names: vec![] };
+    let log = LogWriter::start(log, ts).unwrap();
+    let run = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log);
     assert!(run.outcome.is_ok(), "{:?}\n{}", run.outcome, safety_log.text());
 
-    // The log: one record per cycle, none lost, the CSV has them all.
+    // The log: one record per cycle, none lost, the CSV has them all, in cycle order.
     assert_eq!(run.report.cycles, task.cycles());
     assert_eq!(run.sent, task.cycles());
     assert_eq!(run.log.written, run.sent);
-    assert_eq!(run.log.records.len() as u64, run.sent);
-    assert!(run.log.records.iter().enumerate().all(|(i, r)| r.cycle == i as u64));
+    assert_eq!(run.log.stats.records, run.sent);
     let lines = std::fs::read_to_string(&csv).unwrap().lines().count() as u64;
     assert_eq!(lines, run.sent + 1, "header + one line per record");
+    let column = |name: &str| -> Vec<f64> {
+        let c = TraceColumn::new(&csv, name, 0..run.sent).unwrap();
+        let v = c.clone().into_iter().collect();
+        assert!(c.take_error().is_none());
+        v
+    };
+    assert!(column("cycle").iter().enumerate().all(|(i, &c)| c == i as f64));
+    let run_f = column("f");
+    let (x, y, z) = (column("x"), column("y"), column("z"));
+    let in_contact = column("in_contact");
     std::fs::remove_dir_all(&dir).unwrap();
 
     // The same scenario in process: same start (the pose the loop first saw), same plane, same
     // F_d schedule at the same step indices, ideal sensing.
-    let first = &run.log.records[0];
-    let start = Vector3::from(first.x);
+    let start = Vector3::new(x[0], y[0], z[0]);
     let scenario = Scenario {
         steps: task.cycles() as usize,
         f_d_schedule: vec![(0.0, F_D), ((approach + hold) as f64 * ts, 0.0)],
@@ -99,7 +113,6 @@ fn lockstep_run(model: Model, variant: &str) {
         seed: 0,
     };
     let tr = simulate(&cfg, &scenario);
-    let run_f: Vec<f64> = run.log.records.iter().map(|r| r.f).collect();
     let max_diff = run_f.iter().zip(&tr.f_true).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     let identical = run_f == tr.f_true;
     eprintln!(
@@ -116,8 +129,8 @@ fn lockstep_run(model: Model, variant: &str) {
     // The shipped-rules closed-loop test (faac-cli, `reference::tests`) allows 1 N on this surface.
     assert!((mean - F_D).abs() < 1.0, "hold mean {mean} N");
     // Retract: F_d = 0 releases the contact below the variant's F_contact within 0.8 s.
-    let last = run.log.records.last().unwrap();
-    assert!(last.f < cfg.params.f_contact && !last.in_contact, "still in contact: {} N", last.f);
+    let last = *run_f.last().unwrap();
+    assert!(last < cfg.params.f_contact && in_contact.last() == Some(&0.0), "still in contact: {last} N");
 }
 
 /// An external sensor that reads zero force and raises the stop flag (as Ctrl+C does) at its
@@ -152,39 +165,12 @@ fn stop_flag_mid_run_stops_safely_and_keeps_the_log() {
         Task { phases: vec![phase("free", 1000, true)], f_d: Vector3::new(0.0, 0.0, 5.0), rotation: None };
     let sensor = StopAfter { calls: 0, at: 100, flag };
     let log = LogConfig { csv: None, capacity: None, status_every: 0, phase_names: vec![] };
-    let run = run_task(&mut robot, &cfg, &task, ForceSource::External(Box::new(sensor)), log).unwrap();
+    let log = LogWriter::start(log, 0.002).unwrap();
+    let run = run_task(&mut robot, &cfg, &task, ForceSource::External(Box::new(sensor)), log);
     let err = run.outcome.unwrap_err().to_string();
     assert!(err.starts_with("safety stop at cycle 99"), "{err}");
     // 100 cycles logged (0..=99); the target computed in cycle 99 was refused by the safety layer.
     assert_eq!(run.sent, 100);
     assert_eq!(run.log.written, run.sent);
     assert_eq!(vr.runtime_state(), faac_ur::rtde::server::runtime_state::STOPPED);
-}
-
-/// A log writer that cannot write (its CSV is a FIFO nobody reads, so opening it blocks):
-/// with a 4-record queue the loop waits one period when the queue is full, then ends the loop
-/// (the robot program is stopped) and reports it; nothing blocks forever.
-#[cfg(unix)]
-#[test]
-fn stalled_log_writer_stops_the_run_instead_of_blocking() {
-    let dir = std::env::temp_dir().join(format!("faac-rtde-fifo-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let fifo = dir.join("trace.csv");
-    let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
-    assert!(made.success());
-    let cfg = faac_control::variants::config("faac_m").unwrap();
-    let mut sc = ServerConfig::new(Model::Ur10e);
-    sc.lockstep = true;
-    sc.plant = Box::new(PaperPlant::new(START, 0.002, InnerLoopParams::paper(), 0.0, K_E));
-    let vr = VirtualRobot::start(sc, rtde_common::loopback()).unwrap();
-    let (mut robot, _flag, _log) = rtde_common::safe_robot(&vr, Limits::default());
-    let task =
-        Task { phases: vec![phase("free", 1000, true)], f_d: Vector3::new(0.0, 0.0, 5.0), rotation: None };
-    let log = LogConfig { csv: Some(fifo), capacity: Some(4), status_every: 0, phase_names: vec![] };
-    let run = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log).unwrap();
-    let err = run.outcome.unwrap_err().to_string();
-    assert!(err.starts_with("log queue full for a whole control period at cycle 4"), "{err}");
-    assert_eq!(run.sent, 4);
-    assert_eq!(vr.runtime_state(), faac_ur::rtde::server::runtime_state::STOPPED);
-    let _ = std::fs::remove_dir_all(&dir);
 }

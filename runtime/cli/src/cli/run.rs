@@ -17,12 +17,15 @@ use std::sync::Arc;
 use anyhow::Context;
 
 use faac_cli::run_config::{controller_config, limits_error, ForceSourceName, RunConfig};
-use faac_cli::study::metrics::{segment, SegmentSpec};
+use faac_cli::study::metrics::{segment_stream, SegmentMetrics, SegmentSpec};
 use faac_cli::study::plot::{save, Profile, Series};
 use faac_control::config::ControllerConfig;
+use faac_ur::robot::log::stats::{Histogram, HISTOGRAM_RELATIVE_ERROR, PROFILE_CHANNELS};
 use faac_ur::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
 use faac_ur::robot::safety::SafeRobot;
-use faac_ur::robot::task::{percentile, run_task, ForceSource, LogConfig, Record, TaskRun};
+use faac_ur::robot::task::{
+    run_task, ForceSource, LogConfig, LogStats, LogWriter, Task, TaskRun, TraceColumn,
+};
 use faac_ur::robot::{run_loop, LoopReport, Pose, Robot, RobotState};
 
 /// Arguments of `faac run`.
@@ -136,9 +139,66 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// Connects (uploading the servo program), runs the controller variant `cfg` (from
-/// [`controller_config`]) over the task through the safety layer and collects the log (also
-/// written to `out/trace.csv`).
+/// Opens `path` for writing (created or truncated), refusing anything but a regular file: a
+/// FIFO, a device or a directory there is an error, not a writer that can block. The open is
+/// non-blocking too, so that a FIFO swapped in after the check fails instead of waiting.
+pub fn open_output(path: &std::path::Path) -> anyhow::Result<std::fs::File> {
+    let refuse = || {
+        anyhow::anyhow!("{} exists and is not a regular file (a FIFO, device or directory): refusing to write run output there", path.display())
+    };
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return Err(refuse());
+    }
+    let mut options = std::fs::OpenOptions::new();
+    options.write(true).create(true).truncate(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(&mut options, libc::O_NONBLOCK);
+    let file = options.open(path).with_context(|| format!("cannot write {}", path.display()))?;
+    if !file.metadata()?.is_file() {
+        return Err(refuse());
+    }
+    Ok(file)
+}
+
+/// The files `faac run` writes into `--out`; trace.csv is streamed by the log writer, the
+/// others are written at the end.
+pub const OUTPUTS: [&str; 4] = ["trace.csv", "metrics.json", "profile.svg", "profile.png"];
+
+/// Everything allocated before connecting: the task, the output files (created, each refused
+/// unless it is a regular file that can be written; trace.csv kept open for the log writer),
+/// and the log writer with its queue and accumulators, for a robot of period `period`.
+pub fn prepare(
+    config: &RunConfig,
+    period: f64,
+    out: Option<&std::path::Path>,
+    status: bool,
+) -> anyhow::Result<(Task, LogWriter)> {
+    let task = config.task(period);
+    let csv = match out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            let trace = open_output(&dir.join(OUTPUTS[0]))?;
+            for name in &OUTPUTS[1..] {
+                open_output(&dir.join(name))?;
+            }
+            Some(Box::new(trace) as Box<dyn Write + Send>)
+        }
+        None => None,
+    };
+    let log = LogConfig {
+        csv,
+        capacity: None,
+        status_every: if status { ((0.2 / period).round() as u64).max(1) } else { 0 },
+        phase_names: task.phases.iter().map(|p| p.name.clone()).collect(),
+    };
+    let log = LogWriter::start(log, period).context("cannot start the log writer")?;
+    Ok((task, log))
+}
+
+/// Opens the outputs and starts the log ([`prepare`]), then connects (uploading the servo
+/// program), runs the controller variant `cfg` (from [`controller_config`]) over the task
+/// through the safety layer and returns what the loop and the log did (the records are in
+/// `out/trace.csv`).
 pub fn execute(
     config: &RunConfig,
     cfg: &ControllerConfig,
@@ -149,129 +209,149 @@ pub fn execute(
     status: bool,
 ) -> anyhow::Result<TaskRun> {
     let period = robot.servo.map_or(cfg.params.sample_time, |s| s.t);
-    let task = config.task(period);
-    let csv = match out {
-        Some(dir) => {
-            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-            Some(dir.join("trace.csv"))
-        }
-        None => None,
-    };
+    let (task, writer) = prepare(config, period, out, status)?;
     let mut robot = connect(config, robot, false, stop, log)?;
     let force = match config.force.source {
         ForceSourceName::TcpForce => ForceSource::TcpForce,
         ForceSourceName::FtRawWrench => ForceSource::FtRawWrench,
     };
-    let log = LogConfig {
-        csv,
-        capacity: None,
-        status_every: if status { ((0.2 / period).round() as u64).max(1) } else { 0 },
-        phase_names: task.phases.iter().map(|p| p.name.clone()).collect(),
-    };
-    Ok(run_task(&mut robot, cfg, &task, force, log)?)
+    Ok(run_task(&mut robot, cfg, &task, force, writer))
 }
 
-/// Cycle-timing figures of a run, µs.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+/// Percentiles of a cycle-timing histogram, µs (within [`HISTOGRAM_RELATIVE_ERROR`]; `max` is
+/// exact).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Percentiles {
+    /// Median.
+    pub p50: f64,
+    /// 99th percentile.
+    pub p99: f64,
+    /// 99.9th percentile.
+    pub p99_9: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl Percentiles {
+    fn of(h: &Histogram) -> Self {
+        let us = |p| h.percentile(p) * 1e6;
+        Self { p50: us(50.0), p99: us(99.0), p99_9: us(99.9), max: us(100.0) }
+    }
+}
+
+/// Cycle-timing figures of a run.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Timing {
-    /// Cycles.
+    /// Records the writer received.
     pub cycles: u64,
-    /// Period between packages p50, p99, p99.9, max (µs).
-    pub period_us: [f64; 4],
-    /// Controller step p50, p99.9, max (µs).
-    pub compute_us: [f64; 3],
+    /// Wall time between packages (from the second record on), µs.
+    pub period_us: Percentiles,
+    /// Wall time of the controller step, µs.
+    pub compute_us: Percentiles,
+    /// Relative error bound of the percentiles below the maximum (log-bucket histogram).
+    pub percentile_relative_error: f64,
     /// Missed cycles (timestamp gaps).
     pub missed: u64,
 }
 
-/// Timing of the records.
-pub fn timing(records: &[Record]) -> Timing {
-    let mut p: Vec<f64> = records.iter().skip(1).map(|r| r.period * 1e6).collect();
-    let mut c: Vec<f64> = records.iter().map(|r| r.compute * 1e6).collect();
+/// Timing of a run, from the log's accumulators.
+pub fn timing(stats: &LogStats) -> Timing {
     Timing {
-        cycles: records.len() as u64,
-        period_us: [
-            percentile(&mut p, 50.0),
-            percentile(&mut p, 99.0),
-            percentile(&mut p, 99.9),
-            percentile(&mut p, 100.0),
-        ],
-        compute_us: [percentile(&mut c, 50.0), percentile(&mut c, 99.9), percentile(&mut c, 100.0)],
-        missed: records.last().map_or(0, |r| r.missed),
+        cycles: stats.records,
+        period_us: Percentiles::of(&stats.period),
+        compute_us: Percentiles::of(&stats.compute),
+        percentile_relative_error: HISTOGRAM_RELATIVE_ERROR,
+        missed: stats.missed,
     }
 }
 
-/// Writes `metrics.json` (per contact phase, study::metrics), `timing.json` and the profile
-/// figure into `out`; returns a human summary.
-pub fn write_results(config: &RunConfig, run: &TaskRun, out: &std::path::Path) -> anyhow::Result<String> {
-    let recs = &run.log.records;
+/// The study metrics of each contact phase, over the records written (`out/trace.csv`, read
+/// back one phase at a time, two passes each, in constant memory).
+fn phase_metrics(
+    config: &RunConfig,
+    written: u64,
+    out: &std::path::Path,
+) -> anyhow::Result<Vec<(String, SegmentMetrics)>> {
     let cfg = faac_control::variants::config(&config.controller)?;
     let dt = cfg.params.sample_time;
     let task = config.task(dt);
+    let spec = SegmentSpec {
+        f_d: task.f_d.norm(),
+        f_contact: cfg.params.f_contact,
+        steady_fraction: 0.25,
+        diverge_force: config.limits.max_force,
+    };
+    let trace = out.join(OUTPUTS[0]);
     let mut phases = Vec::new();
     for ((start, len), p) in task.boundaries().into_iter().zip(&task.phases) {
-        if !p.contact {
+        let rows = start..(start + len).min(written);
+        if !p.contact || rows.is_empty() {
             continue;
         }
-        let (a, b) = (start as usize, ((start + len) as usize).min(recs.len()));
-        if a >= b {
-            continue;
+        let force = TraceColumn::new(&trace, "f", rows)
+            .with_context(|| format!("cannot read {}", trace.display()))?;
+        let m = segment_stream(force.clone(), dt, &spec);
+        if let Some(e) = force.take_error() {
+            return Err(e).with_context(|| format!("cannot read {} back", trace.display()));
         }
-        let force: Vec<f64> = recs[a..b].iter().map(|r| r.f).collect();
-        let spec = SegmentSpec {
-            f_d: task.f_d.norm(),
-            f_contact: cfg.params.f_contact,
-            steady_fraction: 0.25,
-            diverge_force: config.limits.max_force,
-        };
-        phases.push(serde_json::json!({ "phase": p.name, "metrics": segment(&force, dt, &spec) }));
+        phases.push((p.name.clone(), m));
     }
-    let t = timing(recs);
-    std::fs::create_dir_all(out)?;
+    Ok(phases)
+}
+
+/// The profile figure, from the log's min/max envelope (at most two points per bucket).
+fn profile(config: &RunConfig, stats: &LogStats) -> Profile {
+    let (t, [f, f_d, m, d, tank, z, z_c]) = stats.profile.points();
+    let series =
+        |i: usize, values, reference| Series { label: PROFILE_CHANNELS[i].into(), values, reference };
+    Profile {
+        title: format!("faac run: {}", config.controller),
+        t,
+        series: vec![
+            series(0, f, Some(f_d)),
+            series(2, m, None),
+            series(3, d, None),
+            series(4, tank, None),
+            Series { label: "z, z_c (m)".into(), values: z, reference: Some(z_c) },
+        ],
+    }
+}
+
+/// Writes `metrics.json` (per contact phase, study::metrics; timing; records sent, written and
+/// lost; divergence) and the profile figure into `out`; returns a human summary.
+pub fn write_results(config: &RunConfig, run: &TaskRun, out: &std::path::Path) -> anyhow::Result<String> {
+    let stats = &run.log.stats;
+    let phases = phase_metrics(config, run.log.written, out)?;
+    let t = timing(stats);
+    let lost = run.sent.saturating_sub(run.log.written);
+    let diverged = stats.non_finite > 0 || phases.iter().any(|(_, m)| m.diverged);
     let json = serde_json::json!({
         "controller": config.controller,
         "cycles": run.report.cycles,
         "records_sent": run.sent,
         "records_written": run.log.written,
-        "phases": phases,
+        "records_lost": lost,
+        "log_writer_finished": run.log.finished,
+        "non_finite_records": stats.non_finite,
+        "diverged": diverged,
+        "phases": phases.iter().map(|(phase, m)| serde_json::json!({ "phase": phase, "metrics": m })).collect::<Vec<_>>(),
         "timing": t,
         "outcome": run.outcome.as_ref().map_or_else(|e| e.to_string(), |()| "completed".into()),
     });
-    std::fs::write(out.join("metrics.json"), serde_json::to_string_pretty(&json)?)?;
-    let time: Vec<f64> = recs.iter().map(|r| r.t).collect();
-    let col = |f: fn(&Record) -> f64| recs.iter().map(f).collect::<Vec<f64>>();
-    let profile = Profile {
-        title: format!("faac run: {}", config.controller),
-        t: time,
-        series: vec![
-            Series { label: "force F (N)".into(), values: col(|r| r.f), reference: Some(col(|r| r.f_d)) },
-            Series { label: "mass λ_M,3 (kg)".into(), values: col(|r| r.out.lambda_m3), reference: None },
-            Series {
-                label: "damping λ_D,3 (N·s/m)".into(),
-                values: col(|r| r.out.lambda_d3),
-                reference: None,
-            },
-            Series { label: "tank T (J)".into(), values: col(|r| r.out.tank), reference: None },
-            Series {
-                label: "z, z_c (m)".into(),
-                values: col(|r| r.x[2]),
-                reference: Some(col(|r| r.out.x_c[2])),
-            },
-        ],
-    };
-    save(&profile, &out.join("profile"))?;
+    let mut metrics = open_output(&out.join(OUTPUTS[1]))?;
+    metrics.write_all(serde_json::to_string_pretty(&json)?.as_bytes())?;
+    for name in &OUTPUTS[2..] {
+        open_output(&out.join(name))?;
+    }
+    save(&profile(config, stats), &out.join("profile"))?;
+    let (p, c) = (t.period_us, t.compute_us);
     Ok(format!(
-        "{} cycles, {} records sent, {} written; period p50 {:.1} p99 {:.1} p99.9 {:.1} max {:.1} µs; compute p50 {:.2} p99.9 {:.2} max {:.2} µs; missed {}; results in {}",
+        "{} cycles, {} records sent, {} written, {lost} lost{}; period p50 {:.1} p99 {:.1} p99.9 {:.1} max {:.1} µs; compute p50 {:.2} p99 {:.2} p99.9 {:.2} max {:.2} µs; missed {}; results in {}",
         run.report.cycles,
         run.sent,
         run.log.written,
-        t.period_us[0],
-        t.period_us[1],
-        t.period_us[2],
-        t.period_us[3],
-        t.compute_us[0],
-        t.compute_us[1],
-        t.compute_us[2],
+        if diverged { "; DIVERGED (non-finite values or force beyond max_force)" } else { "" },
+        p.p50, p.p99, p.p99_9, p.max, c.p50, c.p99, c.p99_9, c.max,
         t.missed,
         out.display()
     ))
@@ -320,5 +400,131 @@ mod tests {
             err.to_string(),
             "safety stop at cycle 0 (t = 0.0020 s): actual position [0.5000, 0.0000, 0.2000] outside the workspace box [0.5200, -0.4000, -0.0100] .. [0.9000, 0.4000, 0.5000]"
         );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_trace_csv_is_refused_before_connecting() {
+        let mut sc = ServerConfig::new(Model::Ur10e);
+        sc.lockstep = true;
+        let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
+        let c = RunConfig::parse(EXAMPLE).unwrap();
+        let mut rc = c.robot_config("127.0.0.1", false).unwrap();
+        rc.rtde = vr.rtde_addr;
+        let dir = std::env::temp_dir().join(format!("faac-run-fifo-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("trace.csv");
+        assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+        let cfg = faac_control::variants::config("faac").unwrap();
+        let before = vr.pose();
+        let t0 = std::time::Instant::now();
+        let stop = Arc::new(AtomicBool::new(false));
+        let err = execute(&c, &cfg, rc, stop, Box::new(std::io::sink()), Some(&dir), false).unwrap_err();
+        assert!(t0.elapsed() < Duration::from_secs(2), "refused at once");
+        assert_eq!(
+            err.to_string(),
+            format!("{} exists and is not a regular file (a FIFO, device or directory): refusing to write run output there", fifo.display())
+        );
+        assert_eq!(vr.program(), None, "no program uploaded");
+        assert_eq!(vr.pose(), before);
+        // A directory in place of metrics.json is refused the same way.
+        std::fs::remove_file(&fifo).unwrap();
+        std::fs::create_dir_all(dir.join("metrics.json")).unwrap();
+        let err = prepare(&c, 0.002, Some(&dir), false).unwrap_err();
+        assert!(err.to_string().contains("metrics.json exists and is not a regular file"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// The paper's plant in process, answering at once; it reports a 50 ms period so that the
+    /// loop waits (up to 50 ms) for room in a full log queue: it runs far faster than 500 Hz,
+    /// paced by the log writer.
+    struct PlantRobot {
+        plant: faac_ur::rtde::plant::PaperPlant,
+        cycle: u64,
+    }
+
+    impl Robot for PlantRobot {
+        fn read_state(&mut self) -> Result<RobotState, faac_ur::robot::RobotError> {
+            use faac_ur::rtde::plant::VirtualPlant;
+            self.cycle += 1;
+            Ok(RobotState {
+                timestamp: self.cycle as f64 * 0.002,
+                tcp_pose: self.plant.pose(),
+                tcp_speed: self.plant.speed(),
+                tcp_force: self.plant.force(),
+                ft_raw_wrench: None,
+                robot_mode: faac_ur::robot::ROBOT_MODE_RUNNING,
+                safety_mode: faac_ur::robot::SAFETY_MODE_NORMAL,
+                safety_status_bits: 1,
+                runtime_state: faac_ur::robot::RUNTIME_PLAYING,
+                handshake: 1,
+            })
+        }
+        fn send_target(&mut self, pose: &Pose) -> Result<(), faac_ur::robot::RobotError> {
+            faac_ur::rtde::plant::VirtualPlant::step(&mut self.plant, pose, 0.002);
+            Ok(())
+        }
+        fn send_hold(&mut self) -> Result<(), faac_ur::robot::RobotError> {
+            Ok(())
+        }
+        fn stop(&mut self) -> Result<(), faac_ur::robot::RobotError> {
+            Ok(())
+        }
+        fn period(&self) -> f64 {
+            0.05
+        }
+    }
+
+    /// Peak resident set size of this process, bytes (`VmHWM`).
+    fn peak_rss() -> u64 {
+        let status = std::fs::read_to_string("/proc/self/status").unwrap();
+        let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap();
+        line.split_whitespace().nth(1).unwrap().parse::<u64>().unwrap() * 1024
+    }
+
+    /// `FAAC_LONG_RUN_HOURS` (default 10) of one contact phase at 500 Hz through the run's own
+    /// code (prepare, run_task, write_results, trace.csv on disk in the temp folder and read
+    /// back for the metrics) stays under 100 MB peak RSS. `.ci/steps/long_run_memory.sh` runs
+    /// it in release.
+    #[test]
+    #[ignore = "long: 18 M cycles; run by .ci/steps/long_run_memory.sh in release"]
+    fn long_run_stays_in_bounded_memory() {
+        let hours: f64 = std::env::var("FAAC_LONG_RUN_HOURS").map_or(10.0, |h| h.parse().unwrap());
+        let phases = EXAMPLE.find("[[phases]]").unwrap();
+        let text = format!(
+            "{}[[phases]]\nname = \"polish\"\nduration = {}\ncontact = true\nto = \"start\"\n",
+            &EXAMPLE[..phases],
+            hours * 3600.0
+        );
+        let c = RunConfig::parse(&text).unwrap();
+        let cfg = faac_control::variants::config(&c.controller).unwrap();
+        let dir = std::env::temp_dir().join(format!("faac-long-run-{}", std::process::id()));
+        let t0 = std::time::Instant::now();
+        let (task, log) = prepare(&c, 0.002, Some(&dir), false).unwrap();
+        let start = [0.55, -0.2, 0.2, 0.0, std::f64::consts::PI, 0.0];
+        let inner = faac_control::plant::InnerLoopParams::paper();
+        let plant = faac_ur::rtde::plant::PaperPlant::new(start, 0.002, inner, 0.199, 1e4);
+        let mut robot = PlantRobot { plant, cycle: 0 };
+        let run = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log);
+        let ran = t0.elapsed();
+        let summary = write_results(&c, &run, &dir).unwrap();
+        let trace_bytes = std::fs::metadata(dir.join("trace.csv")).unwrap().len();
+        let metrics = std::fs::read_to_string(dir.join("metrics.json")).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let peak = peak_rss();
+        eprintln!(
+            "{hours} h at 500 Hz: {} cycles in {ran:.1?} (+{:.1?} results), trace.csv {:.2} GB, peak RSS {:.1} MB\n{summary}",
+            run.sent,
+            t0.elapsed() - ran,
+            trace_bytes as f64 / 1e9,
+            peak as f64 / 1e6
+        );
+        assert!(run.outcome.is_ok(), "{:?}", run.outcome);
+        assert_eq!((run.sent, run.log.written), (task.cycles(), task.cycles()));
+        assert!(
+            metrics.contains("\"diverged\": false") && metrics.contains("\"first_contact\": 0."),
+            "{metrics}"
+        );
+        assert!(peak < 100_000_000, "peak RSS {peak} bytes");
     }
 }

@@ -1,7 +1,9 @@
 //! Force-tracking metrics of a simulated (or recorded) run.
 //!
-//! Definitions follow docs/runtime.md ("Metrics of the study") and the paper's Table 9; every function takes plain
-//! slices so that the study, `faac run` and the tests share one implementation.
+//! Definitions follow docs/runtime.md ("Metrics of the study") and the paper's Table 9. One
+//! implementation, [`segment_stream`], takes a re-iterable source, so that the study (slices,
+//! through [`segment`]), `faac run` (a `trace.csv` column streamed back from disk) and the
+//! tests share it.
 //!
 //! | metric | definition used here |
 //! |---|---|
@@ -11,7 +13,7 @@
 //! | max abs error | max abs(F − F_d) from the first contact to the segment's end |
 //! | contact losses | falling crossings of F below F_contact after the first contact (the paper's "jumping") |
 //! | time detached | total time with F < F_contact after the first contact |
-//! | diverged | a non-finite sample, or abs(F) above `diverge_force` |
+//! | diverged | a non-finite sample, abs(F) above `diverge_force`, or a non-finite `dt`, F_d, F_contact or steady fraction |
 
 use serde::Serialize;
 
@@ -60,22 +62,49 @@ pub struct SegmentMetrics {
     pub diverged: bool,
 }
 
-fn mean_std(xs: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
-    let (n, sum) = xs.clone().fold((0usize, 0.0), |(n, s), x| (n + 1, s + x));
-    if n == 0 {
-        return (f64::NAN, f64::NAN);
-    }
-    let mean = sum / n as f64;
-    let var = xs.map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64;
-    (mean, var.sqrt())
+/// Measures one segment: `force[i]` is the contact-force magnitude at time `i * dt` from the
+/// segment's start. The same as [`segment_stream`] over `force.iter().copied()`.
+pub fn segment(force: &[f64], dt: f64, spec: &SegmentSpec) -> SegmentMetrics {
+    segment_stream(force.iter().copied(), dt, spec)
 }
 
-/// Measures one segment: `force[i]` is the contact-force magnitude at time `i * dt` from the
-/// segment's start.
-pub fn segment(force: &[f64], dt: f64, spec: &SegmentSpec) -> SegmentMetrics {
-    let diverged = force.iter().any(|f| !f.is_finite() || f.abs() > spec.diverge_force);
-    let first = force.iter().position(|&f| f >= spec.f_contact);
-    let Some(first) = first else {
+/// What the first pass over a segment finds.
+struct FirstPass {
+    diverged: bool,
+    /// Index of the first contact.
+    first: Option<usize>,
+    /// Last index (from the first contact) outside the settling band.
+    last_out: Option<usize>,
+    max_force: f64,
+    min_force: f64,
+    max_abs_error: f64,
+    /// Samples from the first contact on, and their sum.
+    after_n: usize,
+    after_sum: f64,
+    /// Sum over the steady window.
+    steady_sum: f64,
+    losses: u32,
+    detached: usize,
+}
+
+/// The one implementation of the metrics, over a re-iterable source of known length (a slice's
+/// iterator, or a column of `trace.csv` read back from disk by `faac run`), in two passes and
+/// constant memory: the first finds the contact, the extremes, the counts and the sums; the
+/// second the sums of squares about the means. Each sum adds the samples in their order, as
+/// a fold over the slice would, so the numbers do not depend on the source.
+pub fn segment_stream<S>(force: S, dt: f64, spec: &SegmentSpec) -> SegmentMetrics
+where
+    S: IntoIterator<Item = f64> + Clone,
+    S::IntoIter: ExactSizeIterator,
+{
+    let it = force.clone().into_iter();
+    let n = it.len();
+    let steady_len = ((n as f64 * spec.steady_fraction).ceil() as usize).clamp(1, n.max(1));
+    let steady_start = n.saturating_sub(steady_len);
+    let p = first_pass(it, steady_start, spec);
+    let inputs_finite = [dt, spec.f_d, spec.f_contact, spec.steady_fraction].iter().all(|v| v.is_finite());
+    let diverged = p.diverged || !inputs_finite;
+    let Some(first) = p.first else {
         return SegmentMetrics {
             first_contact: None,
             overshoot_pct: 0.0,
@@ -91,47 +120,82 @@ pub fn segment(force: &[f64], dt: f64, spec: &SegmentSpec) -> SegmentMetrics {
             diverged,
         };
     };
-    let after = &force[first..];
-    let band = SETTLING_BAND * spec.f_d;
-    // The last index outside the band; settled from the sample after it.
-    let settling_time = match after.iter().rposition(|&f| (f - spec.f_d).abs() > band) {
+    // Settled from the sample after the last one outside the band.
+    let settling_time = match p.last_out {
         None => Some(0.0),
-        Some(last) if last + 1 < after.len() => Some((last + 1) as f64 * dt),
+        Some(last) if last + 1 < p.after_n => Some((last + 1) as f64 * dt),
         Some(_) => None,
     };
-    let max_force = after.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let min_force = after.iter().copied().fold(f64::INFINITY, f64::min);
-    let max_abs_error = after.iter().map(|f| (f - spec.f_d).abs()).fold(0.0, f64::max);
-    let (_, force_std) = mean_std(after.iter().copied());
-    let steady_len = ((force.len() as f64 * spec.steady_fraction).ceil() as usize).clamp(1, force.len());
-    let steady = &force[force.len() - steady_len..];
-    let (ss_mean, ss_std) = mean_std(steady.iter().copied());
-    let mut losses = 0;
-    let mut detached = 0usize;
-    for w in after.windows(2) {
-        if w[0] >= spec.f_contact && w[1] < spec.f_contact {
-            losses += 1;
+    let after_mean = p.after_sum / p.after_n as f64;
+    let ss_mean = p.steady_sum / steady_len as f64;
+    let (mut after_sq, mut steady_sq) = (0.0, 0.0);
+    for (i, f) in force.into_iter().enumerate() {
+        if i >= first {
+            after_sq += (f - after_mean) * (f - after_mean);
         }
-    }
-    for &f in after {
-        if f < spec.f_contact {
-            detached += 1;
+        if i >= steady_start {
+            steady_sq += (f - ss_mean) * (f - ss_mean);
         }
     }
     SegmentMetrics {
         first_contact: Some(first as f64 * dt),
-        overshoot_pct: ((max_force - spec.f_d) / spec.f_d * 100.0).max(0.0),
+        overshoot_pct: ((p.max_force - spec.f_d) / spec.f_d * 100.0).max(0.0),
         settling_time,
         ss_mean_error: ss_mean - spec.f_d,
-        ss_std,
-        max_abs_error,
-        min_force,
-        max_force,
-        force_std,
-        contact_losses: losses,
-        time_detached: detached as f64 * dt,
+        ss_std: (steady_sq / steady_len as f64).sqrt(),
+        max_abs_error: p.max_abs_error,
+        min_force: p.min_force,
+        max_force: p.max_force,
+        force_std: (after_sq / p.after_n as f64).sqrt(),
+        contact_losses: p.losses,
+        time_detached: p.detached as f64 * dt,
         diverged,
     }
+}
+
+fn first_pass(force: impl Iterator<Item = f64>, steady_start: usize, spec: &SegmentSpec) -> FirstPass {
+    let band = SETTLING_BAND * spec.f_d;
+    let mut p = FirstPass {
+        diverged: false,
+        first: None,
+        last_out: None,
+        max_force: f64::NEG_INFINITY,
+        min_force: f64::INFINITY,
+        max_abs_error: 0.0,
+        after_n: 0,
+        after_sum: 0.0,
+        steady_sum: 0.0,
+        losses: 0,
+        detached: 0,
+    };
+    let mut prev = f64::NAN;
+    for (i, f) in force.enumerate() {
+        p.diverged |= !f.is_finite() || f.abs() > spec.diverge_force;
+        if i >= steady_start {
+            p.steady_sum += f;
+        }
+        let first = match p.first {
+            Some(first) => first,
+            None if f >= spec.f_contact => *p.first.insert(i),
+            None => continue,
+        };
+        if (f - spec.f_d).abs() > band {
+            p.last_out = Some(i - first);
+        }
+        p.max_force = f64::max(p.max_force, f);
+        p.min_force = f64::min(p.min_force, f);
+        p.max_abs_error = f64::max(p.max_abs_error, (f - spec.f_d).abs());
+        p.after_n += 1;
+        p.after_sum += f;
+        if i > first && prev >= spec.f_contact && f < spec.f_contact {
+            p.losses += 1;
+        }
+        if f < spec.f_contact {
+            p.detached += 1;
+        }
+        prev = f;
+    }
+    p
 }
 
 #[cfg(test)]

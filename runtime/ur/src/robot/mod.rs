@@ -5,6 +5,7 @@
 //! controller. [`run_loop`] is the control loop the controller plugs into: a
 //! `FnMut(&RobotState) -> Option<Pose>` called once per cycle.
 
+pub mod log;
 pub mod rtde_robot;
 pub mod safety;
 pub mod script;

@@ -9,26 +9,24 @@
 //! allocate nothing (`runtime/ur/tests/rtde_no_alloc.rs` counts the loop thread's allocations
 //! against the virtual robot). The first cycle builds the controller and the segments.
 //!
-//! The log: every cycle sends one [`Record`] (a `Copy` struct) into a bounded crossbeam
-//! queue; a writer thread, which drains the queue every few milliseconds (so the loop never
-//! wakes it), appends it to a CSV file, keeps it for the end-of-run metrics and,
-//! every `status_every` records, refreshes one status line on the terminal. The queue holds
-//! [`LogConfig::capacity`] records (the whole run by default, allocated before the loop), so
-//! a full queue means the writer has stalled for the whole run. If it is full anyway the loop
-//! waits at most one control period, then ends the loop, which stops the robot as at the end
-//! of a run (the servo program's stop command, `stopj`), and reports [`TaskError::LogQueueFull`]: it never blocks indefinitely and never drops a
-//! record silently (the stalled writer is then given [`STALLED_WRITER_WAIT`] to finish, and
-//! abandoned with an empty log if it does not). At the end the records sent and written are
-//! counted and must match.
+//! The log: every cycle sends one [`Record`] (a `Copy` struct) into the bounded queue of a
+//! [`LogWriter`] (started, and everything allocated, before the robot is connected), which
+//! streams it to `trace.csv` and folds it into fixed-size accumulators ([`super::log`]). If
+//! the queue is full the loop waits at most one control period, then ends the loop, which stops
+//! the robot as at the end of a run (the servo program's stop command, `stopj`), and reports
+//! [`TaskError::LogQueueFull`]; a writer that fails (a full disk) ends the run the same way
+//! with the cause ([`TaskError::LogWrite`]). It never blocks indefinitely and never drops a
+//! record silently: after the loop the writer is given at most [`WRITER_WAIT`] to finish, and
+//! the records sent and written are counted and must match.
 
-use std::io::Write;
-use std::path::PathBuf;
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{bounded, Receiver, SendTimeoutError, Sender, TryRecvError, TrySendError};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+pub use super::log::stats::LogStats;
+pub use super::log::trace::{write_csv, TraceColumn, CSV_HEADER};
+pub use super::log::{LogConfig, LogSummary, LogWriter, QUEUE_SECONDS, WRITER_WAIT};
+use super::log::{LogQueue, PendingLog, WriterEnd};
 use super::{run_loop, LoopReport, Pose, Robot, RobotError, RobotState};
 use faac_control::config::ControllerConfig;
 use faac_control::controller::{Controller, StepInput, StepOutput};
@@ -188,71 +186,28 @@ pub struct Record {
     pub compute: f64,
 }
 
+impl Record {
+    /// Every measured, reference and commanded value and the controller's state are finite,
+    /// and the controller took the input as valid.
+    pub fn finite(&self) -> bool {
+        let o = &self.out;
+        self.out.valid
+            && [self.f_d, self.f, o.lambda_m3, o.lambda_d3, o.lambda_k3, o.r_md, o.lambda_s, o.tank]
+                .iter()
+                .chain(&self.f_ext)
+                .chain(&self.x)
+                .chain(&self.x_r)
+                .chain(o.x_c.iter())
+                .all(|v| v.is_finite())
+    }
+}
+
 impl std::ops::Deref for Record {
     type Target = StepOutput;
 
     fn deref(&self) -> &StepOutput {
         &self.out
     }
-}
-
-const CSV_HEADER: &str = "cycle,t,timestamp,phase,f_d,f,f_x,f_y,f_z,x,y,z,x_r,y_r,z_r,x_c,y_c,z_c,lambda_m3,lambda_d3,lambda_k3,r_md,lambda_s,tank,in_contact,missed,period_s,compute_s";
-
-fn write_csv(w: &mut impl Write, r: &Record) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.cycle,
-        r.t,
-        r.timestamp,
-        r.phase,
-        r.f_d,
-        r.f,
-        r.f_ext[0],
-        r.f_ext[1],
-        r.f_ext[2],
-        r.x[0],
-        r.x[1],
-        r.x[2],
-        r.x_r[0],
-        r.x_r[1],
-        r.x_r[2],
-        r.out.x_c[0],
-        r.out.x_c[1],
-        r.out.x_c[2],
-        r.out.lambda_m3,
-        r.out.lambda_d3,
-        r.out.lambda_k3,
-        r.out.r_md,
-        r.out.lambda_s,
-        r.out.tank,
-        u8::from(r.out.in_contact),
-        r.missed,
-        r.period,
-        r.compute
-    )
-}
-
-/// How the log is written.
-#[derive(Debug, Clone)]
-pub struct LogConfig {
-    /// CSV file to write; `None` keeps the records in memory only.
-    pub csv: Option<PathBuf>,
-    /// Queue capacity in records; `None` for the whole run.
-    pub capacity: Option<usize>,
-    /// Refresh the status line every this many records (0: no status line).
-    pub status_every: u64,
-    /// Phase names, for the status line.
-    pub phase_names: Vec<String>,
-}
-
-/// What the writer thread did.
-#[derive(Debug, Default)]
-pub struct LogSummary {
-    /// Records written (and kept).
-    pub written: u64,
-    /// The records, in cycle order.
-    pub records: Vec<Record>,
 }
 
 /// Errors of a task run.
@@ -273,11 +228,27 @@ pub enum TaskError {
         /// The cycle whose record could not be queued.
         cycle: u64,
     },
-    /// Writing the log failed.
-    #[error("cannot write the log: {0}")]
-    LogIo(#[from] std::io::Error),
+    /// Writing the log failed (a full disk, say); the robot was stopped.
+    #[error("cannot write the log after {written} records: {source}; robot stopped")]
+    LogWrite {
+        /// Records written before the failure.
+        written: u64,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The writer had not finished `wait` after the loop ended (blocked in a write); it was
+    /// abandoned.
+    #[error("log writer still busy {wait:?} after the loop ended, abandoned: {sent} records sent, {written} written, {} lost", sent - written)]
+    LogStalled {
+        /// Records queued.
+        sent: u64,
+        /// Records written by then.
+        written: u64,
+        /// How long the end of the run waited.
+        wait: Duration,
+    },
     /// Fewer records were written than sent.
-    #[error("log lost records: {sent} sent, {written} written")]
+    #[error("log lost records: {sent} sent, {written} written, {} lost", sent - written)]
     LogLost {
         /// Records queued.
         sent: u64,
@@ -286,62 +257,7 @@ pub enum TaskError {
     },
 }
 
-/// Drains the log queue every `poll` (records are never waited for one by one, so the control
-/// loop's `try_send` never has to wake this thread: no futex call in the loop, and one wake-up
-/// here per `poll` instead of one per cycle).
-fn writer(
-    rx: Receiver<Record>,
-    config: LogConfig,
-    capacity: usize,
-    poll: Duration,
-) -> std::io::Result<LogSummary> {
-    let mut out = match &config.csv {
-        Some(p) => {
-            let mut w = std::io::BufWriter::new(std::fs::File::create(p)?);
-            writeln!(w, "{CSV_HEADER}")?;
-            Some(w)
-        }
-        None => None,
-    };
-    let mut summary = LogSummary { written: 0, records: Vec::with_capacity(capacity) };
-    let mut err = std::io::stderr();
-    loop {
-        let r = match rx.try_recv() {
-            Ok(r) => r,
-            Err(TryRecvError::Empty) => {
-                std::thread::sleep(poll);
-                continue;
-            }
-            Err(TryRecvError::Disconnected) => break,
-        };
-        if let Some(w) = out.as_mut() {
-            write_csv(w, &r)?;
-        }
-        summary.records.push(r);
-        summary.written += 1;
-        if config.status_every > 0 && r.cycle % config.status_every == 0 {
-            let phase = config.phase_names.get(r.phase).map_or("?", String::as_str);
-            let _ = write!(
-                err,
-                "\r{phase:<10} F {:7.2} N  F_d {:6.2} N  λ_M3 {:6.3} kg  tank {:6.3} J  cycle {:7}  missed {:4} ",
-                r.f, r.f_d, r.out.lambda_m3, r.out.tank, r.cycle, r.missed
-            );
-            let _ = err.flush();
-        }
-    }
-    if config.status_every > 0 {
-        let _ = writeln!(err);
-    }
-    if let Some(mut w) = out {
-        w.flush()?;
-    }
-    Ok(summary)
-}
-
-/// How long [`run_task`] waits for a stalled log writer after stopping the robot.
-pub const STALLED_WRITER_WAIT: Duration = Duration::from_secs(1);
-
-/// The result of [`run_task`]: how the loop ended and the complete log.
+/// The result of [`run_task`]: how the loop ended and what the log did.
 #[derive(Debug)]
 pub struct TaskRun {
     /// The loop's report (cycles, last state).
@@ -360,17 +276,20 @@ pub fn rotation_matrix(rv: [f64; 3]) -> Matrix3<f64> {
 }
 
 /// Runs `task` with controller `cfg` on `robot` (normally a `SafeRobot`), one cycle per data
-/// package, then stops the robot. The log is always collected, also when the run stops early.
+/// package, then stops the robot; the log goes to `log` (started before connecting, so that
+/// nothing is allocated after the program is uploaded). Returns within [`WRITER_WAIT`] of the
+/// loop's end, with the log's summary, also when the run stops early.
 pub fn run_task<R: Robot>(
     robot: &mut R,
     cfg: &ControllerConfig,
     task: &Task,
     force: ForceSource,
-    log: LogConfig,
-) -> Result<TaskRun, TaskError> {
+    log: LogWriter,
+) -> TaskRun {
     let total = task.cycles();
     let period = robot.period();
-    let (tx, handle) = spawn_writer(log, total, period)?;
+    let wait = Duration::try_from_secs_f64(period).unwrap_or(Duration::from_millis(2));
+    let (queue, pending) = log.split(wait);
     let mut cycle = TaskLoop {
         cfg,
         task,
@@ -379,28 +298,11 @@ pub fn run_task<R: Robot>(
         f_d_norm: task.f_d.norm(),
         start: None,
         clock: Clock { period, missed: 0, last_ts: None, last_wall: None },
-        queue: LogQueue { tx, wait: Duration::from_secs_f64(period), sent: 0, error: None },
+        queue,
     };
     let result = run_loop(robot, total, |s| cycle.step(s));
-    let LogQueue { tx, sent, error, .. } = cycle.queue;
-    drop(tx);
-    collect(result, handle, sent, error)
-}
-
-/// The log writer's thread.
-type WriterHandle = JoinHandle<std::io::Result<LogSummary>>;
-
-/// Starts the log writer with a queue of [`LogConfig::capacity`] records (the whole run of
-/// `total` cycles by default).
-fn spawn_writer(log: LogConfig, total: u64, period: f64) -> std::io::Result<(Sender<Record>, WriterHandle)> {
-    let capacity = log.capacity.unwrap_or(usize::try_from(total).unwrap_or(usize::MAX)).max(1);
-    let (tx, rx): (Sender<Record>, Receiver<Record>) = bounded(capacity);
-    // The writer drains the queue at least four times while it could fill, and every 10 ms at most.
-    #[allow(clippy::cast_precision_loss, reason = "a queue capacity")]
-    let poll = Duration::from_secs_f64((capacity as f64 * period / 4.0).min(0.01));
-    let handle =
-        std::thread::Builder::new().name("faac-log".into()).spawn(move || writer(rx, log, capacity, poll))?;
-    Ok((tx, handle))
+    let (sent, error) = cycle.queue.close();
+    collect(result, pending, sent, error)
 }
 
 /// What the first state fixes: the controller (started at the robot's position), the
@@ -453,44 +355,6 @@ impl Clock {
         let period = self.last_wall.map_or(0.0, |w| now.duration_since(w).as_secs_f64());
         self.last_wall = Some(now);
         period
-    }
-}
-
-/// The loop's side of the log queue.
-struct LogQueue {
-    tx: Sender<Record>,
-    /// The longest wait for room in a full queue: one control period.
-    wait: Duration,
-    /// Records queued.
-    sent: u64,
-    /// Why the last record could not be queued.
-    error: Option<TaskError>,
-}
-
-impl LogQueue {
-    /// Queues `record`; `false` (and the reason kept) when the queue stayed full for
-    /// [`LogQueue::wait`] or the writer is gone.
-    fn push(&mut self, record: Record) -> bool {
-        let cycle = record.cycle;
-        let queued = match self.tx.try_send(record) {
-            Ok(()) => Ok(()),
-            Err(TrySendError::Full(r)) => match self.tx.send_timeout(r, self.wait) {
-                Ok(()) => Ok(()),
-                Err(SendTimeoutError::Timeout(_)) => Err(TaskError::LogQueueFull { cycle }),
-                Err(SendTimeoutError::Disconnected(_)) => Err(TaskError::LogWriterGone { cycle }),
-            },
-            Err(TrySendError::Disconnected(_)) => Err(TaskError::LogWriterGone { cycle }),
-        };
-        match queued {
-            Ok(()) => {
-                self.sent += 1;
-                true
-            }
-            Err(e) => {
-                self.error = Some(e);
-                false
-            }
-        }
     }
 }
 
@@ -547,59 +411,39 @@ impl TaskLoop<'_> {
     }
 }
 
-/// After the loop: waits for the writer (a bounded time when it has stalled), joins it and
-/// says how the run ended.
+/// After the loop: waits for the writer until [`WRITER_WAIT`] after the loop's end at most,
+/// and says how the run ended. The first cause wins: the robot's error, then the log queue's
+/// (with the writer's own error in place of "writer gone" when it had one), then the writer's,
+/// then a count of records written below the count sent.
 fn collect(
     result: Result<LoopReport, RobotError>,
-    handle: WriterHandle,
+    pending: PendingLog,
     sent: u64,
     log_error: Option<TaskError>,
-) -> Result<TaskRun, TaskError> {
-    if matches!(log_error, Some(TaskError::LogQueueFull { .. })) {
-        // The writer has stalled: the robot is already stopped; wait a bounded time for it,
-        // then give up on the log rather than hang.
-        let deadline = Instant::now() + STALLED_WRITER_WAIT;
-        while !handle.is_finished() && Instant::now() < deadline {
-            std::thread::sleep(Duration::from_millis(10));
-        }
-        if !handle.is_finished() {
-            let report = result.unwrap_or(LoopReport { cycles: sent, last_state: None });
-            return Ok(TaskRun {
-                report,
-                sent,
-                log: LogSummary::default(),
-                outcome: Err(log_error.unwrap_or(TaskError::LogQueueFull { cycle: sent })),
-            });
-        }
-    }
-    let log = handle.join().unwrap_or_else(|_| Err(std::io::Error::other("log writer panicked")))?;
+) -> TaskRun {
+    let (log, end) = pending.finish(Instant::now() + WRITER_WAIT);
+    let written = log.written;
     let (report, mut outcome) = match result {
         Ok(r) => (r, Ok(())),
         Err(e) => (LoopReport { cycles: sent, last_state: None }, Err(TaskError::Robot(e))),
     };
-    if let Some(e) = log_error {
-        outcome = Err(e);
+    let writer_error = match end {
+        WriterEnd::Done => None,
+        WriterEnd::Failed(source) => Some(TaskError::LogWrite { written, source }),
+        WriterEnd::Panicked => Some(TaskError::LogWriterGone { cycle: sent }),
+        WriterEnd::Stalled => Some(TaskError::LogStalled { sent, written, wait: WRITER_WAIT }),
+    };
+    if outcome.is_ok() {
+        outcome = match (log_error, writer_error) {
+            (Some(TaskError::LogWriterGone { .. }), Some(w)) => Err(w),
+            (Some(e), _) | (None, Some(e)) => Err(e),
+            (None, None) => Ok(()),
+        };
     }
-    if outcome.is_ok() && log.written != sent {
-        outcome = Err(TaskError::LogLost { sent, written: log.written });
+    if outcome.is_ok() && written != sent {
+        outcome = Err(TaskError::LogLost { sent, written });
     }
-    Ok(TaskRun { report, sent, log, outcome })
-}
-
-/// Percentile `p` (0..=100) of `xs` by nearest rank; NaN for an empty slice.
-pub fn percentile(xs: &mut [f64], p: f64) -> f64 {
-    if xs.is_empty() {
-        return f64::NAN;
-    }
-    xs.sort_by(f64::total_cmp);
-    #[allow(
-        clippy::cast_possible_truncation,
-        clippy::cast_sign_loss,
-        clippy::cast_precision_loss,
-        reason = "a rank inside the slice"
-    )]
-    let i = ((p * xs.len() as f64 / 100.0).ceil() as usize).clamp(1, xs.len()) - 1;
-    xs[i]
+    TaskRun { report, sent, log, outcome }
 }
 
 #[cfg(test)]
@@ -630,13 +474,172 @@ mod tests {
         assert_eq!(task.cycles(), 14);
         assert_eq!(task.boundaries(), vec![(0, 10), (10, 4)]);
     }
+}
+
+#[cfg(test)]
+mod log_tests {
+    use super::*;
+    use crate::robot::{ROBOT_MODE_RUNNING, RUNTIME_PLAYING, SAFETY_MODE_NORMAL};
+    use std::io::Write;
+
+    /// A robot with no dynamics that answers at once (far faster than 500 Hz): the force
+    /// along z is `fz(cycle)`. It reports a 50 ms period, so that the loop waits up to 50 ms
+    /// for room in a full queue, which paces it to the writer.
+    struct Mock {
+        cycle: u64,
+        fz: fn(u64) -> f64,
+        stops: u32,
+    }
+
+    impl Robot for Mock {
+        fn read_state(&mut self) -> Result<RobotState, RobotError> {
+            self.cycle += 1;
+            Ok(RobotState {
+                timestamp: self.cycle as f64 * 0.002,
+                tcp_pose: [0.5, 0.0, 0.2, 0.0, std::f64::consts::PI, 0.0],
+                tcp_speed: [0.0; 6],
+                tcp_force: [0.0, 0.0, (self.fz)(self.cycle - 1), 0.0, 0.0, 0.0],
+                ft_raw_wrench: None,
+                robot_mode: ROBOT_MODE_RUNNING,
+                safety_mode: SAFETY_MODE_NORMAL,
+                safety_status_bits: 1,
+                runtime_state: RUNTIME_PLAYING,
+                handshake: 1,
+            })
+        }
+        fn send_target(&mut self, _: &Pose) -> Result<(), RobotError> {
+            Ok(())
+        }
+        fn send_hold(&mut self) -> Result<(), RobotError> {
+            Ok(())
+        }
+        fn stop(&mut self) -> Result<(), RobotError> {
+            self.stops += 1;
+            Ok(())
+        }
+        fn period(&self) -> f64 {
+            0.05
+        }
+    }
+
+    fn force(k: u64) -> f64 {
+        (k as f64 * 0.37).sin() * 7.3 + 1.0 / 3.0
+    }
+
+    fn task(cycles: u64) -> Task {
+        Task {
+            phases: vec![Phase { name: "p".into(), cycles, contact: true, from: None, to: None }],
+            f_d: Vector3::new(0.0, 0.0, 5.0),
+            rotation: None,
+        }
+    }
+
+    fn log(csv: Option<Box<dyn Write + Send>>, capacity: Option<usize>) -> LogWriter {
+        LogWriter::start(LogConfig { csv, capacity, status_every: 0, phase_names: vec![] }, 0.002).unwrap()
+    }
+
+    fn run(cycles: u64, csv: Option<Box<dyn Write + Send>>, capacity: Option<usize>) -> (TaskRun, Mock) {
+        let cfg = faac_control::variants::config("faac").unwrap();
+        let mut robot = Mock { cycle: 0, fz: force, stops: 0 };
+        let run = run_task(&mut robot, &cfg, &task(cycles), ForceSource::TcpForce, log(csv, capacity));
+        (run, robot)
+    }
+
+    /// A sink that never returns from a write (a FIFO nobody reads, a hung network disk).
+    struct Blocks;
+    impl Write for Blocks {
+        fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+            std::thread::sleep(Duration::from_secs(3600));
+            Ok(0)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    /// A sink on a full disk.
+    struct Full;
+    impl Write for Full {
+        fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+            Err(std::io::Error::from_raw_os_error(28))
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
 
     #[test]
-    fn percentiles_by_nearest_rank() {
-        let mut v: Vec<f64> = (1..=1000).map(f64::from).collect();
-        assert_eq!(percentile(&mut v, 50.0), 500.0);
-        assert_eq!(percentile(&mut v, 99.9), 999.0);
-        assert_eq!(percentile(&mut v, 100.0), 1000.0);
-        assert!(percentile(&mut [], 50.0).is_nan());
+    fn the_queue_holds_a_few_seconds_whatever_the_run_length() {
+        assert_eq!(log(None, None).capacity(), 2000);
+        let (run, _) = run(3000, None, None);
+        assert!(run.outcome.is_ok(), "{:?}", run.outcome);
+        assert_eq!((run.sent, run.log.written, run.log.stats.records), (3000, 3000, 3000));
+        assert_eq!(run.log.stats.period.count(), 2999);
+        assert!(run.log.finished);
+    }
+
+    #[test]
+    fn trace_csv_reads_back_bit_for_bit() {
+        let path = std::env::temp_dir().join(format!("faac-trace-roundtrip-{}.csv", std::process::id()));
+        let file = std::fs::File::create(&path).unwrap();
+        let (run, _) = run(5000, Some(Box::new(file)), None);
+        assert!(run.outcome.is_ok(), "{:?}", run.outcome);
+        let f = TraceColumn::new(&path, "f", 1200..4100).unwrap();
+        let read: Vec<f64> = f.clone().into_iter().collect();
+        assert!(f.take_error().is_none());
+        let expected: Vec<f64> = (1200..4100).map(force).collect();
+        assert_eq!(read.len(), 2900);
+        assert!(read.iter().zip(&expected).all(|(a, b)| a.to_bits() == b.to_bits()));
+        // A range past the end reads NaN and says so.
+        let past = TraceColumn::new(&path, "cycle", 4990..5010).unwrap();
+        let tail: Vec<f64> = past.clone().into_iter().collect();
+        assert_eq!(tail[..10], (4990..5000).map(|k| k as f64).collect::<Vec<_>>()[..]);
+        assert!(tail[10..].iter().all(|v| v.is_nan()));
+        assert!(past.take_error().unwrap().to_string().contains("fewer rows"));
+        std::fs::remove_file(&path).unwrap();
+    }
+
+    #[test]
+    fn a_writer_blocked_at_the_end_does_not_hold_up_the_return() {
+        // 100 records fit in the queue and the line buffer: the loop ends normally and the
+        // writer blocks in its final write.
+        let t0 = Instant::now();
+        let (run, robot) = run(100, Some(Box::new(Blocks)), None);
+        let took = t0.elapsed();
+        assert!(took < WRITER_WAIT + Duration::from_millis(500), "run_task took {took:?}");
+        assert_eq!(run.sent, 100);
+        assert!(!run.log.finished);
+        assert_eq!(run.log.written, 0);
+        assert_eq!(run.log.stats.records, 100, "folded before the write");
+        let err = run.outcome.unwrap_err().to_string();
+        assert_eq!(
+            err,
+            "log writer still busy 1s after the loop ended, abandoned: 100 records sent, 0 written, 100 lost"
+        );
+        assert!(robot.stops >= 1);
+    }
+
+    #[test]
+    fn a_writer_blocked_mid_run_stops_the_run_within_the_bound() {
+        let t0 = Instant::now();
+        let (run, robot) = run(1_000_000, Some(Box::new(Blocks)), Some(16));
+        let took = t0.elapsed();
+        assert!(took < WRITER_WAIT + Duration::from_secs(1), "run_task took {took:?}");
+        assert!(run.sent < 1_000_000 && !run.log.finished);
+        let err = run.outcome.unwrap_err().to_string();
+        assert!(err.starts_with("log queue full for a whole control period"), "{err}");
+        assert!(robot.stops >= 1);
+    }
+
+    #[test]
+    fn a_full_disk_stops_the_run_and_names_the_cause() {
+        let (run, robot) = run(1_000_000, Some(Box::new(Full)), None);
+        assert!(run.sent < 1_000_000, "stopped early");
+        assert!(run.log.finished);
+        assert_eq!(run.log.written, 0);
+        let err = run.outcome.unwrap_err().to_string();
+        assert!(err.starts_with("cannot write the log after 0 records: No space left on device"), "{err}");
+        assert!(err.ends_with("robot stopped"), "{err}");
+        assert!(robot.stops >= 1);
     }
 }
