@@ -101,3 +101,26 @@ fn compiled_and_reference_engines_give_the_same_metrics() {
         assert_eq!(x.contact_losses, y.contact_losses, "{}", x.controller);
     }
 }
+
+/// A tank of 1e308 J passes the checks but overflows in the first step: every run of a
+/// variant with the tank is diverged (not NaN metrics with `diverged = false`), and the report
+/// says so instead of printing numbers.
+#[test]
+fn a_non_finite_simulation_is_diverged_in_the_metrics_and_the_report() {
+    let rules = SHIPPED_RULES
+        .replace("tank_max     = 10 J", "tank_max     = 1e308 J")
+        .replace("tank_init       = 5 J", "tank_init       = 1e308 J");
+    assert_ne!(rules, SHIPPED_RULES, "the tank values were replaced");
+    let program = Arc::new(compile_program("huge_tank.fz", &rules).expect("1e308 J is accepted"));
+    let out = temp_dir("huge-tank");
+    let o = run(&options(out.clone(), vec![SensingCase::Ideal], Engine::Reference(program))).unwrap();
+    let faac: Vec<_> = o.figs.iter().filter(|r| r.controller == "faac").collect();
+    assert!(!faac.is_empty());
+    assert!(faac.iter().all(|r| r.m.diverged), "every FAAC segment diverged");
+    assert!(o.figs.iter().filter(|r| r.controller == "aac1").all(|r| !r.m.diverged), "AAC has no tank");
+    assert!(o.polish.iter().find(|r| r.controller == "faac").is_some_and(|r| r.m.diverged));
+    let md = std::fs::read_to_string(&o.report_md).unwrap();
+    let faac_row = md.lines().find(|l| l.starts_with("| FAAC |")).expect("a FAAC row");
+    assert!(faac_row.contains("| diverged |") && faac_row.ends_with("| yes |"), "{faac_row}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -70,6 +70,19 @@ pub struct StepOutput {
     pub valid: bool,
 }
 
+impl StepOutput {
+    /// The step took its input (`valid`) and its command and state are finite: x_c, the
+    /// applied λ_M,3, λ_D,3, λ_K,3, r_MD, λ_s and the tank energy. (The diagnostics are not
+    /// part of it.)
+    pub fn finite(&self) -> bool {
+        self.valid
+            && self.x_c.iter().all(|v| v.is_finite())
+            && [self.lambda_m3, self.lambda_d3, self.lambda_k3, self.r_md, self.lambda_s, self.tank]
+                .iter()
+                .all(|v| v.is_finite())
+    }
+}
+
 /// Per-axis mass, damping and stiffness eigenvalues (index 2 is the contact axis).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Eigen {

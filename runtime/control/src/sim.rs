@@ -118,6 +118,17 @@ pub struct Trace {
     pub contact_losses: usize,
     /// The passivity audit.
     pub audit: Audit,
+    /// Per step: the true and measured force, the position, and the controller's command and
+    /// state ([`StepOutput::finite`]) were all finite. A step that is not marks the run
+    /// diverged, whatever its force reads (a NaN position gives no contact force).
+    pub finite: Vec<bool>,
+}
+
+impl Trace {
+    /// Every step of `range` was finite (see [`Trace::finite`]).
+    pub fn finite_over(&self, range: std::ops::Range<usize>) -> bool {
+        self.finite[range].iter().all(|&f| f)
+    }
 }
 
 /// Runs a scenario.
@@ -132,6 +143,7 @@ pub fn simulate(cfg: &ControllerConfig, sc: &Scenario) -> Trace {
         v.reserve_exact(sc.steps);
     }
     tr.out.reserve_exact(sc.steps);
+    tr.finite.reserve_exact(sc.steps);
     let n = sc.surface.normal;
     let mut x = sc.start;
     let mut x_prev = sc.start;
@@ -163,6 +175,8 @@ pub fn simulate(cfg: &ControllerConfig, sc: &Scenario) -> Trace {
         tr.x.push(x.dot(&n));
         tr.x_c.push(out.x_c.dot(&n));
         tr.out.push(out);
+        let state = f_true.iter().chain(f_meas.iter()).chain(x.iter()).all(|v| v.is_finite());
+        tr.finite.push(state && out.finite());
         x_prev = x;
         x = plant.step(out.x_c);
     }
@@ -202,6 +216,38 @@ mod tests {
             }
             assert!(tr.audit.passive(), "{:?}", tr.audit);
         }
+    }
+
+    /// A tank of 1e308 J (accepted by the checks) overflows to ∞ and the state to NaN: the
+    /// position goes NaN, the plane then reads no force, and only the finiteness record shows it.
+    #[test]
+    fn a_tank_of_1e308_j_marks_the_steps_non_finite() {
+        let v = crate::maps::faac::variant("faac").unwrap();
+        let values = |n: &str| match n {
+            "tank_max" | "tank_init" => Some(1e308),
+            n => lookup(v.values, n),
+        };
+        let c = ControllerConfig::new(
+            "huge_tank",
+            v.mafm.map(|_| crate::config::test_values::mafm_stub()),
+            v.dmrfm.map(|_| crate::config::test_values::dmrfm_stub()),
+            v.rqsfm.map(|_| crate::config::test_values::rqsfm_stub()),
+            Mechanisms { tank: v.tank, recovery: v.recovery, stiffness_adaptation: v.stiffness_adaptation },
+            &|n| lookup(v.fixed, n),
+            &values,
+        )
+        .expect("1e308 J passes the configuration checks");
+        let tr = simulate(&c, &Scenario::flat(2000, 1e4, 1e-3, vec![(0.0, 20.0)], SensingCase::Ideal, 0));
+        assert_eq!(tr.finite.len(), 2000);
+        assert!(!tr.finite_over(0..2000), "non-finite steps are recorded");
+        let first = tr.finite.iter().position(|f| !f).unwrap();
+        eprintln!("first non-finite step {first}: {:?}", tr.out[first]);
+        // The same scenario with the shipped tank stays finite throughout.
+        let ok = simulate(
+            &config("faac"),
+            &Scenario::flat(2000, 1e4, 1e-3, vec![(0.0, 20.0)], SensingCase::Ideal, 0),
+        );
+        assert!(ok.finite_over(0..2000));
     }
 
     #[test]

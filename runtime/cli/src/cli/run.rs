@@ -270,6 +270,7 @@ pub fn timing(stats: &LogStats) -> Timing {
 fn phase_metrics(
     config: &RunConfig,
     written: u64,
+    stats: &LogStats,
     out: &std::path::Path,
 ) -> anyhow::Result<Vec<(String, SegmentMetrics)>> {
     let cfg = faac_control::variants::config(&config.controller)?;
@@ -283,14 +284,15 @@ fn phase_metrics(
     };
     let trace = out.join(OUTPUTS[0]);
     let mut phases = Vec::new();
-    for ((start, len), p) in task.boundaries().into_iter().zip(&task.phases) {
+    for (i, ((start, len), p)) in task.boundaries().into_iter().zip(&task.phases).enumerate() {
         let rows = start..(start + len).min(written);
         if !p.contact || rows.is_empty() {
             continue;
         }
         let force = TraceColumn::new(&trace, "f", rows)
             .with_context(|| format!("cannot read {}", trace.display()))?;
-        let m = segment_stream(force.clone(), dt, &spec);
+        let finite = stats.non_finite_by_phase.get(i).is_none_or(|&n| n == 0);
+        let m = segment_stream(force.clone(), dt, &spec).with_state(finite);
         if let Some(e) = force.take_error() {
             return Err(e).with_context(|| format!("cannot read {} back", trace.display()));
         }
@@ -321,7 +323,7 @@ fn profile(config: &RunConfig, stats: &LogStats) -> Profile {
 /// lost; divergence) and the profile figure into `out`; returns a human summary.
 pub fn write_results(config: &RunConfig, run: &TaskRun, out: &std::path::Path) -> anyhow::Result<String> {
     let stats = &run.log.stats;
-    let phases = phase_metrics(config, run.log.written, out)?;
+    let phases = phase_metrics(config, run.log.written, stats, out)?;
     let t = timing(stats);
     let lost = run.sent.saturating_sub(run.log.written);
     let diverged = stats.non_finite > 0 || phases.iter().any(|(_, m)| m.diverged);
@@ -435,9 +437,10 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
-    /// The paper's plant in process, answering at once; it reports a 50 ms period so that the
-    /// loop waits (up to 50 ms) for room in a full log queue: it runs far faster than 500 Hz,
-    /// paced by the log writer.
+    /// The paper's plant in process, answering at once: the loop runs some 100 times faster
+    /// than 500 Hz, so the 4 s queue holds only tens of milliseconds of it. The robot reports
+    /// a 1 s period, so that the loop waits up to 1 s for room in a full queue (a page-cache
+    /// flush, another process on the cores) instead of stopping: it is paced by the writer.
     struct PlantRobot {
         plant: faac_ur::rtde::plant::PaperPlant,
         cycle: u64,
@@ -471,7 +474,7 @@ mod tests {
             Ok(())
         }
         fn period(&self) -> f64 {
-            0.05
+            1.0
         }
     }
 

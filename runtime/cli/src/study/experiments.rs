@@ -189,7 +189,8 @@ fn fig_segments(bench: &Bench, run: &FigRun, tr: &Trace) -> [FigRow; 2] {
         k_e: run.k_e,
         segment: seg,
         f_d,
-        m: segment(&tr.f_true[range], bench.ts, &spec(setup, f_d, bench.f_contact)),
+        m: segment(&tr.f_true[range.clone()], bench.ts, &spec(setup, f_d, bench.f_contact))
+            .with_state(tr.finite_over(range)),
     })
 }
 
@@ -215,11 +216,11 @@ pub(super) fn polishing(bench: &Bench) -> Polishing {
         .zip(&traces)
         .map(|(c, tr)| PolishRow {
             controller: (*c).to_string(),
-            m: segment(
-                &tr.f_true[window.min(tr.f_true.len())..],
-                ts,
-                &spec(setup, setup.polish_force, f_contact),
-            ),
+            m: {
+                let range = window.min(tr.f_true.len())..tr.f_true.len();
+                segment(&tr.f_true[range.clone()], ts, &spec(setup, setup.polish_force, f_contact))
+                    .with_state(tr.finite_over(range))
+            },
         })
         .collect();
     let first_contacts =
@@ -251,7 +252,8 @@ pub(super) fn ablation_sweep(bench: &Bench, opts: &Options) -> Sweep {
                 case: case_letter(case),
                 k_e: k,
                 seed,
-                m: segment(&tr.f_true, bench.ts, &spec(setup, setup.sweep_force, bench.f_contact)),
+                m: segment(&tr.f_true, bench.ts, &spec(setup, setup.sweep_force, bench.f_contact))
+                    .with_state(tr.finite_over(0..tr.f_true.len())),
             }
         })
         .collect();

@@ -13,7 +13,7 @@
 //! | max abs error | max abs(F − F_d) from the first contact to the segment's end |
 //! | contact losses | falling crossings of F below F_contact after the first contact (the paper's "jumping") |
 //! | time detached | total time with F < F_contact after the first contact |
-//! | diverged | a non-finite sample, abs(F) above `diverge_force`, or a non-finite `dt`, F_d, F_contact or steady fraction |
+//! | diverged | a non-finite sample, abs(F) above `diverge_force`, a non-finite `dt`, F_d, F_contact or steady fraction, or (`with_state`) a non-finite state or command of the run over the segment |
 
 use serde::Serialize;
 
@@ -60,6 +60,17 @@ pub struct SegmentMetrics {
     pub time_detached: f64,
     /// Non-finite sample or force beyond the divergence bound.
     pub diverged: bool,
+}
+
+impl SegmentMetrics {
+    /// Marks the segment diverged unless the run's state and command were `finite` over it
+    /// (a simulation whose position went NaN reads no contact force: the force alone would
+    /// not show it). The study and `faac run` both pass their non-finite check through here.
+    #[must_use]
+    pub fn with_state(mut self, finite: bool) -> Self {
+        self.diverged |= !finite;
+        self
+    }
 }
 
 /// Measures one segment: `force[i]` is the contact-force magnitude at time `i * dt` from the

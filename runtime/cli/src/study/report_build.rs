@@ -56,6 +56,15 @@ fn num(v: f64, d: usize) -> String {
     }
 }
 
+/// A metric's cell, or "diverged" for a diverged segment (its numbers, NaN or not, mean nothing).
+fn measured(m: &SegmentMetrics, cell: String) -> String {
+    if m.diverged {
+        "diverged".to_string()
+    } else {
+        cell
+    }
+}
+
 fn intro(r: &mut Report, opts: &Options) {
     r.heading(1, "FAAC comparative study — simulation");
     r.para(format!(
@@ -143,11 +152,11 @@ fn sensing_case(r: &mut Report, case: SensingCase, setup: &Setup, figs: &[FigRow
                 controller_label(&f.controller).to_string(),
                 format!("{:.0e}", f.k_e),
                 format!("{} → {} N", if f.segment == 1 { 0.0 } else { setup.fig_forces.0 }, f.f_d),
-                num(f.m.overshoot_pct, 1),
-                opt(f.m.settling_time),
-                num(f.m.ss_mean_error, 3),
-                num(f.m.ss_std, 3),
-                num(f.m.max_abs_error, 2),
+                measured(&f.m, num(f.m.overshoot_pct, 1)),
+                measured(&f.m, opt(f.m.settling_time)),
+                measured(&f.m, num(f.m.ss_mean_error, 3)),
+                measured(&f.m, num(f.m.ss_std, 3)),
+                measured(&f.m, num(f.m.max_abs_error, 2)),
                 f.m.contact_losses.to_string(),
                 if f.m.diverged { "yes".into() } else { "no".into() },
             ]
@@ -225,7 +234,12 @@ fn table9_rows(polish: &[PolishRow]) -> Vec<Vec<String>> {
         rows.push(row(name, "paper, hardware", PAPER_TABLE9[i].iter().map(|v| num(*v, *d)).collect()));
         let ours = POLISH_CONTROLLERS
             .iter()
-            .map(|c| polish.iter().find(|p| p.controller == *c).map_or("—".into(), |p| ours(&p.m)))
+            .map(|c| {
+                polish
+                    .iter()
+                    .find(|p| p.controller == *c)
+                    .map_or("—".into(), |p| measured(&p.m, ours(&p.m)))
+            })
             .collect();
         rows.push(row(name, "this project, simulation", ours));
     }

@@ -187,17 +187,15 @@ pub struct Record {
 }
 
 impl Record {
-    /// Every measured, reference and commanded value and the controller's state are finite,
-    /// and the controller took the input as valid.
+    /// Every measured and reference value is finite, and so are the controller's command and
+    /// state ([`StepOutput::finite`]).
     pub fn finite(&self) -> bool {
-        let o = &self.out;
-        self.out.valid
-            && [self.f_d, self.f, o.lambda_m3, o.lambda_d3, o.lambda_k3, o.r_md, o.lambda_s, o.tank]
+        self.out.finite()
+            && [self.f_d, self.f]
                 .iter()
                 .chain(&self.f_ext)
                 .chain(&self.x)
                 .chain(&self.x_r)
-                .chain(o.x_c.iter())
                 .all(|v| v.is_finite())
     }
 }

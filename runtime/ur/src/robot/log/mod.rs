@@ -69,7 +69,7 @@ impl std::fmt::Debug for LogConfig {
 }
 
 /// What the writer thread and the loop share.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct Shared {
     /// Records whose line the sink accepted (or, with no CSV, that were folded).
     written: AtomicU64,
@@ -110,7 +110,10 @@ impl LogWriter {
         // The writer drains the queue at least four times while it could fill, and every 10 ms at most.
         #[allow(clippy::cast_precision_loss, reason = "a queue capacity")]
         let poll = Duration::from_secs_f64((capacity as f64 * period / 4.0).min(0.01));
-        let shared = Arc::new(Shared::default());
+        let shared = Arc::new(Shared {
+            written: AtomicU64::new(0),
+            stats: Mutex::new(LogStats::new(config.phase_names.len())),
+        });
         let theirs = Arc::clone(&shared);
         let handle = std::thread::Builder::new()
             .name("faac-log".into())

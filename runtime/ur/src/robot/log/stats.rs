@@ -284,22 +284,25 @@ pub struct LogStats {
     pub missed: u64,
     /// Records with the controller in contact.
     pub in_contact: u64,
-    /// Records whose controller output was not finite (input or command), or marked invalid.
+    /// Records not [`Record::finite`], in all.
     pub non_finite: u64,
+    /// Records not [`Record::finite`], per phase (one counter per phase, sized at the start).
+    pub non_finite_by_phase: Vec<u64>,
     /// Min/max envelope of [`PROFILE_CHANNELS`] against the run time `t`.
     pub profile: Envelope<7>,
 }
 
 impl Default for LogStats {
     fn default() -> Self {
-        Self::new()
+        Self::new(0)
     }
 }
 
 impl LogStats {
-    /// Empty accumulators.
-    pub fn new() -> Self {
+    /// Empty accumulators for a task of `phases` phases.
+    pub fn new(phases: usize) -> Self {
         Self {
+            non_finite_by_phase: vec![0; phases],
             records: 0,
             period: Histogram::new(),
             compute: Histogram::new(),
@@ -319,7 +322,12 @@ impl LogStats {
         self.compute.record(r.compute);
         self.missed = r.missed;
         self.in_contact += u64::from(r.out.in_contact);
-        self.non_finite += u64::from(!r.finite());
+        if !r.finite() {
+            self.non_finite += 1;
+            if let Some(n) = self.non_finite_by_phase.get_mut(r.phase) {
+                *n += 1;
+            }
+        }
         self.profile.push(r.t, &profile_values(r));
     }
 }
