@@ -25,7 +25,7 @@ use std::time::{Duration, Instant};
 
 use faac_ur::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
 use faac_ur::robot::safety::{rotation_angle, Limits, SafeRobot};
-use faac_ur::robot::task::{run_task, ForceSource, LogConfig, Phase, Task};
+use faac_ur::robot::task::{run_task, ForceSource, LogConfig, LogWriter, Phase, Task};
 use faac_ur::robot::{run_loop, Pose, Robot, RobotError, RobotState, RUNTIME_PLAYING};
 use faac_ur::rtde::plant::TrackingContactPlant;
 use faac_ur::rtde::server::{Fault, FaultKind, Model, ServerConfig, VirtualRobot, HOME_POSE};
@@ -250,7 +250,8 @@ fn run_case(c: &Case) -> (Vec<Event>, Pose, Option<faac_ur::robot::safety::StopR
                 status_every: 0,
                 phase_names: vec!["press".into()],
             };
-            run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, log_config).expect("task");
+            let writer = LogWriter::start(log_config, period).expect("log writer");
+            let _ = run_task(&mut robot, &cfg, &task, ForceSource::TcpForce, writer);
         }
         Law::Adversarial { seed, at } => {
             let _ = run_loop(&mut robot, c.cycles, adversarial(seed, at, &c.limits));

@@ -8,6 +8,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use faac_cli::run_config::RunConfig;
+use faac_ur::robot::task::TraceColumn;
 use faac_ur::rtde::netft_server::{NetFtServerConfig, SensorFault, VirtualNetFt};
 use faac_ur::rtde::plant::TrackingContactPlant;
 use faac_ur::rtde::server::{runtime_state, Listen, Model, ServerConfig, VirtualRobot, HOME_POSE};
@@ -152,7 +153,11 @@ fn a_sensor_fault_mid_run_is_a_safety_stop_naming_the_sensor() {
     assert_eq!(run.log.written, run.sent);
     assert_eq!(vr.runtime_state(), runtime_state::STOPPED);
     // Before the fault the controller saw the zeroed sensor: no contact, so about 0 N.
-    assert!(run.log.records.iter().all(|r| r.f_ext.iter().all(|f| f.abs() < 0.1)), "bias not removed");
+    for axis in ["f_x", "f_y", "f_z"] {
+        let column = TraceColumn::new(out.join("trace.csv"), axis, 0..run.log.written).unwrap();
+        assert!(column.clone().into_iter().all(|f| f.abs() < 0.1), "bias not removed from {axis}");
+        assert!(column.take_error().is_none());
+    }
     let bias: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("force_bias.json")).unwrap()).unwrap();
     for (i, want) in BIAS.iter().enumerate() {

@@ -417,7 +417,11 @@ impl<R: Robot> SafeRobot<R> {
             if force > l.max_force {
                 return Some((
                     Limit::Force,
-                    format!("force {force:.1} N exceeds the limit {} N ({name} {})", l.max_force, fmt3(&w[..3])),
+                    format!(
+                        "force {force:.1} N exceeds the limit {} N ({name} {})",
+                        l.max_force,
+                        fmt3(&w[..3])
+                    ),
                 ));
             }
         }
