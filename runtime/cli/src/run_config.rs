@@ -813,7 +813,7 @@ mod tests {
         let ramp = EXAMPLE.replace("ramp_cycles = 5", "ramp_cycles = 4294967295");
         assert_eq!(
             RunConfig::parse(&ramp).unwrap_err().to_string(),
-            format!("{}: limits: ramp_cycles = 4294967295 must be in 0..=50", at(&ramp, "4294967295"))
+            format!("{}: limits: ramp_cycles = 4294967295 must be in 0..=25", at(&ramp, "4294967295"))
         );
     }
 }

@@ -124,7 +124,7 @@ fn limits() -> impl Strategy<Value = Limits> {
         1e-3f64..0.05,
         20.0f64..500.0,
         1u32..=10,
-        0u32..=50,
+        0u32..=25,
     )
         .prop_map(|(below, above, speed, step, turn, force, frozen, ramp)| Limits {
             workspace_min: [HOME_POSE[0] - below[0], HOME_POSE[1] - below[1], HOME_POSE[2] - below[2]],

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 /// The longest [`RtdeRobot::stop`] waits for the program to confirm the stop, wall time. The
 /// program runs `stopj` on the command whether or not the confirmation arrives, and its watchdog
 /// stops it if the link is gone.
-pub const STOP_WAIT: Duration = Duration::from_millis(300);
+pub const STOP_WAIT: Duration = Duration::from_millis(250);
 
 use super::script::{self, ServoParams};
 use super::{command, Pose, Registers, Robot, RobotError, RobotState, RUNTIME_PLAYING};

@@ -110,9 +110,9 @@ pub mod ranges {
     pub const MAX_FORCE: f64 = 1000.0;
     /// `frozen_cycles` in 1..=`MAX_FROZEN_CYCLES`.
     pub const MAX_FROZEN_CYCLES: u32 = 50;
-    /// `ramp_cycles` in 0..=`MAX_RAMP_CYCLES`: at most 0.1 s at 500 Hz, 0.4 s at 125 Hz, so
+    /// `ramp_cycles` in 0..=`MAX_RAMP_CYCLES`: at most 50 ms at 500 Hz, 0.2 s at 125 Hz, so
     /// that a stop always ends within a second ([`super::STOP_RAMP_BUDGET`]).
-    pub const MAX_RAMP_CYCLES: u32 = 50;
+    pub const MAX_RAMP_CYCLES: u32 = 25;
 }
 
 /// Limits that cannot be enforced.
@@ -171,7 +171,7 @@ impl Limits {
     /// Checks that the limits can be enforced and are in their ranges ([`ranges`]): a
     /// workspace box with finite sides within reach, min below max on every axis; speed, step,
     /// rotation step and force limits in (0, max]; `frozen_cycles` in 1..=50 and
-    /// `ramp_cycles` in 0..=50.
+    /// `ramp_cycles` in 0..=25.
     pub fn validate(&self) -> Result<(), LimitsError> {
         for axis in 0..3 {
             let (min, max) = (self.workspace_min[axis], self.workspace_max[axis]);
@@ -298,7 +298,7 @@ pub fn rotation_angle(a: &Pose, b: &Pose) -> f64 {
 /// The longest the stop ramp may take, wall time: with the robot's stop handshake
 /// (`RtdeRobot::stop`, at most `STOP_WAIT`) and the log writer's bounded wait, a stop ends
 /// well within a second.
-pub const STOP_RAMP_BUDGET: Duration = Duration::from_millis(300);
+pub const STOP_RAMP_BUDGET: Duration = Duration::from_millis(250);
 
 fn norm3(v: &[f64]) -> f64 {
     v.iter().take(3).map(|x| x * x).sum::<f64>().sqrt()
@@ -721,8 +721,8 @@ mod tests {
         let ok = Limits::default();
         assert_eq!(ok.validate(), Ok(()));
         let cases = [
-            (Limits { ramp_cycles: u32::MAX, ..ok.clone() }, "ramp_cycles = 4294967295 must be in 0..=50"),
-            (Limits { ramp_cycles: 51, ..ok.clone() }, "ramp_cycles = 51 must be in 0..=50"),
+            (Limits { ramp_cycles: u32::MAX, ..ok.clone() }, "ramp_cycles = 4294967295 must be in 0..=25"),
+            (Limits { ramp_cycles: 26, ..ok.clone() }, "ramp_cycles = 26 must be in 0..=25"),
             (Limits { frozen_cycles: 0, ..ok.clone() }, "frozen_cycles = 0 must be in 1..=50"),
             (Limits { max_step: 0.5, ..ok.clone() }, "max_step = 0.5 must be a number in (0, 0.01] m"),
             (

@@ -36,7 +36,7 @@ pub use stats::LogStats;
 pub const QUEUE_SECONDS: f64 = 4.0;
 
 /// How long the end of a run waits for the writer to drain the queue and flush, at most.
-pub const WRITER_WAIT: Duration = Duration::from_secs(1);
+pub const WRITER_WAIT: Duration = Duration::from_millis(250);
 
 /// The line buffer goes to the sink when it holds this many bytes.
 const FLUSH_BYTES: usize = 64 * 1024;
