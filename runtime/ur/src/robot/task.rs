@@ -623,7 +623,7 @@ mod log_tests {
         let err = run.outcome.unwrap_err().to_string();
         assert_eq!(
             err,
-            "log writer still busy 1s after the loop ended, abandoned: 100 records sent, 0 written, 100 lost"
+            "log writer still busy 250ms after the loop ended, abandoned: 100 records sent, 0 written, 100 lost"
         );
         assert!(robot.stops >= 1);
     }
