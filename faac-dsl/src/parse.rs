@@ -19,9 +19,18 @@ const MAX_NESTING: usize = 32;
 /// Parses a whole file.
 pub fn parse(source: &str) -> Result<File, Box<Diagnostic>> {
     check_nesting(source)?;
-    // Collect the tokens tried at the furthest position, for "expected ..." messages.
-    pest::set_error_detail(true);
-    let mut pairs = FzParser::parse(Rule::file, source).map_err(|e| syntax_error(source, e))?;
+    // A file that parses is parsed once, without the bookkeeping of error detail (pest's default);
+    // one that does not is parsed again collecting the tokens tried at the furthest position, for
+    // the "expected ..." message. The flag is global and pest reads it when a parse starts, so it
+    // is only ever switched on: a parse in another thread never loses its detail.
+    let mut pairs = match FzParser::parse(Rule::file, source) {
+        Ok(pairs) => pairs,
+        Err(_) => {
+            pest::set_error_detail(true);
+            let err = FzParser::parse(Rule::file, source).err().ok_or_else(|| internal(0..0))?;
+            return Err(syntax_error(source, err));
+        }
+    };
     let file = pairs.next().ok_or_else(|| internal(0..0))?;
     let mut items = Vec::new();
     for pair in file.into_inner() {

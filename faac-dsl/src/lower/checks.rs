@@ -57,12 +57,9 @@ impl Lowerer {
     /// The terms outside their universe that are not allowed to be.
     fn terms_outside(&self, extended: &[VarId]) -> Vec<CheckError> {
         let mut found = Vec::new();
-        for v in &self.vars {
+        for (i, v) in self.vars.iter().enumerate() {
             for (t, span) in &v.outside_terms {
-                let allowed = v.var.role == Role::Input
-                    && extended.contains(
-                        &self.vars.iter().position(|x| x.var.name == v.var.name).unwrap_or(usize::MAX),
-                    );
+                let allowed = v.var.role == Role::Input && extended.contains(&i);
                 if !allowed {
                     found.push(CheckError::TermOutsideUniverse {
                         term: self.scale.get(*t).cloned().unwrap_or_default(),

@@ -79,8 +79,7 @@ impl Lowerer {
     ) -> Option<usize> {
         match found {
             None => {
-                let known: Vec<String> = (0..count).filter_map(&name_of).collect();
-                self.unknown(kind.base_kind(), base, known);
+                self.unknown(kind.base_kind(), base, (0..count).filter_map(&name_of));
                 None
             }
             Some(j) if state.get(j) == Some(&Visit::Active) => {

@@ -307,8 +307,19 @@ fn near_names(kind: &str, candidates: &[String]) -> String {
     if candidates.is_empty() {
         format!("no {kind} is declared")
     } else {
-        format!("declared {kind}s: {}", candidates.join(", "))
+        format!("declared {kind}s: {}", listed(candidates, ", "))
     }
+}
+
+/// The known names of a hint joined by `sep`: at most [`super::MAX_LISTED`], then `…` if there
+/// are more.
+fn listed(known: &[String], sep: &str) -> String {
+    let mut out = known.get(..super::MAX_LISTED).unwrap_or(known).join(sep);
+    if known.len() > super::MAX_LISTED {
+        out.push_str(sep);
+        out.push('…');
+    }
+    out
 }
 
 /// An error with its hint.
@@ -495,7 +506,7 @@ fn unknown(what: NameKind, name: &str, span: Span, known: &[String]) -> Diagnost
             "unknown-term",
             format!("unknown term `{name}`"),
             "not a term of the scale",
-            format!("terms are those of the scale: {}", known.join(" ")),
+            format!("terms are those of the scale: {}", listed(known, " ")),
         ),
         NameKind::Variable(role) => {
             let role = role_noun(role);
@@ -522,7 +533,7 @@ fn unknown(what: NameKind, name: &str, span: Span, known: &[String]) -> Diagnost
             "unknown-parameter",
             format!("unknown parameter `{name}`"),
             "not in the schema",
-            format!("parameters are: {}", known.join(", ")),
+            format!("parameters are: {}", listed(known, ", ")),
         ),
         NameKind::Policy => {
             let written: Vec<String> = known.iter().map(|k| format!("`outside {k}`")).collect();
@@ -533,7 +544,7 @@ fn unknown(what: NameKind, name: &str, span: Span, known: &[String]) -> Diagnost
             "not-fixable",
             format!("`{name}` cannot be fixed"),
             "not fixable",
-            format!("fixable values: {}", known.join(", ")),
+            format!("fixable values: {}", listed(known, ", ")),
         ),
     };
     error(code, message, span, label, hint)

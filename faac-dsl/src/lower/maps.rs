@@ -1,7 +1,5 @@
 //! Maps: signatures, settings and rule overrides; derived maps copy their base.
 
-use std::collections::HashMap;
-
 use super::derive::Visit;
 use super::error::{Declared, Derived, Duplicated, MapError};
 use super::{Lowerer, MapInfo};
@@ -12,25 +10,9 @@ impl Lowerer {
     /// Lowers every map: names first (a name declared twice keeps the first), so that a derived
     /// map may name a base declared later, then each map after its base.
     pub(super) fn maps(&mut self, file: &ast::File) {
-        let decls: Vec<&ast::MapDecl> = file
-            .items
-            .iter()
-            .filter_map(|i| match i {
-                ast::Item::Map(m) => Some(m),
-                _ => None,
-            })
-            .collect();
-        let mut index: HashMap<String, usize> = HashMap::new();
-        let mut kept: Vec<&ast::MapDecl> = Vec::new();
-        for m in decls {
-            if let Some(&j) = index.get(&m.name.name) {
-                let what = Duplicated::Declaration { kind: Declared::Map, name: m.name.name.clone() };
-                self.duplicate(what, &kept[j].name.span, &m.name.span);
-                continue;
-            }
-            index.insert(m.name.name.clone(), kept.len());
-            kept.push(m);
-        }
+        let decls = file.items.iter().filter_map(|i| if let ast::Item::Map(m) = i { Some(m) } else { None });
+        let (kept, index) = self.declarations(Declared::Map, decls, |m| &m.name);
+        self.map_index = index;
         self.maps = kept
             .iter()
             .map(|m| MapInfo {
@@ -42,7 +24,7 @@ impl Lowerer {
             .collect();
         let mut state = vec![Visit::Todo; kept.len()];
         for i in 0..kept.len() {
-            self.resolve_map(i, &kept, &index, &mut state, &mut Vec::new());
+            self.resolve_map(i, &kept, &mut state, &mut Vec::new());
         }
     }
 
@@ -51,7 +33,6 @@ impl Lowerer {
         &mut self,
         i: usize,
         decls: &[&ast::MapDecl],
-        index: &HashMap<String, usize>,
         state: &mut [Visit],
         stack: &mut Vec<usize>,
     ) -> bool {
@@ -60,11 +41,9 @@ impl Lowerer {
             MapHead::Sig { inputs, output } => this.base_map(i, decl, inputs, output),
             MapHead::Base(base) => {
                 let name_of = |k: usize| decls.get(k).map(|m| m.name.name.clone());
-                let found = index.get(&base.name).copied();
+                let found = this.map_index.get(&base.name);
                 match this.find_base(Derived::Map, base, found, state, stack, decls.len(), name_of) {
-                    Some(j) => {
-                        this.resolve_map(j, decls, index, state, stack) && this.derived_map(i, j, decl)
-                    }
+                    Some(j) => this.resolve_map(j, decls, state, stack) && this.derived_map(i, j, decl),
                     None => false,
                 }
             }

@@ -51,6 +51,9 @@ pub use variables::uniform_partition;
 /// reported, which also bounds the recursion of their resolution.
 pub const MAX_DERIVATION_DEPTH: usize = 64;
 
+/// Most known names a hint lists (every schema parameter fits).
+pub const MAX_LISTED: usize = 32;
+
 /// Largest sample count accepted for `centroid samples N` / `centroid midpoint N`.
 pub const MAX_SAMPLES: f64 = 1_000_000.0;
 
@@ -86,6 +89,11 @@ fn dedupe(diags: Vec<Diagnostic>) -> Vec<Diagnostic> {
     diags.into_iter().filter(|d| seen.insert((d.code, d.span.clone(), d.message.clone()))).collect()
 }
 
+/// The first [`MAX_LISTED`] + 1 of `names`: what a hint about an unknown name can list.
+fn listing(names: impl IntoIterator<Item = String>) -> Vec<String> {
+    names.into_iter().take(MAX_LISTED + 1).collect()
+}
+
 /// A variable with what lowering knows about it.
 struct VarInfo {
     var: ir::Variable,
@@ -116,7 +124,6 @@ struct BlockInfo {
     block: ir::ParamBlock,
     /// Entry spans, parallel to `block.entries`.
     spans: Vec<Span>,
-    name_span: Span,
     /// Names of entries that failed their checks (already reported).
     failed: Vec<String>,
 }
@@ -151,6 +158,10 @@ struct Lowerer {
     maps: Vec<MapInfo>,
     blocks: Vec<BlockInfo>,
     variants: Vec<VariantInfo>,
+    /// The variables, maps and parameter blocks by name.
+    var_index: names::NameIndex,
+    map_index: names::NameIndex,
+    block_index: names::NameIndex,
 }
 
 impl Lowerer {
@@ -164,8 +175,11 @@ impl Lowerer {
         self.report(LowerError::Duplicate { what, first: first.clone(), second: second.clone() });
     }
 
-    /// Records a name that matches none of the `known` names of its kind.
-    fn unknown(&mut self, what: NameKind, id: &Ident, known: Vec<String>) {
+    /// Records a name that matches none of the `known` names of its kind; at most
+    /// [`MAX_LISTED`] + 1 of them are taken (a hint lists [`MAX_LISTED`] and `…`), so that an
+    /// unknown name costs the same in a file with 10 declarations as in one with 100 000.
+    fn unknown(&mut self, what: NameKind, id: &Ident, known: impl IntoIterator<Item = String>) {
+        let known = listing(known);
         self.report(LowerError::Unknown { what, name: id.name.clone(), span: id.span.clone(), known });
     }
 

@@ -1,9 +1,56 @@
-//! Names: the linguistic scale, terms of the scale, variables looked up by role.
+//! Names: the linguistic scale, terms of the scale, variables looked up by role, and the
+//! index of the declarations of each kind by name.
+//!
+//! Every lookup of a declaration by name goes through a [`NameIndex`] (a hash map), never a scan
+//! of the declarations, so that lowering stays linear in the size of the file.
 
-use super::error::{Duplicated, LowerError, NameKind};
+use std::collections::hash_map::Entry;
+use std::collections::HashMap;
+
+use super::error::{Declared, Duplicated, LowerError, NameKind};
 use super::Lowerer;
 use crate::ast::{self, Ident};
 use crate::ir::{Role, TermId, VarId};
+
+/// The declarations of one kind by name: each name maps to the index of its first declaration.
+#[derive(Debug, Default)]
+pub(super) struct NameIndex(HashMap<String, usize>);
+
+impl NameIndex {
+    /// The index of the declaration named `name`.
+    pub(super) fn get(&self, name: &str) -> Option<usize> {
+        self.0.get(name).copied()
+    }
+}
+
+impl Lowerer {
+    /// The declarations of one kind, in order, with a repeated name reported (against the first
+    /// declaration) and dropped; and their index by name.
+    pub(super) fn declarations<'a, T>(
+        &mut self,
+        kind: Declared,
+        decls: impl IntoIterator<Item = &'a T>,
+        name: impl Fn(&T) -> &Ident,
+    ) -> (Vec<&'a T>, NameIndex) {
+        let mut index = NameIndex::default();
+        let mut kept: Vec<&'a T> = Vec::new();
+        for d in decls {
+            let id = name(d);
+            match index.0.entry(id.name.clone()) {
+                Entry::Occupied(first) => {
+                    let first = kept.get(*first.get()).map(|f| name(f).span.clone()).unwrap_or_default();
+                    let what = Duplicated::Declaration { kind, name: id.name.clone() };
+                    self.duplicate(what, &first, &id.span);
+                }
+                Entry::Vacant(slot) => {
+                    slot.insert(kept.len());
+                    kept.push(d);
+                }
+            }
+        }
+        (kept, index)
+    }
+}
 
 impl Lowerer {
     /// Reads the scale: its terms, each once, at least two.
@@ -41,15 +88,17 @@ impl Lowerer {
     pub(super) fn term(&mut self, id: &Ident) -> Option<TermId> {
         let found = self.scale.iter().position(|t| *t == id.name);
         if found.is_none() && self.scale_ok {
-            self.unknown(NameKind::Term, id, self.scale.clone());
+            let known = self.scale.clone();
+            self.unknown(NameKind::Term, id, known);
         }
         found
     }
 
     /// The variable named `id`, which must have the role `role`.
     pub(super) fn var_lookup(&mut self, id: &Ident, role: Role) -> Option<VarId> {
-        let Some(i) = self.vars.iter().position(|v| v.var.name == id.name) else {
-            let known = self.vars.iter().filter(|v| v.var.role == role).map(|v| v.var.name.clone()).collect();
+        let Some(i) = self.var_index.get(&id.name) else {
+            let known =
+                super::listing(self.vars.iter().filter(|v| v.var.role == role).map(|v| v.var.name.clone()));
             self.unknown(NameKind::Variable(role), id, known);
             return None;
         };

@@ -10,18 +10,14 @@ impl Lowerer {
     /// Lowers every parameter block (a name declared twice keeps the first); an entry that fails
     /// its checks is left out and remembered as failed.
     pub(super) fn params(&mut self, file: &ast::File) {
-        for item in &file.items {
-            let ast::Item::Params(b) = item else { continue };
-            if let Some(prev) = self.blocks.iter().find(|x| x.block.name == b.name.name) {
-                let what = Duplicated::Declaration { kind: Declared::Block, name: b.name.name.clone() };
-                let first = prev.name_span.clone();
-                self.duplicate(what, &first, &b.name.span);
-                continue;
-            }
+        let decls =
+            file.items.iter().filter_map(|i| if let ast::Item::Params(b) = i { Some(b) } else { None });
+        let (kept, index) = self.declarations(Declared::Block, decls, |b| &b.name);
+        self.block_index = index;
+        for b in kept {
             let mut info = BlockInfo {
                 block: ir::ParamBlock { name: b.name.name.clone(), entries: Vec::new() },
                 spans: Vec::new(),
-                name_span: b.name.span.clone(),
                 failed: Vec::new(),
             };
             let mut seen: Vec<&Ident> = Vec::new();
@@ -48,11 +44,7 @@ impl Lowerer {
     /// Checks one parameter value against the schema and converts it to SI.
     pub(super) fn param_value(&mut self, key: &Ident, lit: &ParamLit) -> Option<ParamValue> {
         let Some(spec) = schema::param(&key.name) else {
-            self.unknown(
-                NameKind::Parameter,
-                key,
-                schema::PARAMS.iter().map(|p| p.name.to_string()).collect(),
-            );
+            self.unknown(NameKind::Parameter, key, schema::PARAMS.iter().map(|p| p.name.to_string()));
             return None;
         };
         let (unit, numbers): (Option<&ast::Unit>, Vec<&ast::Number>) = match (lit, spec.kind) {
@@ -118,7 +110,7 @@ impl Lowerer {
     /// positive (a stiffness may be zero); converts it to SI.
     pub(super) fn fixed_value(&mut self, key: &Ident, q: &ast::Quantity) -> Option<f64> {
         let Some(&(_, dim)) = schema::FIXABLE.iter().find(|(n, _)| *n == key.name) else {
-            self.unknown(NameKind::Fixable, key, schema::FIXABLE.iter().map(|f| f.0.to_string()).collect());
+            self.unknown(NameKind::Fixable, key, schema::FIXABLE.iter().map(|f| f.0.to_string()));
             return None;
         };
         let si = self.unit(q.unit.as_ref())?;

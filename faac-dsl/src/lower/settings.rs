@@ -107,7 +107,7 @@ impl Lowerer {
                 true
             }
             None => {
-                self.unknown(NameKind::Policy, p, POLICIES.iter().map(|x| x.0.to_string()).collect());
+                self.unknown(NameKind::Policy, p, POLICIES.iter().map(|x| x.0.to_string()));
                 false
             }
         }

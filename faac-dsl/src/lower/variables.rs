@@ -9,14 +9,10 @@ use crate::units::SiUnit;
 impl Lowerer {
     /// Lowers every variable, in declaration order; a name declared twice keeps the first.
     pub(super) fn variables(&mut self, file: &ast::File) {
-        for item in &file.items {
-            let ast::Item::Var(v) = item else { continue };
-            if let Some(prev) = self.vars.iter().find(|p| p.var.name == v.name.name) {
-                let what = Duplicated::Declaration { kind: Declared::Variable, name: v.name.name.clone() };
-                let first = prev.name_span.clone();
-                self.duplicate(what, &first, &v.name.span);
-                continue;
-            }
+        let decls = file.items.iter().filter_map(|i| if let ast::Item::Var(v) = i { Some(v) } else { None });
+        let (kept, index) = self.declarations(Declared::Variable, decls, |v| &v.name);
+        self.var_index = index;
+        for v in kept {
             let info = self.variable(v);
             self.vars.push(info);
         }

@@ -2,6 +2,7 @@
 
 use super::derive::Visit;
 use super::error::{Declared, Derived, Duplicated, NameKind, VariantError};
+use super::names::NameIndex;
 use super::{Lowerer, VState, VariantInfo};
 use crate::ast::{self, Ident, Span, VariantStmt};
 use crate::ir::{self, MapId, ParamValue};
@@ -11,20 +12,13 @@ impl Lowerer {
     /// Lowers every variant (a name declared twice keeps the first), each after its parent; the
     /// program keeps them in declaration order.
     pub(super) fn variants(&mut self, file: &ast::File) {
-        let mut decls: Vec<&ast::VariantDecl> = Vec::new();
-        for item in &file.items {
-            let ast::Item::Variant(v) = item else { continue };
-            if let Some(prev) = decls.iter().find(|p| p.name.name == v.name.name) {
-                let what = Duplicated::Declaration { kind: Declared::Variant, name: v.name.name.clone() };
-                self.duplicate(what, &prev.name.span, &v.name.span);
-                continue;
-            }
-            decls.push(v);
-        }
+        let decls =
+            file.items.iter().filter_map(|i| if let ast::Item::Variant(v) = i { Some(v) } else { None });
+        let (decls, index) = self.declarations(Declared::Variant, decls, |v| &v.name);
         self.variants = decls.iter().map(|_| VariantInfo { state: None, lowered: None }).collect();
         let mut state = vec![Visit::Todo; decls.len()];
         for i in 0..decls.len() {
-            self.resolve_variant(i, &decls, &mut state, &mut Vec::new());
+            self.resolve_variant(i, &decls, &index, &mut state, &mut Vec::new());
         }
     }
 
@@ -33,6 +27,7 @@ impl Lowerer {
         &mut self,
         i: usize,
         decls: &[&ast::VariantDecl],
+        index: &NameIndex,
         state: &mut [Visit],
         stack: &mut Vec<usize>,
     ) -> bool {
@@ -42,9 +37,9 @@ impl Lowerer {
                 None => Some(VState::default()),
                 Some(p) => {
                     let name_of = |k: usize| decls.get(k).map(|d| d.name.name.clone());
-                    let found = decls.iter().position(|d| d.name.name == p.name);
+                    let found = index.get(&p.name);
                     match this.find_base(Derived::Variant, p, found, state, stack, decls.len(), name_of) {
-                        Some(j) if this.resolve_variant(j, decls, state, stack) => {
+                        Some(j) if this.resolve_variant(j, decls, index, state, stack) => {
                             this.variants.get(j).and_then(|v| v.state.clone())
                         }
                         _ => None,
@@ -130,9 +125,9 @@ impl Lowerer {
         let mut ok = true;
         let mut uses: Vec<(usize, Span)> = Vec::new();
         for n in names {
-            match self.blocks.iter().position(|b| b.block.name == n.name) {
+            match self.block_index.get(&n.name) {
                 None => {
-                    let known = self.blocks.iter().map(|b| b.block.name.clone()).collect();
+                    let known = super::listing(self.blocks.iter().map(|b| b.block.name.clone()));
                     self.unknown(NameKind::Block, n, known);
                     ok = false;
                 }
@@ -158,9 +153,9 @@ impl Lowerer {
             st.slots[k] = None;
             return true;
         };
-        match self.maps.iter().position(|m| m.name.name == name.name) {
+        match self.map_index.get(&name.name) {
             None => {
-                let known = self.maps.iter().map(|m| m.name.name.clone()).collect();
+                let known = super::listing(self.maps.iter().map(|m| m.name.name.clone()));
                 self.unknown(NameKind::Map, name, known);
                 false
             }
@@ -226,12 +221,12 @@ impl Lowerer {
         if let Some((_, v, span)) = st.sets.iter().find(|(n, _, _)| n == spec.name) {
             return Some((*v, span.clone()));
         }
-        let mut defs: Vec<(ParamValue, Span, String)> = Vec::new();
+        let mut defs: Vec<(ParamValue, Span, usize)> = Vec::new();
         for (b, _) in &st.uses {
             let Some(block) = self.blocks.get(*b) else { continue };
             for (e, span) in block.block.entries.iter().zip(&block.spans) {
                 if e.name == spec.name {
-                    defs.push((e.value, span.clone(), block.block.name.clone()));
+                    defs.push((e.value, span.clone(), *b));
                 }
             }
         }
@@ -256,7 +251,7 @@ impl Lowerer {
             [first, second, ..] => {
                 let what = Duplicated::ParamInUsedBlocks {
                     param: spec.name.to_string(),
-                    blocks: [first.2.clone(), second.2.clone()],
+                    blocks: [first.2, second.2].map(|b| self.blocks[b].block.name.clone()),
                     used: anchor.clone(),
                 };
                 self.duplicate(what, &first.1, &second.1);
