@@ -40,6 +40,23 @@ impl Compiled {
     }
 }
 
+/// Compiles a `.fz` file from its bytes, as read from disk: the one entry point of every reader
+/// of files (the `faac` subcommands, `include_fz!`, the fixture tests). Returns the text to
+/// render the diagnostics with and the result. Bytes that are not UTF-8 give one `invalid-utf8`
+/// error at the first invalid byte; the text returned is then a lossy copy of the file (each
+/// invalid sequence shown as `�`), identical up to that byte, so that the line and column are
+/// those of the file.
+pub fn compile_bytes<'a>(file_name: &str, bytes: &'a [u8]) -> (std::borrow::Cow<'a, str>, Compiled) {
+    match std::str::from_utf8(bytes) {
+        Ok(text) => (std::borrow::Cow::Borrowed(text), compile(file_name, text)),
+        Err(e) => {
+            let text = String::from_utf8_lossy(bytes);
+            let d = diag::invalid_utf8(&text, e.valid_up_to(), bytes.get(e.valid_up_to()).copied());
+            (text, Compiled { program: None, diagnostics: vec![d] })
+        }
+    }
+}
+
 /// Compiles a `.fz` source: parse, lower, check. `file_name` is only used by callers to render
 /// diagnostics; it is accepted here so that every entry point reads the same.
 pub fn compile(file_name: &str, source: &str) -> Compiled {

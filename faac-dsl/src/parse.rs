@@ -61,7 +61,7 @@ fn check_nesting(source: &str) -> Result<(), Box<Diagnostic>> {
     let mut prev = '\0';
     for (i, ch) in source.char_indices() {
         if in_comment {
-            in_comment = ch != '\n';
+            in_comment = !matches!(ch, '\n' | '\r');
             prev = ch;
             continue;
         }
@@ -104,7 +104,7 @@ fn span_of(pair: &Pair<'_, Rule>) -> Span {
 fn trimmed_len(text: &str) -> usize {
     let mut t = text.trim_end();
     loop {
-        let line_start = t.rfind('\n').map_or(0, |i| i + 1);
+        let line_start = t.rfind(['\n', '\r']).map_or(0, |i| i + 1);
         match t.get(line_start..).and_then(|line| line.find("//")) {
             Some(k) => t = t.get(..line_start + k).unwrap_or("").trim_end(),
             None => return t.len(),
@@ -458,8 +458,20 @@ fn describe(rule: Rule) -> &'static str {
     }
 }
 
-/// Converts a pest error into a diagnostic with a friendly "expected ..." message.
-fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> {
+/// A literal token as an "expected ..." message shows it: the unit operators as the one
+/// description of `unit_op` (so that `*`, `/` and `·` are not listed twice), the `_` that may
+/// start a name as "a name".
+fn describe_token(token: &str) -> String {
+    match token {
+        "*" | "/" | "·" => describe(Rule::unit_op).to_string(),
+        "_" => describe(Rule::ident).to_string(),
+        _ => format!("`{token}`"),
+    }
+}
+
+/// The furthest position the parser reached and what it expected there, each description once,
+/// in the order found.
+fn furthest(err: &pest::error::Error<Rule>) -> (usize, Vec<String>) {
     let mut pos = match err.location {
         pest::error::InputLocation::Pos(p) => p,
         pest::error::InputLocation::Span((s, _)) => s,
@@ -470,8 +482,7 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
             expected.push(d);
         }
     };
-    let attempts = err.parse_attempts();
-    match &attempts {
+    match err.parse_attempts() {
         Some(a) if a.max_position >= pos => {
             pos = a.max_position;
             for stack in a.call_stacks() {
@@ -485,7 +496,7 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
                 let token = t.to_string();
                 let blank = token.chars().all(|c| c.is_whitespace() || c == '\u{feff}');
                 if !blank && token != "//" && !token.contains("..") && token != "BUILTIN_RULE" {
-                    push(format!("`{token}`"));
+                    push(describe_token(&token));
                 }
             }
         }
@@ -497,43 +508,105 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
             }
         }
     }
+    (pos, expected)
+}
+
+/// What stands at the position where parsing failed.
+enum Found {
+    /// A keyword where a name is expected (`params in {`), with its span.
+    Keyword(Span),
+    /// Nothing but blanks and comments up to the end of the file.
+    EndOfFile,
+    /// Nothing but blanks or a comment up to the end of the line, in a construct that may not
+    /// cross a line end (a unit, a table row).
+    EndOfLine,
+    /// Some text, with its span: up to the next blank.
+    Text(Span),
+}
+
+impl Found {
+    /// What stands at `pos` (a char boundary) of `source`; `name_expected` if a name is one of
+    /// the things expected there.
+    fn at(source: &str, pos: usize, name_expected: bool) -> Found {
+        let is_ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+        let before = source.get(..pos).unwrap_or("");
+        let after = source.get(pos..).unwrap_or("");
+        let start = before.rfind(|c: char| !is_ident(c)).map_or(0, |i| i + 1);
+        let end = pos + after.find(|c: char| !is_ident(c)).unwrap_or(after.len());
+        let word = source.get(start..end).unwrap_or("");
+        if name_expected && !word.is_empty() && FzParser::parse(Rule::keyword, word).is_ok() {
+            return Found::Keyword(start..end);
+        }
+        let blank = |l: &str| {
+            let l = l.trim();
+            l.is_empty() || l.starts_with("//")
+        };
+        if after.split(['\n', '\r']).all(blank) {
+            return Found::EndOfFile;
+        }
+        let line = after.trim_start_matches([' ', '\t']);
+        if line.starts_with(['\n', '\r']) || line.starts_with("//") {
+            return Found::EndOfLine;
+        }
+        let len = after.find(char::is_whitespace).unwrap_or(after.len());
+        let len = if len == 0 { after.chars().next().map_or(0, char::len_utf8) } else { len };
+        Found::Text(pos..pos + len)
+    }
+}
+
+/// Converts a pest error into a diagnostic with a friendly "expected ..." message: what was
+/// expected (each thing once), what was found (a keyword, the end of the line or file, or the
+/// text, its control characters escaped), and a hint for the likely mistake.
+fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> {
+    let (pos, expected) = furthest(&err);
     let pos = pos.min(source.len());
     let pos = (0..=pos).rev().find(|&p| source.is_char_boundary(p)).unwrap_or(0);
-    let rest = source.get(pos..).unwrap_or("");
-    let word_len = rest.char_indices().find(|(_, c)| c.is_whitespace()).map_or(rest.len(), |(i, _)| i);
-    let word_len = if word_len == 0 { rest.chars().next().map_or(0, char::len_utf8) } else { word_len };
-    let end = pos + word_len;
-    let found = source.get(pos..end).unwrap_or("");
-    // Tokens tried inside a negative lookahead (`!keyword`) show up too; drop the word that was
-    // found, and describe the name rule's `_` alternative as what it stands for.
-    let found_tok = format!("`{found}`");
-    let mut cleaned: Vec<String> = Vec::new();
-    for e in expected {
-        let e = if e == "`_`" { "a name".to_string() } else { e };
-        if e != found_tok && !cleaned.contains(&e) {
-            cleaned.push(e);
+    let name = describe(Rule::ident);
+    let found = Found::at(source, pos, expected.iter().any(|e| e == name));
+    let (span, found_desc, found_text) = match &found {
+        Found::Keyword(span) => {
+            let word = source.get(span.clone()).unwrap_or("");
+            (span.clone(), format!("the keyword `{word}`"), word)
         }
-    }
-    let expected = cleaned;
+        Found::EndOfFile => (pos..pos, "end of file".to_string(), ""),
+        Found::EndOfLine => (pos..pos, "the end of the line".to_string(), ""),
+        Found::Text(span) => {
+            let text = source.get(span.clone()).unwrap_or("");
+            (span.clone(), format!("`{}`", crate::diag::escape_controls(text)), text)
+        }
+    };
+    // Tokens tried inside a negative lookahead (`!keyword`) show up too: drop the text found.
+    let found_tok = format!("`{found_text}`");
+    let expected: Vec<String> = expected.into_iter().filter(|e| *e != found_tok).collect();
     let what = match expected.split_last() {
         None => "something else".to_string(),
         Some((last, [])) => last.clone(),
         Some((last, first)) => format!("{} or {}", first.join(", "), last),
     };
-    let found_desc = if found.trim().is_empty() { "end of file".to_string() } else { format!("`{found}`") };
-    let hint = if expected.iter().any(|e| e == "`->`") {
-        "a map's signature is written `map NAME(in0, in1) -> out`".to_string()
-    } else if expected.iter().any(|e| e == "`}`") {
-        "every `{` needs a matching `}`".to_string()
-    } else if found.contains('\\') {
-        "a rule table is written `rules ROWS \\ COLUMNS { ... }`".to_string()
-    } else {
-        "see rules/faac.fz for the language by example".to_string()
+    let unit_expected = expected.iter().any(|e| e == describe(Rule::unit));
+    let hint = match &found {
+        Found::Keyword(_) => {
+            format!("`{found_text}` is a keyword of the language and cannot be a name; choose another name")
+        }
+        Found::EndOfLine if unit_expected => {
+            "a unit is written whole on the line of its number, e.g. `2000 N/m/N/s`".to_string()
+        }
+        Found::Text(_) if unit_expected && !found_text.starts_with(|c: char| c.is_ascii()) => {
+            format!("units are written with ASCII names; {}", crate::units::known_units())
+        }
+        _ if expected.iter().any(|e| e == "`->`") => {
+            "a map's signature is written `map NAME(in0, in1) -> out`".to_string()
+        }
+        _ if expected.iter().any(|e| e == "`}`") => "every `{` needs a matching `}`".to_string(),
+        _ if found_text.contains('\\') => {
+            "a rule table is written `rules ROWS \\ COLUMNS { ... }`".to_string()
+        }
+        _ => "see rules/faac.fz for the language by example".to_string(),
     };
     let d = Diagnostic::error(
         "syntax",
         format!("expected {what}, found {found_desc}"),
-        pos..end,
+        span,
         format!("expected {what}"),
     );
     Box::new(d.with_hint(hint))

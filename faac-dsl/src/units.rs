@@ -69,6 +69,13 @@ fn span_of(e: &UnitExpr) -> Span {
     }
 }
 
+/// The hint of a diagnostic about a unit: the unit names the language knows and how to combine
+/// them.
+pub fn known_units() -> String {
+    let names: Vec<&str> = UNITS.iter().map(|u| u.0).collect();
+    format!("known units: {} (combine with `*`, `·`, `/`, `^`)", names.join(", "))
+}
+
 /// Evaluates a unit expression.
 pub fn eval(expr: &UnitExpr) -> Result<SiUnit, UnitError> {
     let checked = |u: SiUnit, span: Span| {

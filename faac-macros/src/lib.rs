@@ -120,8 +120,8 @@ fn expand(args: &Args) -> TokenStream {
         );
     };
     let full: PathBuf = Path::new(&dir).join(&rel);
-    let source = match std::fs::read_to_string(&full) {
-        Ok(source) => source,
+    let bytes = match std::fs::read(&full) {
+        Ok(bytes) => bytes,
         Err(err) => {
             let message =
                 format!("include_fz!: cannot read `{rel}` (resolved to `{}`): {err}", full.display());
@@ -130,7 +130,7 @@ fn expand(args: &Args) -> TokenStream {
     };
     // From here on the file exists: the expansion depends on it, whatever the outcome.
     opts.include_path = Some(full.to_string_lossy().into_owned());
-    let compiled = faac_dsl::compile(&rel, &source);
+    let (source, compiled) = faac_dsl::compile_bytes(&rel, &bytes);
     match compiled.program {
         Some(program) => codegen::generate(&program, &opts),
         None => {
@@ -169,7 +169,7 @@ fn scan_maps(source: &str) -> Vec<(String, [String; 2])> {
         .then(|| s.to_string())
     };
     source
-        .lines()
+        .split(['\n', '\r'])
         .filter_map(|line| {
             let rest = line.trim_start().strip_prefix("map ")?;
             let (name, rest) = rest.split_once('(')?;

@@ -15,15 +15,17 @@ fn bad_inputs_are_rejected_with_the_expected_code() {
     paths.sort();
     for path in &paths {
         let file = path.file_name().and_then(|n| n.to_str()).unwrap_or("?");
-        let source = std::fs::read_to_string(path).expect("fixture is readable");
+        let bytes = std::fs::read(path).expect("fixture is readable");
         let name = format!("tests/fixtures/err/{file}");
+        // Read as the `faac` command and `include_fz!` read a file; the first line may end in
+        // `\n`, `\r\n` or `\r`.
+        let (source, compiled) = faac_dsl::compile_bytes(&name, &bytes);
         let expected = source
-            .lines()
+            .split(['\n', '\r'])
             .next()
             .and_then(|l| l.strip_prefix("// expect: "))
             .map(str::trim)
             .unwrap_or_else(|| panic!("{name}: first line must be `// expect: CODE`"));
-        let compiled = faac_dsl::compile(&name, &source);
         let rendered = render(&name, &source, &compiled.diagnostics);
         assert!(compiled.program.is_none(), "{name}: compiled to a program\n{rendered}");
         let errors: Vec<&str> =

@@ -567,13 +567,7 @@ fn wrong_role(name: &str, want: Role, span: Span, declared: Span) -> Diagnostic 
 /// The diagnostic of a unit expression that does not evaluate.
 fn unit(e: UnitError) -> Diagnostic {
     let (code, hint) = match &e {
-        UnitError::Unknown(..) => (
-            "unknown-unit",
-            format!(
-                "known units: {} (combine with `*`, `·`, `/`, `^`)",
-                units::UNITS.iter().map(|u| u.0).collect::<Vec<_>>().join(", ")
-            ),
-        ),
+        UnitError::Unknown(..) => ("unknown-unit", units::known_units()),
         UnitError::Overflow(_) => ("unit-overflow", "use a smaller power".to_string()),
     };
     error(code, e.to_string(), e.span(), "in this unit", hint)

@@ -3,6 +3,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`mod@reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
+//! | [`rules`] | reading a `.fz` file and reporting its diagnostics, alike in every subcommand |
 //! | [`run_config`] | the `faac run` configuration file, parsed and checked |
 //! | [`study`] | the comparative study (paper §4.8 and §5): scenarios, metrics, figures, report |
 //!
@@ -11,5 +12,6 @@
 //! UR driver (`faac-ur`) may not.
 
 pub mod reference;
+pub mod rules;
 pub mod run_config;
 pub mod study;

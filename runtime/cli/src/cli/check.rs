@@ -17,15 +17,19 @@ pub struct Args {
 /// Runs `faac check`: diagnostics to stderr, a summary to stdout when there is no error; exit
 /// code 1 if any error was found.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let (name, source) = match &args.file {
+    let faac_cli::rules::Source { name, text: source, compiled } = match &args.file {
         Some(path) => {
-            let source =
-                std::fs::read_to_string(path).with_context(|| format!("cannot read `{}`", path.display()))?;
-            (path.display().to_string(), source)
+            faac_cli::rules::read(path).with_context(|| format!("cannot read `{}`", path.display()))?
         }
-        None => (super::SHIPPED_RULES_NAME.to_string(), super::SHIPPED_RULES.to_string()),
+        None => {
+            let (name, text) = (super::SHIPPED_RULES_NAME, super::SHIPPED_RULES);
+            faac_cli::rules::Source {
+                name: name.into(),
+                text: text.into(),
+                compiled: faac_dsl::compile(name, text),
+            }
+        }
     };
-    let compiled = faac_dsl::compile(&name, &source);
     if !compiled.diagnostics.is_empty() {
         eprint!("{}", faac_dsl::diag::render(&name, &source, &compiled.diagnostics));
     }

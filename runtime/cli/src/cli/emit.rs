@@ -17,14 +17,11 @@ pub struct Args {
 }
 
 /// Runs `faac emit`: prints the generated module, pretty-printed; on a compile error prints the
-/// rendered diagnostics to stderr and exits with 1.
+/// rendered errors to stderr and exits with 1.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let name = args.file.display().to_string();
-    let source = std::fs::read_to_string(&args.file).with_context(|| format!("cannot read `{name}`"))?;
     let defuzz = args.defuzz.as_deref().map(codegen::parse_defuzz).transpose()?;
-    let compiled = faac_dsl::compile(&name, &source);
-    let Some(program) = compiled.program else {
-        eprint!("{}", faac_dsl::diag::render(&name, &source, &compiled.diagnostics));
+    let Some(program) = super::source::load(&args.file)? else {
         return Ok(ExitCode::from(1));
     };
     let module_name = codegen::module_name(args.file.file_stem().and_then(|s| s.to_str()).unwrap_or(""));

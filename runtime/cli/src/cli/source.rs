@@ -5,21 +5,14 @@ use std::path::Path;
 use anyhow::Context as _;
 use faac_dsl::ir::{MapId, Program};
 
-/// Reads and compiles `path`. If there is an error, every diagnostic is printed to stderr and
-/// `Ok(None)` returned (the caller exits with status 1); warnings alone are only counted on
-/// stderr (`faac check` shows them). Only an unreadable file is an `Err`.
+/// Reads and compiles `path`. If there is an error, the errors (and a count of the warnings) are
+/// printed to stderr and `Ok(None)` returned (the caller exits with status 1); warnings alone are
+/// only counted on stderr (`faac check` shows them): [`faac_cli::rules::errors_report`]. Only an
+/// unreadable file is an `Err`.
 pub fn load(path: &Path) -> anyhow::Result<Option<Program>> {
-    let name = path.display().to_string();
-    let source = std::fs::read_to_string(path).with_context(|| format!("cannot read `{name}`"))?;
-    let compiled = faac_dsl::compile(&name, &source);
-    match compiled.program {
-        None => eprint!("{}", faac_dsl::diag::render(&name, &source, &compiled.diagnostics)),
-        Some(_) if !compiled.diagnostics.is_empty() => {
-            eprintln!("{name}: {} warning(s); `faac check {name}` shows them", compiled.diagnostics.len());
-        }
-        Some(_) => {}
-    }
-    Ok(compiled.program)
+    let s = faac_cli::rules::read(path).with_context(|| format!("cannot read `{}`", path.display()))?;
+    eprint!("{}", faac_cli::rules::errors_report(&s.name, &s.text, &s.compiled.diagnostics));
+    Ok(s.compiled.program)
 }
 
 /// Looks a map up by name; the error lists the maps the file declares.

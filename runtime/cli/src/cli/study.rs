@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use anyhow::Context as _;
-use faac_cli::study::engine::{compile_program, Engine};
+use faac_cli::study::engine::{compile_program, program_of, Engine};
 use faac_cli::study::run::{self, parse_case, Options, ALL_VARIANTS, FIG_CONTROLLERS};
 use faac_control::plant::SensingCase;
 
@@ -66,14 +66,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Engine::Compiled
         }
         EngineArg::Reference => {
-            let (name, source) = match &args.rules {
-                Some(p) => (
-                    p.display().to_string(),
-                    std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
-                ),
-                None => (super::SHIPPED_RULES_NAME.to_string(), super::SHIPPED_RULES.to_string()),
+            let program = match &args.rules {
+                Some(p) => {
+                    let s =
+                        faac_cli::rules::read(p).with_context(|| format!("cannot read {}", p.display()))?;
+                    program_of(&s.name, &s.text, s.compiled)?
+                }
+                None => compile_program(super::SHIPPED_RULES_NAME, super::SHIPPED_RULES)?,
             };
-            Engine::Reference(Arc::new(compile_program(&name, &source)?))
+            Engine::Reference(Arc::new(program))
         }
     };
     let mut cases = args.cases;

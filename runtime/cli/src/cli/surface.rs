@@ -61,9 +61,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             faac_dsl::eval::eval_with(&program, map, defuzz, x0, x1)
         }),
         Engine::Compiled => {
-            let text = std::fs::read_to_string(&args.file)?;
+            let bytes = std::fs::read(&args.file)?;
             anyhow::ensure!(
-                text == super::SHIPPED_RULES,
+                bytes == super::SHIPPED_RULES.as_bytes(),
                 "`--engine compiled` evaluates the maps compiled into this binary from {}; `{}` differs from it \
                  (rebuild with `cargo build --release` after editing the shipped rules, or use `--engine reference`)",
                 super::SHIPPED_RULES_NAME,

@@ -37,12 +37,17 @@ impl std::fmt::Debug for Engine {
     }
 }
 
-/// Compiles a `.fz` source into its IR program, rendering diagnostics into the error.
+/// Compiles a `.fz` source into its IR program, rendering its errors into the error
+/// ([`crate::rules::errors_report`]).
 pub fn compile_program(file_name: &str, source: &str) -> Result<Program, CompileError> {
-    let c = faac_dsl::compile(file_name, source);
+    program_of(file_name, source, faac_dsl::compile(file_name, source))
+}
+
+/// The program of a compiled source, or its errors rendered ([`crate::rules::errors_report`]).
+pub fn program_of(file_name: &str, text: &str, c: faac_dsl::Compiled) -> Result<Program, CompileError> {
     c.program.ok_or_else(|| CompileError {
         file: file_name.to_string(),
-        rendered: faac_dsl::diag::render(file_name, source, &c.diagnostics),
+        rendered: crate::rules::errors_report(file_name, text, &c.diagnostics),
     })
 }
 
