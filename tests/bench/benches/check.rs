@@ -14,6 +14,9 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use faac_tests::large;
 
+/// A generator of a large file with N declarations.
+type Generate = fn(usize) -> String;
+
 /// `faac check` without the file: compile, then render every diagnostic.
 fn check(source: &str) -> usize {
     let compiled = faac_dsl::compile("bench.fz", source);
@@ -22,7 +25,7 @@ fn check(source: &str) -> usize {
 }
 
 fn bench_check(c: &mut Criterion) {
-    let families: [(&str, fn(usize) -> String); 3] = [
+    let families: [(&str, Generate); 3] = [
         ("variants", large::variants),
         ("empty_params", large::empty_params),
         ("bad_params", large::bad_params),
