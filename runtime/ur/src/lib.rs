@@ -11,3 +11,21 @@
 
 pub mod robot;
 pub mod rtde;
+
+/// An error and its causes, `outer: cause: root cause`, as `anyhow` prints `{:#}`.
+///
+/// The convention of the error types of this workspace: an error's `Display` says what failed at
+/// its own level and never repeats its cause (a field marked `#[source]` or `#[from]`, or named
+/// `source`); a variant that only wraps another error names its layer (`rtde`) or is
+/// `#[error(transparent)]`. The cause is reached through `source()`, so each is printed once, by
+/// this function or by `{:#}`.
+pub fn error_chain(err: &(dyn std::error::Error + 'static)) -> String {
+    let mut out = err.to_string();
+    let mut cause = err.source();
+    while let Some(c) = cause {
+        out.push_str(": ");
+        out.push_str(&c.to_string());
+        cause = c.source();
+    }
+    out
+}

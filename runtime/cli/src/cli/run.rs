@@ -130,7 +130,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match run.outcome {
         Ok(()) => Ok(ExitCode::SUCCESS),
         Err(e) => {
-            eprintln!("run stopped early: {e}");
+            eprintln!("run stopped early: {}", faac_ur::error_chain(&e));
             Ok(ExitCode::FAILURE)
         }
     }
@@ -235,7 +235,7 @@ pub fn write_results(config: &RunConfig, run: &TaskRun, out: &std::path::Path) -
         "records_written": run.log.written,
         "phases": phases,
         "timing": t,
-        "outcome": run.outcome.as_ref().map_or_else(|e| e.to_string(), |()| "completed".into()),
+        "outcome": run.outcome.as_ref().map_or_else(|e| faac_ur::error_chain(e), |()| "completed".into()),
     });
     std::fs::write(out.join("metrics.json"), serde_json::to_string_pretty(&json)?)?;
     let time: Vec<f64> = recs.iter().map(|r| r.t).collect();

@@ -49,7 +49,7 @@ pub enum StudyError {
     #[error(transparent)]
     Plot(#[from] PlotError),
     /// A file could not be written.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}")]
     Io {
         /// The file.
         path: PathBuf,

@@ -78,10 +78,10 @@ pub use crate::rtde::modes::{ROBOT_MODE_RUNNING, SAFETY_MODE_NORMAL};
 #[derive(Debug, Error)]
 pub enum RobotError {
     /// The RTDE link failed or the controller refused a request.
-    #[error("rtde: {0}")]
+    #[error("rtde")]
     Rtde(#[from] ClientError),
     /// The robot program could not be rendered or uploaded.
-    #[error("robot program: {0}")]
+    #[error("robot program")]
     Script(#[from] script::ScriptError),
     /// The program did not start.
     #[error("robot program did not start within {cycles} cycles (runtime_state {runtime_state}, handshake {handshake})")]

@@ -412,7 +412,7 @@ impl<R: Robot> SafeRobot<R> {
         let stop = self.inner.stop();
         let _ = writeln!(self.log, "{report}");
         if let Err(e) = stop {
-            let _ = writeln!(self.log, "while stopping: {e}");
+            let _ = writeln!(self.log, "while stopping: {}", crate::error_chain(&e));
         }
         let _ = self.log.flush();
         self.stopped = Some(report.clone());
@@ -448,7 +448,7 @@ impl<R: Robot> Robot for SafeRobot<R> {
                 let cycle = self.cycle;
                 return Err(self.controlled_stop(
                     Limit::Stale,
-                    format!("no data from the robot: {e}"),
+                    format!("no data from the robot: {}", crate::error_chain(&e)),
                     cycle,
                     None,
                     link,

@@ -33,7 +33,7 @@ pub enum ScriptError {
     #[error("script template has an unknown placeholder `{0}`")]
     UnknownPlaceholder(String),
     /// Upload failed.
-    #[error("cannot upload the script to {addr}: {source}")]
+    #[error("cannot upload the script to {addr}")]
     Upload {
         /// Script port address.
         addr: SocketAddr,

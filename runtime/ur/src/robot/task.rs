@@ -274,7 +274,7 @@ pub enum TaskError {
         cycle: u64,
     },
     /// Writing the log failed.
-    #[error("cannot write the log: {0}")]
+    #[error("cannot write the log")]
     LogIo(#[from] std::io::Error),
     /// Fewer records were written than sent.
     #[error("log lost records: {sent} sent, {written} written")]

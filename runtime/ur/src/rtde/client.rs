@@ -29,7 +29,7 @@ pub const E_SERIES_MAX_FREQUENCY: f64 = 500.0;
 #[derive(Debug, Error)]
 pub enum ClientError {
     /// No TCP connection could be made.
-    #[error("cannot connect to {addr}: {source}")]
+    #[error("cannot connect to {addr}")]
     Connect {
         /// Address tried.
         addr: String,
@@ -37,7 +37,7 @@ pub enum ClientError {
         source: std::io::Error,
     },
     /// A socket operation failed.
-    #[error("i/o error while {during}: {source}")]
+    #[error("i/o error while {during}")]
     Io {
         /// What the client was doing.
         during: String,
@@ -59,7 +59,7 @@ pub enum ClientError {
         waiting_for: String,
     },
     /// Bytes that are not a valid package.
-    #[error("malformed package from the controller: {0}")]
+    #[error("malformed package from the controller")]
     Codec(#[from] CodecError),
     /// Neither protocol version 2 nor 1 was accepted.
     #[error("controller refused rtde protocol versions {tried:?}")]
