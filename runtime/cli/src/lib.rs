@@ -4,6 +4,7 @@
 //! |---|---|
 //! | [`force_sensor`] | the `[force]` source of a run set up: an external sensor opened, put below the safety layer and zeroed |
 //! | [`mod@reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
+//! | [`rules`] | reading a `.fz` file and reporting its diagnostics, alike in every subcommand |
 //! | [`run_config`] | the `faac run` configuration file, parsed and checked |
 //! | [`study`] | the comparative study (paper §4.8 and §5): scenarios, metrics, figures, report |
 //!
@@ -13,5 +14,6 @@
 
 pub mod force_sensor;
 pub mod reference;
+pub mod rules;
 pub mod run_config;
 pub mod study;

@@ -182,7 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match run.outcome {
         Ok(()) => Ok(ExitCode::SUCCESS),
         Err(e) => {
-            eprintln!("run stopped early: {e}");
+            eprintln!("run stopped early: {}", faac_ur::error_chain(&e));
             Ok(ExitCode::FAILURE)
         }
     }
@@ -391,7 +391,7 @@ pub fn write_results(
         "diverged": diverged,
         "phases": phases.iter().map(|(phase, m)| serde_json::json!({ "phase": phase, "metrics": m })).collect::<Vec<_>>(),
         "timing": t,
-        "outcome": run.outcome.as_ref().map_or_else(|e| e.to_string(), |()| "completed".into()),
+        "outcome": run.outcome.as_ref().map_or_else(|e| faac_ur::error_chain(e), |()| "completed".into()),
     });
     let mut metrics = open_output(&out.join(OUTPUTS[1]))?;
     metrics.write_all(serde_json::to_string_pretty(&json)?.as_bytes())?;

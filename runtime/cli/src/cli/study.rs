@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use anyhow::Context as _;
-use faac_cli::study::engine::{compile_program, Engine};
+use faac_cli::study::engine::{compile_program, program_of, Engine};
 use faac_cli::study::run::{self, parse_case, Options, ALL_VARIANTS, FIG_CONTROLLERS};
 use faac_control::plant::SensingCase;
 
@@ -57,14 +57,14 @@ fn parse_controller(s: &str) -> Result<String, String> {
 /// The reference engine over the rules file `rules` (the shipped rules when `None`): the
 /// study's `--engine reference` and `faac run --rules`.
 pub fn reference_engine(rules: Option<&std::path::Path>) -> anyhow::Result<Engine> {
-    let (name, source) = match rules {
-        Some(p) => (
-            p.display().to_string(),
-            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
-        ),
-        None => (super::SHIPPED_RULES_NAME.to_string(), super::SHIPPED_RULES.to_string()),
+    let program = match rules {
+        Some(p) => {
+            let s = faac_cli::rules::read(p).with_context(|| format!("cannot read {}", p.display()))?;
+            program_of(&s.name, &s.text, s.compiled)?
+        }
+        None => compile_program(super::SHIPPED_RULES_NAME, super::SHIPPED_RULES)?,
     };
-    Ok(Engine::Reference(Arc::new(compile_program(&name, &source)?)))
+    Ok(Engine::Reference(Arc::new(program)))
 }
 
 /// Runs `faac study`.

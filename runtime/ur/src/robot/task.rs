@@ -238,7 +238,7 @@ pub enum TaskError {
         cycle: u64,
     },
     /// Writing the log failed (a full disk, say); the robot was stopped.
-    #[error("cannot write the log after {written} records: {source}; robot stopped")]
+    #[error("robot stopped: cannot write the log after {written} records")]
     LogWrite {
         /// Records written before the failure.
         written: u64,
@@ -646,9 +646,8 @@ mod log_tests {
         assert!(run.sent < 1_000_000, "stopped early");
         assert!(run.log.finished);
         assert_eq!(run.log.written, 0);
-        let err = run.outcome.unwrap_err().to_string();
-        assert!(err.starts_with("cannot write the log after 0 records: No space left on device"), "{err}");
-        assert!(err.ends_with("robot stopped"), "{err}");
+        let err = crate::error_chain(&run.outcome.unwrap_err());
+        assert_eq!(err, "robot stopped: cannot write the log after 0 records: No space left on device (os error 28)");
         assert!(robot.stops >= 1);
     }
 }
