@@ -647,7 +647,10 @@ mod log_tests {
         assert!(run.log.finished);
         assert_eq!(run.log.written, 0);
         let err = crate::error_chain(&run.outcome.unwrap_err());
-        assert_eq!(err, "robot stopped: cannot write the log after 0 records: No space left on device (os error 28)");
+        assert_eq!(
+            err,
+            "robot stopped: cannot write the log after 0 records: No space left on device (os error 28)"
+        );
         assert!(robot.stops >= 1);
     }
 }
