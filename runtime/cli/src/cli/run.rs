@@ -399,17 +399,35 @@ pub fn write_results(
         open_output(&out.join(name))?;
     }
     save(&profile(config, stats), &out.join("profile"))?;
-    let (p, c) = (t.period_us, t.compute_us);
     Ok(format!(
-        "{} cycles, {} records sent, {} written, {lost} lost{}; period p50 {:.1} p99 {:.1} p99.9 {:.1} max {:.1} µs; compute p50 {:.2} p99 {:.2} p99.9 {:.2} max {:.2} µs; missed {}; results in {}",
+        "{} cycles, {} records sent, {} written, {lost} lost{}; period {} µs; compute {} µs; missed {}; results in {}",
         run.report.cycles,
         run.sent,
         run.log.written,
         if diverged { "; DIVERGED (non-finite values or force beyond max_force)" } else { "" },
-        p.p50, p.p99, p.p99_9, p.max, c.p50, c.p99, c.p99_9, c.max,
+        t.period_us.summary(1),
+        t.compute_us.summary(2),
         t.missed,
         out.display()
     ))
+}
+
+impl Percentiles {
+    /// `p50 … p99 … p99.9 … max …` with `digits` decimals, or `n/a` when there were no
+    /// samples (a run of one cycle has no period).
+    fn summary(&self, digits: usize) -> String {
+        if self.p50.is_nan() {
+            return "n/a".into();
+        }
+        format!(
+            "p50 {:.d$} p99 {:.d$} p99.9 {:.d$} max {:.d$}",
+            self.p50,
+            self.p99,
+            self.p99_9,
+            self.max,
+            d = digits
+        )
+    }
 }
 
 #[cfg(test)]
