@@ -2,6 +2,7 @@
 //!
 //! | module | what |
 //! |---|---|
+//! | [`check`] | `faac check` without the I/O: bytes in, rendered diagnostics and summary out |
 //! | [`force_sensor`] | the `[force]` source of a run set up: an external sensor opened, put below the safety layer and zeroed |
 //! | [`mod@reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
 //! | [`run_config`] | the `faac run` configuration file, parsed and checked |
@@ -11,6 +12,7 @@
 //! compiler (`faac-dsl`) and any tooling crate; the controller library (`faac-control`) and the
 //! UR driver (`faac-ur`) may not.
 
+pub mod check;
 pub mod force_sensor;
 pub mod reference;
 pub mod run_config;

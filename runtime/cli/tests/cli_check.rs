@@ -40,6 +40,20 @@ fn an_unreadable_file_is_a_clear_error() {
     assert!(stderr.contains("cannot read `no/such/file.fz`"), "{stderr}");
 }
 
+/// A file that is not UTF-8 is refused with the line and column of its first invalid byte.
+#[test]
+fn a_file_that_is_not_text_is_located() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("not_text");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("latin1.fz");
+    std::fs::write(&path, b"// rules\n// caf\xe9\n").unwrap();
+    let name = path.to_str().unwrap();
+    let out = faac(&["check", name]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(&format!("cannot read `{name}`: {name}:2:7: not UTF-8 text")), "{stderr}");
+}
+
 /// `faac emit` derives a valid module name from any file name: leading digits, keywords and
 /// non-ASCII letters included.
 #[test]

@@ -10,10 +10,11 @@ use faac_dsl::ir::{MapId, Program};
 /// stderr (`faac check` shows them). Only an unreadable file is an `Err`.
 pub fn load(path: &Path) -> anyhow::Result<Option<Program>> {
     let name = path.display().to_string();
-    let source = std::fs::read_to_string(path).with_context(|| format!("cannot read `{name}`"))?;
-    let compiled = faac_dsl::compile(&name, &source);
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read `{name}`"))?;
+    let source = faac_cli::check::text(&name, &bytes).with_context(|| format!("cannot read `{name}`"))?;
+    let compiled = faac_dsl::compile(&name, source);
     match compiled.program {
-        None => eprint!("{}", faac_dsl::diag::render(&name, &source, &compiled.diagnostics)),
+        None => eprint!("{}", faac_dsl::diag::render(&name, source, &compiled.diagnostics)),
         Some(_) if !compiled.diagnostics.is_empty() => {
             eprintln!("{name}: {} warning(s); `faac check {name}` shows them", compiled.diagnostics.len());
         }
