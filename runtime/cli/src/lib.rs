@@ -14,6 +14,8 @@
 
 pub mod check;
 pub mod force_sensor;
+#[doc(hidden)]
+pub mod fuzz;
 pub mod reference;
 pub mod run_config;
 pub mod study;

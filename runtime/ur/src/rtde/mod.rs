@@ -7,6 +7,8 @@
 
 pub mod client;
 pub mod codec;
+#[doc(hidden)]
+pub mod fuzz;
 pub mod modes;
 pub mod netft_server;
 pub mod plant;
