@@ -7,7 +7,7 @@
 # of CI. cargo-fuzz itself is installed if missing, at a pinned version, with --locked.
 # Built without a sanitizer (the fuzzed code is safe Rust) but with debug assertions and overflow
 # checks, into FUZZ_TARGET_DIR (default target/fuzz). From a cold target dir on two cores the
-# build takes about 8 minutes and the step about 11 (docs/fuzzing.md).
+# build took 500 s and the whole step 686 s (docs/fuzzing.md).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
