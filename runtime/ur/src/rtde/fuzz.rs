@@ -7,7 +7,8 @@
 //!
 //! Every framed package is decoded as a [`Request`] and as a [`Reply`], in both protocol
 //! versions. Whatever decodes must encode again, and decode→encode→decode must be stable (the
-//! same package, the same bytes). Data packages are decoded against the recipe of the last
+//! same package, the same bytes), except a setup request whose names decoded lossily (a
+//! non-ASCII byte as U+FFFD), which must be refused by the encoder as not ASCII. Data packages are decoded against the recipe of the last
 //! setup reply in the stream (every data type once if there is none), and their values must
 //! encode to the same bytes. Any failed property panics.
 
@@ -40,7 +41,14 @@ pub fn rtde_codec(data: &[u8]) {
     for raw in &packages {
         for version in VERSIONS {
             if let Ok(request) = Request::decode(version, raw) {
-                round_trip(&request, |p| p.encode(version), |raw| Request::decode(version, raw));
+                if lossy_names(&request) {
+                    // A setup request's non-ASCII name byte decodes as U+FFFD (so the server can
+                    // answer NOT_FOUND for it); such a request cannot be sent again.
+                    let e = request.encode(version).expect_err("a name with U+FFFD encodes");
+                    assert!(matches!(e, CodecError::NotAscii { package: 'O' | 'I', what: "names" }), "{e}");
+                } else {
+                    round_trip(&request, |p| p.encode(version), |raw| Request::decode(version, raw));
+                }
                 assert_eq!(request.kind(), raw.kind);
                 if let Request::Data { recipe_id, payload } = &request {
                     let input = Recipe { id: *recipe_id, ..recipes[1].clone() };
@@ -73,6 +81,16 @@ pub fn rtde_codec(data: &[u8]) {
                 }
             }
         }
+    }
+}
+
+/// True for a setup request with a name that decoded lossily (a U+FFFD for a non-ASCII byte).
+fn lossy_names(request: &Request) -> bool {
+    match request {
+        Request::SetupOutputs { names, .. } | Request::SetupInputs { names } => {
+            names.iter().any(|n| n.contains(char::REPLACEMENT_CHARACTER))
+        }
+        _ => false,
     }
 }
 
