@@ -228,7 +228,7 @@ pub fn render(file_name: &str, source: &str, diags: &[Diagnostic]) -> String {
             .with_labels(labels)
             .with_notes(vec![format!("help: {hint}")]);
         match term::emit_into_string(&config, &file, &cs) {
-            Ok(s) => out.push_str(&s),
+            Ok(s) => out.push_str(&locate(&s, file_name, d.line_col(source))),
             Err(e) => {
                 let (line, col) = d.line_col(source);
                 out.push_str(&format!(
@@ -239,6 +239,17 @@ pub fn render(file_name: &str, source: &str, diags: &[Diagnostic]) -> String {
         }
     }
     out
+}
+
+/// `rendered` with its `--> file:line:col` line giving `at`, the line and column in the source:
+/// the renderer counts columns in the shown text, where an escaped control character before the
+/// span (`\0`) takes more columns than in the file.
+fn locate(rendered: &str, file_name: &str, at: (usize, usize)) -> String {
+    let marker = format!("--> {file_name}:");
+    let Some(start) = rendered.find(&marker) else { return rendered.to_owned() };
+    let from = start + marker.len();
+    let end = rendered[from..].find('\n').map_or(rendered.len(), |i| from + i);
+    format!("{}{}:{}{}", &rendered[..from], at.0, at.1, &rendered[end..])
 }
 
 #[cfg(test)]
@@ -265,5 +276,14 @@ mod tests {
         assert_eq!(shown.text, "x\\0y\nz");
         // `y` (byte 2 of the source) is at byte 3 of the shown text; `x` does not move.
         assert_eq!((shown.map(0), shown.map(1), shown.map(2), shown.map(4)), (0, 1, 3, 5));
+    }
+    #[test]
+    fn the_location_counts_columns_in_the_file_not_in_the_escaped_text() {
+        // Two NULs (shown as `\0\0`, four columns) before the span: the file's column is 3.
+        let source = "\0\0x = 1\n";
+        let d = super::Diagnostic::error("e", "an error", 2..3, "here").with_hint("h");
+        let out = super::render("f.fz", source, &[d]);
+        assert!(out.contains("--> f.fz:1:3\n"), "{out}");
+        assert!(out.contains("\\0\\0x = 1"), "{out}");
     }
 }
