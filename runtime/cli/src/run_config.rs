@@ -109,14 +109,17 @@ pub enum ForceSourceName {
 impl ForceSection {
     /// The Net F/T settings with the sensor at `addr`, every value range-checked; the error
     /// names the key.
-    pub fn netft_at(&self, addr: SocketAddr) -> anyhow::Result<NetFtConfig> {
+    pub fn netft_at(&self, addr: SocketAddr) -> Result<NetFtConfig, ValueError> {
         let d = NetFtConfig::new(addr);
         let timeout = match self.timeout_ms {
             None => d.timeout,
             Some(ms) => {
                 let (lo, hi) = netft_range::TIMEOUT_MS;
                 if !(lo..=hi).contains(&ms) {
-                    bail!("force.timeout_ms = {ms} must be in [{lo}, {hi}] ms");
+                    return Err(ValueError::new(
+                        "force.timeout_ms",
+                        format!("force.timeout_ms = {ms} must be in [{lo}, {hi}] ms"),
+                    ));
                 }
                 Duration::from_secs_f64(ms / 1000.0)
             }
@@ -131,7 +134,7 @@ impl ForceSection {
             max_bias: self.max_bias.unwrap_or(d.max_bias),
             timeout,
         };
-        c.validate().map_err(|e| anyhow!("force.{e}"))?;
+        c.validate().map_err(|e| ValueError::new(&format!("force.{}", e.key), format!("force.{e}")))?;
         Ok(c)
     }
 
@@ -142,17 +145,13 @@ impl ForceSection {
         }
         let host = self.host.as_deref().context("force.host is required with source = \"netft\"")?;
         let port = self.port.unwrap_or(NETFT_PORT);
-        let addr = (host, port)
-            .to_socket_addrs()
-            .with_context(|| format!("force.host: cannot resolve {host}"))?
-            .next()
-            .with_context(|| format!("force.host: {host} resolves to no address"))?;
-        self.netft_at(addr).map(Some)
+        let addr = resolve(host, port).context("force.host")?;
+        Ok(Some(self.netft_at(addr)?))
     }
 
     /// Checks the section without resolving the host: the Net F/T keys only with `netft`, a
     /// host and every value in range.
-    fn validate(&self) -> anyhow::Result<()> {
+    fn validate(&self) -> Result<(), ValueError> {
         if self.source != ForceSourceName::Netft {
             let given = [
                 ("host", self.host.is_some()),
@@ -166,18 +165,19 @@ impl ForceSection {
                 ("timeout_ms", self.timeout_ms.is_some()),
             ];
             if let Some((key, _)) = given.iter().find(|(_, g)| *g) {
-                bail!("force.{key} is a Net F/T setting: it needs source = \"netft\"");
+                let key = format!("force.{key}");
+                return refuse(&key, format!("{key} is a Net F/T setting: it needs source = \"netft\""));
             }
             return Ok(());
         }
         match self.host.as_deref() {
-            None => bail!("force.host is required with source = \"netft\""),
-            Some("") => bail!("force.host is empty"),
+            None => return refuse("force", "force.host is required with source = \"netft\"".into()),
+            Some("") => return refuse("force.host", "force.host is empty".into()),
             Some(_) => {}
         }
         let port = self.port.unwrap_or(NETFT_PORT);
         if port == 0 {
-            bail!("force.port = 0 must be in [1, 65535]");
+            return refuse("force.port", "force.port = 0 must be in [1, 65535]".into());
         }
         self.netft_at(SocketAddr::from(([127, 0, 0, 1], port))).map(|_| ())
     }
@@ -384,12 +384,7 @@ impl RunConfig {
                 }
             }
         }
-        if let Err(e) = self.force.validate() {
-            // Each message starts with the key it is about (`force.timeout_ms = ...`).
-            let message = format!("{e:#}");
-            let key = message.split([' ', ':']).next().unwrap_or("force").to_owned();
-            return Err(ValueError { key, message });
-        }
+        self.force.validate()?;
         if self.force.source == ForceSourceName::FtRawWrench && self.robot.model == "ur10" {
             return refuse(
                 "force.source",
@@ -415,24 +410,15 @@ impl RunConfig {
         1.0 / self.robot.frequency.unwrap_or(self.model().rate())
     }
 
-    /// The address of `host`'s port `port`.
-    fn resolve(host: &str, port: u16) -> anyhow::Result<SocketAddr> {
-        (host, port)
-            .to_socket_addrs()
-            .with_context(|| format!("cannot resolve {host}"))?
-            .next()
-            .with_context(|| format!("{host} resolves to no address"))
-    }
-
     /// The script port the servo program is uploaded to, on `host`.
     pub fn script_addr(&self, host: &str) -> anyhow::Result<SocketAddr> {
-        Self::resolve(host, self.robot.script_port)
+        resolve(host, self.robot.script_port)
     }
 
     /// The robot connection settings for `host` (with the script port to upload to unless
     /// `dry_run`).
     pub fn robot_config(&self, host: &str, dry_run: bool) -> anyhow::Result<RtdeRobotConfig> {
-        let rtde = Self::resolve(host, self.robot.rtde_port)?;
+        let rtde = resolve(host, self.robot.rtde_port)?;
         if self.robot.timing == TimingProfile::Simulator && !rtde.ip().is_loopback() {
             bail!(
                 "robot.timing = \"simulator\" is for the virtual robot on this machine, but {host} is {}, not a \
@@ -547,6 +533,15 @@ impl RunConfig {
     }
 }
 
+/// The address of `host`'s port `port`: the robot's ports and the F/T sensor's.
+fn resolve(host: &str, port: u16) -> anyhow::Result<SocketAddr> {
+    (host, port)
+        .to_socket_addrs()
+        .with_context(|| format!("cannot resolve {host}"))?
+        .next()
+        .with_context(|| format!("{host} resolves to no address"))
+}
+
 /// A value the file gives that is out of its range, with the dotted path of its key
 /// (`robot.stale_after_ms`, `phases.2.duration`; empty for the file as a whole).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -558,8 +553,14 @@ pub struct ValueError {
     pub message: String,
 }
 
+impl ValueError {
+    fn new(key: &str, message: String) -> Self {
+        Self { key: key.to_owned(), message }
+    }
+}
+
 fn refuse(key: &str, message: String) -> Result<(), ValueError> {
-    Err(ValueError { key: key.to_owned(), message })
+    Err(ValueError::new(key, message))
 }
 
 /// Line and column (from 1; the column in characters) where the value of `key` (a

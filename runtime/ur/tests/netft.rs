@@ -17,18 +17,7 @@ const TCP: [f64; 6] = [0.5, 0.0, 0.2, std::f64::consts::PI, 0.0, 0.0];
 const SENSOR_ROT: [f64; 3] = [0.0, 0.0, std::f64::consts::FRAC_PI_2];
 
 fn state() -> RobotState {
-    RobotState {
-        timestamp: 0.0,
-        tcp_pose: TCP,
-        tcp_speed: [0.0; 6],
-        tcp_force: [0.0; 6],
-        ft_raw_wrench: None,
-        robot_mode: 7,
-        safety_mode: 1,
-        safety_status_bits: 1,
-        runtime_state: 2,
-        handshake: 1,
-    }
+    RobotState::running(0.0, TCP, [0.0; 6])
 }
 
 fn server(config: NetFtServerConfig) -> VirtualNetFt {

@@ -438,16 +438,27 @@ mod tests {
 
     const EXAMPLE: &str = include_str!("../../../examples/polishing.toml");
 
-    #[test]
-    fn dry_run_checks_without_moving() {
+    /// A lockstep virtual UR10e on loopback.
+    fn lockstep_robot() -> VirtualRobot {
         let mut sc = ServerConfig::new(Model::Ur10e);
         sc.lockstep = true;
-        let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
-        // The virtual robot's home pose is inside the example's box.
-        let c = RunConfig::parse(EXAMPLE).unwrap();
+        VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap()
+    }
+
+    /// `c`'s dry-run connection pointed at `vr`, with a stale threshold for a loaded machine.
+    fn dry_robot_config(c: &RunConfig, vr: &VirtualRobot) -> RtdeRobotConfig {
         let mut rc = c.robot_config("127.0.0.1", true).unwrap();
         rc.rtde = vr.rtde_addr;
         rc.stale_after = Some(Duration::from_millis(300));
+        rc
+    }
+
+    #[test]
+    fn dry_run_checks_without_moving() {
+        let vr = lockstep_robot();
+        // The virtual robot's home pose is inside the example's box.
+        let c = RunConfig::parse(EXAMPLE).unwrap();
+        let rc = dry_robot_config(&c, &vr);
         let before = vr.pose();
         let report = dry_run(
             &c,
@@ -465,15 +476,11 @@ mod tests {
 
     #[test]
     fn dry_run_reports_a_pose_outside_the_box() {
-        let mut sc = ServerConfig::new(Model::Ur10e);
-        sc.lockstep = true;
-        let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
+        let vr = lockstep_robot();
         let text =
             EXAMPLE.replace("workspace_min = [0.2, -0.4, -0.01]", "workspace_min = [0.52, -0.4, -0.01]");
         let c = RunConfig::parse(&text).unwrap();
-        let mut rc = c.robot_config("127.0.0.1", true).unwrap();
-        rc.rtde = vr.rtde_addr;
-        rc.stale_after = Some(Duration::from_millis(300));
+        let rc = dry_robot_config(&c, &vr);
         let err = dry_run(&c, rc, None, 50, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink()))
             .unwrap_err();
         assert_eq!(
@@ -486,14 +493,10 @@ mod tests {
     /// safety layer would stop at the first command), and so is a script port that refuses.
     #[test]
     fn dry_run_refuses_a_far_orientation_and_a_closed_script_port() {
-        let mut sc = ServerConfig::new(Model::Ur10e);
-        sc.lockstep = true;
-        let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
+        let vr = lockstep_robot();
         let dry = |text: &str, script| {
             let c = RunConfig::parse(text).unwrap();
-            let mut rc = c.robot_config("127.0.0.1", true).unwrap();
-            rc.rtde = vr.rtde_addr;
-            rc.stale_after = Some(Duration::from_millis(300));
+            let rc = dry_robot_config(&c, &vr);
             dry_run(&c, rc, script, 20, Arc::new(AtomicBool::new(false)), Box::new(std::io::sink()))
         };
         // The virtual robot's home orientation is [0, π, 0]; the example's is 7e-6 rad away.
@@ -511,9 +514,7 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn a_fifo_trace_csv_is_refused_before_connecting() {
-        let mut sc = ServerConfig::new(Model::Ur10e);
-        sc.lockstep = true;
-        let vr = VirtualRobot::start(sc, Listen::any_port("127.0.0.1".parse().unwrap())).unwrap();
+        let vr = lockstep_robot();
         let c = RunConfig::parse(EXAMPLE).unwrap();
         let mut rc = c.robot_config("127.0.0.1", false).unwrap();
         rc.rtde = vr.rtde_addr;
@@ -554,18 +555,9 @@ mod tests {
         fn read_state(&mut self) -> Result<RobotState, faac_ur::robot::RobotError> {
             use faac_ur::rtde::plant::VirtualPlant;
             self.cycle += 1;
-            Ok(RobotState {
-                timestamp: self.cycle as f64 * 0.002,
-                tcp_pose: self.plant.pose(),
-                tcp_speed: self.plant.speed(),
-                tcp_force: self.plant.force(),
-                ft_raw_wrench: None,
-                robot_mode: faac_ur::robot::ROBOT_MODE_RUNNING,
-                safety_mode: faac_ur::robot::SAFETY_MODE_NORMAL,
-                safety_status_bits: 1,
-                runtime_state: faac_ur::robot::RUNTIME_PLAYING,
-                handshake: 1,
-            })
+            let (pose, force) = (self.plant.pose(), self.plant.force());
+            let at_rest = RobotState::running(self.cycle as f64 * 0.002, pose, force);
+            Ok(RobotState { tcp_speed: self.plant.speed(), ..at_rest })
         }
         fn send_target(&mut self, pose: &Pose) -> Result<(), faac_ur::robot::RobotError> {
             faac_ur::rtde::plant::VirtualPlant::step(&mut self.plant, pose, 0.002);

@@ -75,6 +75,26 @@ pub struct RobotState {
     pub handshake: i32,
 }
 
+impl RobotState {
+    /// The state of a robot running the servo program in normal modes, at rest: `timestamp`,
+    /// `tcp_pose` and `tcp_force` as given, no speed, no raw wrench, handshake set. The state
+    /// that mocks of [`Robot`] start from (`RobotState { tcp_speed, ..RobotState::running(..) }`).
+    pub fn running(timestamp: f64, tcp_pose: Pose, tcp_force: Pose) -> Self {
+        Self {
+            timestamp,
+            tcp_pose,
+            tcp_speed: [0.0; 6],
+            tcp_force,
+            ft_raw_wrench: None,
+            robot_mode: ROBOT_MODE_RUNNING,
+            safety_mode: SAFETY_MODE_NORMAL,
+            safety_status_bits: crate::rtde::modes::SAFETY_BIT_NORMAL,
+            runtime_state: RUNTIME_PLAYING,
+            handshake: 1,
+        }
+    }
+}
+
 pub use crate::rtde::modes::runtime_state::PLAYING as RUNTIME_PLAYING;
 pub use crate::rtde::modes::{ROBOT_MODE_RUNNING, SAFETY_MODE_NORMAL};
 

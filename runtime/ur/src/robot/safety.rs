@@ -653,18 +653,8 @@ mod tests {
         fn read_state(&mut self) -> Result<RobotState, RobotError> {
             self.cycle += 1;
             let fz = if self.cycle >= self.spike_at { 500.0 } else { 0.0 };
-            Ok(RobotState {
-                timestamp: self.cycle as f64 * 0.002,
-                tcp_pose: [0.5, 0.0, 0.2, 0.0, std::f64::consts::PI, 0.0],
-                tcp_speed: [0.0; 6],
-                tcp_force: [0.0, 0.0, fz, 0.0, 0.0, 0.0],
-                ft_raw_wrench: None,
-                robot_mode: ROBOT_MODE_RUNNING,
-                safety_mode: SAFETY_MODE_NORMAL,
-                safety_status_bits: 1,
-                runtime_state: RUNTIME_PLAYING,
-                handshake: 1,
-            })
+            let pose = [0.5, 0.0, 0.2, 0.0, std::f64::consts::PI, 0.0];
+            Ok(RobotState::running(self.cycle as f64 * 0.002, pose, [0.0, 0.0, fz, 0.0, 0.0, 0.0]))
         }
 
         fn send_target(&mut self, pose: &Pose) -> Result<(), RobotError> {

@@ -488,7 +488,6 @@ mod tests {
 #[cfg(test)]
 mod log_tests {
     use super::*;
-    use crate::robot::{ROBOT_MODE_RUNNING, RUNTIME_PLAYING, SAFETY_MODE_NORMAL};
     use std::io::Write;
 
     /// A robot with no dynamics that answers at once (far faster than 500 Hz): the force
@@ -503,18 +502,9 @@ mod log_tests {
     impl Robot for Mock {
         fn read_state(&mut self) -> Result<RobotState, RobotError> {
             self.cycle += 1;
-            Ok(RobotState {
-                timestamp: self.cycle as f64 * 0.002,
-                tcp_pose: [0.5, 0.0, 0.2, 0.0, std::f64::consts::PI, 0.0],
-                tcp_speed: [0.0; 6],
-                tcp_force: [0.0, 0.0, (self.fz)(self.cycle - 1), 0.0, 0.0, 0.0],
-                ft_raw_wrench: None,
-                robot_mode: ROBOT_MODE_RUNNING,
-                safety_mode: SAFETY_MODE_NORMAL,
-                safety_status_bits: 1,
-                runtime_state: RUNTIME_PLAYING,
-                handshake: 1,
-            })
+            let pose = [0.5, 0.0, 0.2, 0.0, std::f64::consts::PI, 0.0];
+            let fz = (self.fz)(self.cycle - 1);
+            Ok(RobotState::running(self.cycle as f64 * 0.002, pose, [0.0, 0.0, fz, 0.0, 0.0, 0.0]))
         }
         fn send_target(&mut self, _: &Pose) -> Result<(), RobotError> {
             Ok(())
