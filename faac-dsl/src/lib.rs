@@ -48,14 +48,25 @@ impl Compiled {
 /// invalid sequence shown as `�`), identical up to that byte, so that the line and column are
 /// those of the file.
 pub fn compile_bytes<'a>(file_name: &str, bytes: &'a [u8]) -> (std::borrow::Cow<'a, str>, Compiled) {
-    match std::str::from_utf8(bytes) {
+    match decode(bytes) {
         Ok(text) => (std::borrow::Cow::Borrowed(text), compile(file_name, text)),
-        Err(e) => {
-            let text = String::from_utf8_lossy(bytes);
-            let d = diag::invalid_utf8(&text, e.valid_up_to(), bytes.get(e.valid_up_to()).copied());
-            (text, Compiled { program: None, diagnostics: vec![d] })
+        Err(bad) => {
+            let (text, d) = *bad;
+            (std::borrow::Cow::Owned(text), Compiled { program: None, diagnostics: vec![d] })
         }
     }
+}
+
+/// A file's bytes as text: the text if they are UTF-8, else a lossy copy (each invalid sequence
+/// shown as `�`, identical up to the first invalid byte, so that line and column are the file's)
+/// and one `invalid-utf8` error at that byte. Every reader of files in any of our formats
+/// (`.fz`, FLL, FIS) decodes through here.
+pub fn decode(bytes: &[u8]) -> Result<&str, Box<(String, diag::Diagnostic)>> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let text = String::from_utf8_lossy(bytes).into_owned();
+        let d = diag::invalid_utf8(&text, e.valid_up_to(), bytes.get(e.valid_up_to()).copied());
+        Box::new((text, d))
+    })
 }
 
 /// Compiles a `.fz` source: parse, lower, check. `file_name` is only used by callers to render

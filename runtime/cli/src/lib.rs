@@ -2,18 +2,21 @@
 //!
 //! | module | what |
 //! |---|---|
+//! | [`evaluate`] | `faac eval` without the I/O: a table's rows through a fuzzy system, the outputs written back and checked |
 //! | [`check`] | `faac check` without the I/O: bytes in, rendered diagnostics and summary out |
 //! | [`force_sensor`] | the `[force]` source of a run set up: an external sensor opened, put below the safety layer and zeroed |
 //! | [`mod@reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
 //! | [`rules`] | reading a `.fz` file and reporting its diagnostics, alike in every subcommand |
 //! | [`run_config`] | the `faac run` configuration file, parsed and checked |
 //! | [`study`] | the comparative study (paper §4.8 and §5): scenarios, metrics, figures, report |
+//! | [`table`] | the whitespace-separated tables of `faac eval` (fuzzylite's `.fld` dataset format) |
 //!
 //! The subcommands themselves live in the binary (`src/cli/`). This package may use the
 //! compiler (`faac-dsl`) and any tooling crate; the controller library (`faac-control`) and the
 //! UR driver (`faac-ur`) may not.
 
 pub mod check;
+pub mod evaluate;
 pub mod force_sensor;
 #[doc(hidden)]
 pub mod fuzz;
@@ -21,3 +24,4 @@ pub mod reference;
 pub mod rules;
 pub mod run_config;
 pub mod study;
+pub mod table;
