@@ -1,0 +1,4 @@
+//! Unit tests of the terms, norms, hedges and engine steps; pyfuzzylite fixtures
+//! ([`fixtures`]); equivalence with the FAAC evaluator ([`equivalence`]).
+
+mod equivalence;
