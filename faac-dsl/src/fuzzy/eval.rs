@@ -613,10 +613,11 @@ impl<'s> Evaluator<'s> {
             Activation::Last { n, threshold } => self.first(block, rules.iter().rev(), n, threshold),
             Activation::Highest { n } => self.ranked(block, n, true),
             Activation::Lowest { n } => self.ranked(block, n, false),
+            // Only the rules that fire count in the sum (a NaN or non-positive degree counts 0).
             Activation::Proportional => {
                 let degrees: Vec<f64> = rules.iter().map(|r| self.rule_degree(block, r)).collect();
                 let mut sum = 0.0;
-                for d in &degrees {
+                for &d in degrees.iter().filter(|&&d| fires(d)) {
                     sum += d;
                 }
                 for (rule, d) in rules.iter().zip(degrees) {

@@ -1,4 +1,5 @@
-//! Unit tests of the terms, norms, hedges and engine steps; pyfuzzylite fixtures
+//! Unit tests of the terms, norms, hedges and engine steps ([`units`]); pyfuzzylite fixtures
 //! ([`fixtures`]); equivalence with the FAAC evaluator ([`equivalence`]).
 
 mod equivalence;
+mod fixtures;
