@@ -3,3 +3,4 @@
 
 mod equivalence;
 mod fixtures;
+mod units;
