@@ -661,6 +661,14 @@ impl<'a> Reader<'a> {
             ));
             return;
         }
+        // A placeholder keeps the later MFs' indices (and the rules' codes) right when this one
+        // fails; it is replaced below, and never escapes since any error fails the whole read.
+        let placeholder = Term { name: String::new(), shape: Shape::Constant { value: 0.0 }, height: 1.0 };
+        if output {
+            self.outputs[i].terms.push(placeholder);
+        } else {
+            self.inputs[i].terms.push(placeholder);
+        }
         let hint = "a membership function is `MF<k>='name':'type',[p1 p2 …]`";
         // 'name':'type',[params]
         let Some(colon) = value.text.find(':') else {
@@ -713,10 +721,11 @@ impl<'a> Reader<'a> {
         let Some(shape) = self.shape(ty, &nums, &words, params) else { return };
         let var = if output { &mut self.outputs[i] } else { &mut self.inputs[i] };
         let mut name_s = sanitize(name.text);
-        if var.terms.iter().any(|t| t.name == name_s) {
+        let earlier = var.terms.len() - 1;
+        if var.terms[..earlier].iter().any(|t| t.name == name_s) {
             let base = name_s.clone();
             let mut k = 2;
-            while var.terms.iter().any(|t| t.name == format!("{base}_{k}")) {
+            while var.terms[..earlier].iter().any(|t| t.name == format!("{base}_{k}")) {
                 k += 1;
             }
             name_s = format!("{base}_{k}");
@@ -734,6 +743,7 @@ impl<'a> Reader<'a> {
                 ),
             );
         }
+        var.terms.pop();
         var.terms.push(Term { name: name_s, shape: shape.0, height: shape.1 });
     }
 

@@ -323,7 +323,7 @@ pub(crate) fn shape_params(shape: &Shape) -> (&'static str, Vec<f64>) {
 
 /// Which parameters of a term may be infinite (`-1` = −∞ only, `1` = +∞ only, `2` = either),
 /// by index in FLL order; everything else must be finite.
-fn infinity_allowed(class: &str, i: usize, n: usize) -> i8 {
+pub(crate) fn infinity_allowed(class: &str, i: usize, n: usize) -> i8 {
     match (class, i) {
         ("Triangle", 0) | ("Trapezoid", 0 | 1) => -1,
         ("Triangle", 2) | ("Trapezoid", 2 | 3) => 1,
@@ -1424,7 +1424,8 @@ impl<'a> RuleParser<'_, 'a> {
         let start = self.pos;
         let stops: &[&str] = if conclusion { &["and", "with"] } else { &["and", "or", "then", "(", ")"] };
         while let Some(t) = self.peek() {
-            if stops.contains(&t) || t == "then" || t == "if" || t == "is" {
+            let next_is = self.toks.get(self.pos + 1).is_some_and(|n| n.text == "is");
+            if stops.contains(&t) || t == "then" || t == "if" || t == "is" || (next_is && self.pos > start) {
                 break;
             }
             self.pos += 1;
