@@ -139,15 +139,65 @@ pub enum TermsDecl {
     Explicit(Vec<TermDef>, Span),
 }
 
-/// `NB = (a, b, c)`.
+/// `NB = (a, b, c)` or `poor = gaussian(0, 1.5) height 0.8`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TermDef {
     /// Term name.
     pub name: Ident,
-    /// Left foot, peak, right foot.
-    pub abc: [Number; 3],
+    /// The shape as written.
+    pub shape: ShapeAst,
+    /// `height H`, if written.
+    pub height: Option<Number>,
     /// The whole definition.
     pub span: Span,
+}
+
+impl TermDef {
+    /// The vertices of a triangle shorthand `(a, b, c)` without a height: the term form of the
+    /// FAAC maps.
+    pub fn shorthand(&self) -> Option<&[Number; 3]> {
+        match (&self.shape, &self.height) {
+            (ShapeAst::Short(abc), None) => Some(abc),
+            _ => None,
+        }
+    }
+}
+
+/// A term's shape as written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShapeAst {
+    /// `(a, b, c)`: left foot, peak, right foot.
+    Short([Number; 3]),
+    /// `SHAPE(args)`.
+    Ctor {
+        /// The constructor's name (`gaussian`).
+        name: Ident,
+        /// The arguments.
+        args: Vec<Arg>,
+        /// The parenthesised arguments.
+        args_span: Span,
+    },
+}
+
+/// An argument of a term constructor.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Arg {
+    /// A number.
+    Num(Number),
+    /// `(x, y)`.
+    Point(Number, Number, Span),
+    /// `"text"`, without the quotes; the span is the whole string.
+    Str(String, Span),
+}
+
+impl Arg {
+    /// Where the argument is written.
+    pub fn span(&self) -> Span {
+        match self {
+            Arg::Num(n) => n.span.clone(),
+            Arg::Point(_, _, s) | Arg::Str(_, s) => s.clone(),
+        }
+    }
 }
 
 /// A map declaration, base or derived.
@@ -166,12 +216,14 @@ pub struct MapDecl {
 /// The head of a map.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MapHead {
-    /// `(in0, in1) -> out`.
+    /// `(in0, in1) -> out` or `(a, b, c) -> (o1, o2)`.
     Sig {
-        /// The two inputs in signature order.
-        inputs: [Ident; 2],
-        /// The output.
-        output: Ident,
+        /// The inputs in signature order (at least one).
+        inputs: Vec<Ident>,
+        /// The outputs in signature order (at least one).
+        outputs: Vec<Ident>,
+        /// True if the outputs are written in parentheses (`-> (o1)`).
+        outputs_paren: bool,
     },
     /// `: BASE`.
     Base(Ident),
@@ -182,6 +234,8 @@ pub enum MapHead {
 pub enum OpKind {
     /// `and`.
     And,
+    /// `or`.
+    Or,
     /// `implication`.
     Implication,
     /// `aggregation`.
@@ -191,12 +245,124 @@ pub enum OpKind {
 /// A defuzzifier as written.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DefuzzAst {
-    /// `centroid exact`.
-    Exact,
-    /// `centroid samples N`.
+    /// `centroid exact`, `bisector samples 101`, `som midpoint 100`, `centroid`.
+    Integral {
+        /// `centroid`, `bisector`, `som`, `mom`, `lom`.
+        kind: Ident,
+        /// The sampling, if written.
+        sampling: Option<SamplingAst>,
+    },
+    /// `weighted average [takagi_sugeno]`.
+    Weighted {
+        /// `average` or `sum`.
+        kind: Ident,
+        /// `takagi_sugeno`, `tsukamoto` or `automatic`, if written.
+        mode: Option<Ident>,
+    },
+    /// `none`.
+    None(Span),
+}
+
+/// The sampling of an integral defuzzifier as written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SamplingAst {
+    /// `exact`.
+    Exact(Span),
+    /// `samples N`.
     Samples(Number),
-    /// `centroid midpoint N`.
+    /// `midpoint N`.
     Midpoint(Number),
+}
+
+/// `activation NAME [OP] NUMBER*` as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActivationAst {
+    /// `general`, `first`, `last`, `highest`, `lowest`, `proportional`, `threshold`.
+    pub kind: Ident,
+    /// The comparison of `threshold`, with its span.
+    pub op: Option<(String, Span)>,
+    /// The numbers.
+    pub args: Vec<Number>,
+    /// The whole statement.
+    pub span: Span,
+}
+
+/// `output NAME { ... }` / `input NAME { ... }` in a map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VarSettings {
+    /// Input or output.
+    pub role: RoleAst,
+    /// The variable.
+    pub name: Ident,
+    /// The settings (only settings items).
+    pub items: Vec<MapItem>,
+    /// The whole statement.
+    pub span: Span,
+}
+
+/// `block NAME { ... }`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockAst {
+    /// The block's name.
+    pub name: Ident,
+    /// Operators, activation, rule tables and rule lines.
+    pub items: Vec<MapItem>,
+    /// The whole block.
+    pub span: Span,
+}
+
+/// A hedge as written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HedgeAst {
+    /// `not`.
+    Not,
+    /// `very`.
+    Very,
+    /// `somewhat`.
+    Somewhat,
+    /// `extremely`.
+    Extremely,
+    /// `seldom`.
+    Seldom,
+}
+
+/// `VAR is HEDGE* TERM` / `VAR is HEDGE* any`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PropAst {
+    /// The variable.
+    pub var: Ident,
+    /// Hedges, left to right.
+    pub hedges: Vec<HedgeAst>,
+    /// The term; `None` for `any` (whose span is `term_span`).
+    pub term: Option<Ident>,
+    /// Where the term (or `any`) is written.
+    pub term_span: Span,
+    /// The whole proposition.
+    pub span: Span,
+}
+
+/// An antecedent as written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnteAst {
+    /// One proposition.
+    Prop(PropAst),
+    /// `a and b and ...` (at least two), with the spans of the `and`s.
+    And(Vec<AnteAst>, Vec<Span>),
+    /// `a or b or ...` (at least two), with the spans of the `or`s.
+    Or(Vec<AnteAst>, Vec<Span>),
+}
+
+/// `if ANTECEDENT then CONCLUSION (and CONCLUSION)* [with WEIGHT]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RuleLine {
+    /// The antecedent.
+    pub antecedent: AnteAst,
+    /// The conclusions (each a proposition whose term is never `any`).
+    pub conclusions: Vec<PropAst>,
+    /// `with WEIGHT`.
+    pub weight: Option<Number>,
+    /// The whole rule.
+    pub span: Span,
 }
 
 /// A statement of a map body.
@@ -221,6 +387,16 @@ pub enum MapItem {
     Rules(RuleTable),
     /// `rule a is X and b is Y -> Z`.
     Rule(RuleOverride),
+    /// `activation ...`.
+    Activation(ActivationAst),
+    /// `lock previous|range` (per output).
+    Lock(Ident, Span),
+    /// `output NAME { ... }` / `input NAME { ... }`.
+    VarSettings(VarSettings),
+    /// `block NAME { ... }`.
+    Block(BlockAst),
+    /// `if ... then ...`.
+    RuleLine(RuleLine),
 }
 
 /// A cell of a rule table.

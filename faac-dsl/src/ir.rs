@@ -5,6 +5,15 @@
 //! may rely on the invariants stated on each type without checking them again. All numbers are
 //! in SI units; indices are positions in the owning vectors.
 //!
+//! Two views of the maps:
+//! - the FAAC view, [`Program::variables`] and [`Program::maps`]: the variables whose terms are
+//!   the scale's triangles and the maps of the FAAC form (two such inputs, one such output,
+//!   min/min/max Mamdani, a centroid, a labelled matrix), which the controller's slots, the
+//!   reference evaluator of [`crate::eval`] and the code generator of [`crate::codegen`] use;
+//! - the general view, [`Program::systems`]: every map, FAAC-form or not, as a
+//!   [`crate::fuzzy::System`] (any inputs, outputs, shapes, operators, rules and blocks). A
+//!   general variable (terms of its own) and a general map appear only here.
+//!
 //! Architecture Invariant: the IR holds no source spans and no `String` errors; it is plain data
 //! that compares with `==` and prints deterministically (`Debug` is snapshot-tested).
 
@@ -28,6 +37,9 @@ pub struct Program {
     pub param_blocks: Vec<ParamBlock>,
     /// Variants, in declaration order, each fully resolved (inheritance flattened).
     pub variants: Vec<Variant>,
+    /// Every map of the file as a general fuzzy system, in map order (one per map, always):
+    /// FAAC-form maps converted by [`crate::fuzzy::from_map`], general maps as lowered.
+    pub systems: Vec<crate::fuzzy::System>,
 }
 
 /// Whether a variable is read by maps or produced by them.
@@ -265,6 +277,12 @@ impl Variant {
 }
 
 impl Program {
+    /// The systems of the FAAC-form maps, as [`Program::systems`] holds them for a program
+    /// without general maps (for programs built by hand).
+    pub fn faac_systems(&self) -> Vec<crate::fuzzy::System> {
+        self.maps.iter().map(|m| crate::fuzzy::from_map(self, m)).collect()
+    }
+
     /// Looks a variable up by name.
     pub fn variable(&self, name: &str) -> Option<VarId> {
         self.variables.iter().position(|v| v.name == name)

@@ -222,13 +222,7 @@ fn var_decl(pair: Pair<'_, Rule>) -> Option<VarDecl> {
             let tspan = span_of(&terms_pair);
             let mut defs = Vec::new();
             for def in terms_pair.into_inner() {
-                let dspan = span_of(&def);
-                let mut d = def.into_inner();
-                let name = ident(d.next()?);
-                let a = number(d.next()?);
-                let b = number(d.next()?);
-                let c = number(d.next()?);
-                defs.push(TermDef { name, abc: [a, b, c], span: dspan });
+                defs.push(term_def(def)?);
             }
             TermsDecl::Explicit(defs, tspan)
         }
@@ -244,6 +238,44 @@ fn cell(pair: Pair<'_, Rule>) -> Option<Cell> {
     }
 }
 
+fn term_def(def: Pair<'_, Rule>) -> Option<TermDef> {
+    let span = span_of(&def);
+    let mut d = def.into_inner();
+    let name = ident(d.next()?);
+    let shape_pair = d.next()?;
+    let shape = match shape_pair.as_rule() {
+        Rule::tri_short => {
+            let mut n = shape_pair.into_inner();
+            ShapeAst::Short([number(n.next()?), number(n.next()?), number(n.next()?)])
+        }
+        _ => {
+            let mut c = shape_pair.into_inner();
+            let name = ident(c.next()?);
+            let args_pair = c.next()?;
+            let args_span = span_of(&args_pair);
+            let mut args = Vec::new();
+            for a in args_pair.into_inner() {
+                let a = a.into_inner().next()?;
+                let aspan = span_of(&a);
+                args.push(match a.as_rule() {
+                    Rule::number => Arg::Num(number(a)),
+                    Rule::point => {
+                        let mut xy = a.into_inner();
+                        Arg::Point(number(xy.next()?), number(xy.next()?), aspan)
+                    }
+                    _ => Arg::Str(a.into_inner().next()?.as_str().to_string(), aspan),
+                });
+            }
+            ShapeAst::Ctor { name, args, args_span }
+        }
+    };
+    let height = match d.next() {
+        Some(h) => Some(number(h.into_inner().nth(1)?)),
+        None => None,
+    };
+    Some(TermDef { name, shape, height, span })
+}
+
 fn map_decl(pair: Pair<'_, Rule>) -> Option<MapDecl> {
     let span = span_of(&pair);
     let mut inner = pair.into_inner();
@@ -252,75 +284,213 @@ fn map_decl(pair: Pair<'_, Rule>) -> Option<MapDecl> {
     let head_pair = inner.next()?;
     let head = match head_pair.as_rule() {
         Rule::map_sig => {
-            let mut h = head_pair.into_inner();
-            let a = ident(h.next()?);
-            let b = ident(h.next()?);
-            let output = ident(h.next()?);
-            MapHead::Sig { inputs: [a, b], output }
+            let mut inputs = Vec::new();
+            let mut outputs = Vec::new();
+            let mut outputs_paren = false;
+            for p in head_pair.into_inner() {
+                match p.as_rule() {
+                    Rule::ident => inputs.push(ident(p)),
+                    _ => {
+                        outputs_paren = true;
+                        outputs.extend(p.into_inner().map(ident));
+                    }
+                }
+            }
+            if !outputs_paren {
+                outputs.push(inputs.pop()?);
+            }
+            MapHead::Sig { inputs, outputs, outputs_paren }
         }
         _ => MapHead::Base(ident(head_pair.into_inner().next()?)),
     };
     let mut items = Vec::new();
     for item in inner {
-        let ispan = span_of(&item);
-        let parsed = match item.as_rule() {
-            Rule::op_setting => {
-                let mut i = item.into_inner();
-                let kind = match i.next()?.as_str() {
-                    "and" => OpKind::And,
-                    "implication" => OpKind::Implication,
-                    _ => OpKind::Aggregation,
-                };
-                MapItem::Op { kind, value: ident(i.next()?), span: ispan }
-            }
-            Rule::defuzz_setting => {
-                let d = item.into_inner().next()?;
-                let defuzz = match d.as_rule() {
-                    Rule::defuzz_exact => DefuzzAst::Exact,
-                    Rule::defuzz_samples => DefuzzAst::Samples(number(d.into_inner().next()?)),
-                    _ => DefuzzAst::Midpoint(number(d.into_inner().next()?)),
-                };
-                MapItem::Defuzz(defuzz, ispan)
-            }
-            Rule::outside_setting => MapItem::Outside(ident(item.into_inner().next()?), ispan),
-            Rule::default_setting => MapItem::Default(quantity(item.into_inner().next()?)?, ispan),
-            Rule::rules_table => {
-                let mut t = item.into_inner();
-                let _kw = t.next()?;
-                let rows_var = ident(t.next()?);
-                let cols_var = ident(t.next()?);
-                let header_pair = t.next()?;
-                let header_span = span_of(&header_pair);
-                let header = header_pair
-                    .into_inner()
-                    .map(|h| h.into_inner().next().map(ident))
-                    .collect::<Option<Vec<_>>>()?;
-                let mut rows = Vec::new();
-                for row in t {
-                    let rspan = span_of(&row);
-                    let mut r = row.into_inner();
-                    let label = ident(r.next()?);
-                    let cells = r.map(cell).collect::<Option<Vec<_>>>()?;
-                    rows.push(TableRow { label, cells, span: rspan });
-                }
-                MapItem::Rules(RuleTable { rows_var, cols_var, header, header_span, rows, span: ispan })
-            }
-            Rule::rule_override => {
-                let mut r = item
-                    .into_inner()
-                    .filter(|p| !matches!(p.as_rule(), Rule::kw_rule | Rule::kw_is | Rule::kw_and));
-                let v0 = ident(r.next()?);
-                let t0 = ident(r.next()?);
-                let v1 = ident(r.next()?);
-                let t1 = ident(r.next()?);
-                let out = cell(r.next()?)?;
-                MapItem::Rule(RuleOverride { ante: [(v0, t0), (v1, t1)], out, span: ispan })
-            }
-            _ => continue,
-        };
-        items.push(parsed);
+        if let Some(parsed) = map_item(item)? {
+            items.push(parsed);
+        }
     }
     Some(MapDecl { name, head, items, span })
+}
+
+/// One statement of a map body, of a rule block or of per-variable settings; `Some(None)` for a
+/// pair that is no statement.
+fn map_item(item: Pair<'_, Rule>) -> Option<Option<MapItem>> {
+    let ispan = span_of(&item);
+    let parsed = match item.as_rule() {
+        Rule::op_setting => {
+            let mut i = item.into_inner();
+            let kind = match i.next()?.as_str() {
+                "and" => OpKind::And,
+                "or" => OpKind::Or,
+                "implication" => OpKind::Implication,
+                _ => OpKind::Aggregation,
+            };
+            MapItem::Op { kind, value: ident(i.next()?), span: ispan }
+        }
+        Rule::defuzz_setting => {
+            let d = item.into_inner().next()?;
+            let defuzz = match d.as_rule() {
+                Rule::defuzz_none => DefuzzAst::None(span_of(&d)),
+                Rule::defuzz_weighted => {
+                    let mut w = d.into_inner().skip(1);
+                    let kind = ident(w.next()?);
+                    DefuzzAst::Weighted { kind, mode: w.next().map(ident) }
+                }
+                _ => {
+                    let mut w = d.into_inner();
+                    let kind = ident(w.next()?);
+                    let sampling = match w.next() {
+                        None => None,
+                        Some(s) => Some(match s.as_rule() {
+                            Rule::defuzz_exact => SamplingAst::Exact(span_of(&s)),
+                            Rule::defuzz_samples => SamplingAst::Samples(number(s.into_inner().next()?)),
+                            _ => SamplingAst::Midpoint(number(s.into_inner().next()?)),
+                        }),
+                    };
+                    DefuzzAst::Integral { kind, sampling }
+                }
+            };
+            MapItem::Defuzz(defuzz, ispan)
+        }
+        Rule::outside_setting => MapItem::Outside(ident(item.into_inner().next()?), ispan),
+        Rule::default_setting => MapItem::Default(quantity(item.into_inner().next()?)?, ispan),
+        Rule::lock_setting => MapItem::Lock(ident(item.into_inner().next()?), ispan),
+        Rule::activation_setting => {
+            let mut i = item.into_inner();
+            let kind = ident(i.next()?);
+            let mut op = None;
+            let mut args = Vec::new();
+            for p in i {
+                match p.as_rule() {
+                    Rule::cmp_op => op = Some((p.as_str().to_string(), span_of(&p))),
+                    _ => args.push(number(p)),
+                }
+            }
+            MapItem::Activation(ActivationAst { kind, op, args, span: ispan })
+        }
+        Rule::var_settings => {
+            let mut i = item.into_inner();
+            let role = if i.next()?.as_str() == "input" { RoleAst::Input } else { RoleAst::Output };
+            let name = ident(i.next()?);
+            let mut items = Vec::new();
+            for p in i {
+                if let Some(x) = map_item(p)? {
+                    items.push(x);
+                }
+            }
+            MapItem::VarSettings(VarSettings { role, name, items, span: ispan })
+        }
+        Rule::block_decl => {
+            let mut i = item.into_inner();
+            let name = ident(i.next()?);
+            let mut items = Vec::new();
+            for p in i {
+                if let Some(x) = map_item(p)? {
+                    items.push(x);
+                }
+            }
+            MapItem::Block(BlockAst { name, items, span: ispan })
+        }
+        Rule::rule_line => MapItem::RuleLine(rule_line(item)?),
+        Rule::rules_table => {
+            let mut t = item.into_inner();
+            let _kw = t.next()?;
+            let rows_var = ident(t.next()?);
+            let cols_var = ident(t.next()?);
+            let header_pair = t.next()?;
+            let header_span = span_of(&header_pair);
+            let header = header_pair
+                .into_inner()
+                .map(|h| h.into_inner().next().map(ident))
+                .collect::<Option<Vec<_>>>()?;
+            let mut rows = Vec::new();
+            for row in t {
+                let rspan = span_of(&row);
+                let mut r = row.into_inner();
+                let label = ident(r.next()?);
+                let cells = r.map(cell).collect::<Option<Vec<_>>>()?;
+                rows.push(TableRow { label, cells, span: rspan });
+            }
+            MapItem::Rules(RuleTable { rows_var, cols_var, header, header_span, rows, span: ispan })
+        }
+        Rule::rule_override => {
+            let mut r = item
+                .into_inner()
+                .filter(|p| !matches!(p.as_rule(), Rule::kw_rule | Rule::kw_is | Rule::kw_and));
+            let v0 = ident(r.next()?);
+            let t0 = ident(r.next()?);
+            let v1 = ident(r.next()?);
+            let t1 = ident(r.next()?);
+            let out = cell(r.next()?)?;
+            MapItem::Rule(RuleOverride { ante: [(v0, t0), (v1, t1)], out, span: ispan })
+        }
+        _ => return Some(None),
+    };
+    Some(Some(parsed))
+}
+
+fn rule_line(pair: Pair<'_, Rule>) -> Option<RuleLine> {
+    let span = span_of(&pair);
+    let mut antecedent = None;
+    let mut conclusions = Vec::new();
+    let mut weight = None;
+    let mut after_with = false;
+    for p in pair.into_inner() {
+        match p.as_rule() {
+            Rule::antecedent => antecedent = Some(ante(p)?),
+            Rule::conclusion => conclusions.push(proposition(p)?),
+            Rule::kw_with => after_with = true,
+            Rule::number if after_with => weight = Some(number(p)),
+            _ => {}
+        }
+    }
+    Some(RuleLine { antecedent: antecedent?, conclusions, weight, span })
+}
+
+/// An `antecedent` or `conjunction` pair: its operands joined by its connective.
+fn ante(pair: Pair<'_, Rule>) -> Option<AnteAst> {
+    let is_or = pair.as_rule() == Rule::antecedent;
+    let mut operands = Vec::new();
+    let mut ops = Vec::new();
+    for p in pair.into_inner() {
+        match p.as_rule() {
+            Rule::kw_or | Rule::kw_and => ops.push(span_of(&p)),
+            Rule::proposition => operands.push(AnteAst::Prop(proposition(p)?)),
+            _ => operands.push(ante(p)?),
+        }
+    }
+    if operands.len() == 1 {
+        return operands.pop();
+    }
+    Some(if is_or { AnteAst::Or(operands, ops) } else { AnteAst::And(operands, ops) })
+}
+
+fn proposition(pair: Pair<'_, Rule>) -> Option<PropAst> {
+    let span = span_of(&pair);
+    let mut var = None;
+    let mut hedges = Vec::new();
+    let mut term = None;
+    let mut term_span = span.clone();
+    for p in pair.into_inner() {
+        match p.as_rule() {
+            Rule::ident if var.is_none() => var = Some(ident(p)),
+            Rule::ident => {
+                term_span = span_of(&p);
+                term = Some(ident(p));
+            }
+            Rule::kw_any => term_span = span_of(&p),
+            Rule::prefix_not => hedges.push(HedgeAst::Not),
+            Rule::hedge => hedges.push(match p.as_str() {
+                "not" => HedgeAst::Not,
+                "very" => HedgeAst::Very,
+                "somewhat" => HedgeAst::Somewhat,
+                "extremely" => HedgeAst::Extremely,
+                _ => HedgeAst::Seldom,
+            }),
+            _ => {}
+        }
+    }
+    Some(PropAst { var: var?, hedges, term, term_span, span })
 }
 
 fn param_lit(pair: Pair<'_, Rule>) -> Option<ParamLit> {
@@ -414,7 +584,8 @@ fn describe(rule: Rule) -> &'static str {
         | Rule::unit_factor
         | Rule::unit_atom
         | Rule::unit_name
-        | Rule::unit_one => "a unit",
+        | Rule::unit_one
+        | Rule::unit_stop => "a unit",
         Rule::unit_op => "`*`, `·` or `/`",
         Rule::quantity | Rule::param_value => "a value",
         Rule::range => "a range `[lo, hi]`",
@@ -426,10 +597,36 @@ fn describe(rule: Rule) -> &'static str {
         Rule::kw_uniform => "`uniform`",
         Rule::term_defs => "`{` and term definitions",
         Rule::term_def => "a term definition `TERM = (a, b, c)`",
+        Rule::tri_short => "a triangle `(a, b, c)`",
+        Rule::term_ctor => "a term shape `SHAPE(args)`",
+        Rule::ctor_args => "arguments `(a, b, ...)`",
+        Rule::ctor_arg => "a number, a point `(x, y)` or a string",
+        Rule::point => "a point `(x, y)`",
+        Rule::string | Rule::string_text => "a string `\"...\"`",
+        Rule::term_height | Rule::kw_height => "`height`",
+        Rule::map_outs => "the outputs `(out0, out1, ...)`",
+        Rule::defuzz_integral => "a defuzzifier (`centroid`, `bisector`, `som`, `mom`, `lom`)",
+        Rule::defuzz_weighted | Rule::kw_weighted => "`weighted`",
+        Rule::weighted_mode => "`takagi_sugeno`, `tsukamoto` or `automatic`",
+        Rule::defuzz_none => "`none`",
+        Rule::activation_setting => "`activation`",
+        Rule::cmp_op => "a comparison (`<`, `<=`, `==`, `!=`, `>=`, `>`)",
+        Rule::lock_setting => "`lock`",
+        Rule::var_settings => "per-variable settings `output NAME { ... }`",
+        Rule::block_decl => "`block`",
+        Rule::rule_line | Rule::kw_if => "a rule `if ... then ...`",
+        Rule::antecedent | Rule::conjunction => "an antecedent `VAR is TERM`",
+        Rule::proposition | Rule::conclusion => "a proposition `VAR is TERM`",
+        Rule::hedge => "a hedge (`not`, `very`, `somewhat`, `extremely`, `seldom`)",
+        Rule::kw_any => "`any`",
+        Rule::prefix_not => "`not`",
+        Rule::kw_then => "`then`",
+        Rule::kw_or => "`or`",
+        Rule::kw_with => "`with`",
         Rule::map_decl | Rule::kw_map => "`map`",
         Rule::map_sig => "a signature `(in0, in1) -> out`",
         Rule::map_base => "`: BASE`",
-        Rule::op_setting | Rule::op_kind => "an operator setting (`and`, `implication`, `aggregation`)",
+        Rule::op_setting | Rule::op_kind => "an operator setting (`and`, `or`, `implication`, `aggregation`)",
         Rule::kw_and => "`and`",
         Rule::defuzz_setting => "`defuzzify`",
         Rule::defuzz_exact => "`exact`",

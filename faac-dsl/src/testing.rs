@@ -121,13 +121,16 @@ pub fn shipped_maps() -> Program {
     }
     let mut rqsfm = map_from_table("rqsfm", [2, 3], 6, transposed);
     rqsfm.rows_input = 0;
-    Program {
+    let mut program = Program {
         scale: SCALE.iter().map(|s| (*s).to_owned()).collect(),
         variables,
         maps: vec![mafm, dmrfm, rqsfm],
         param_blocks: Vec::new(),
         variants: Vec::new(),
-    }
+        systems: Vec::new(),
+    };
+    program.systems = program.faac_systems();
+    program
 }
 
 #[cfg(test)]

@@ -129,13 +129,16 @@ pub fn skewed() -> Program {
     let mut extended = map("skew_extend", [1, 0], 2, table, 1);
     extended.out_of_range = OutOfRange::Extend;
     extended.default = Some(0.25);
-    Program {
+    let mut program = Program {
         scale: SCALE.iter().map(|s| s.to_string()).collect(),
         variables: vec![x, y, z],
         maps: vec![clamped, extended],
         param_blocks: vec![],
         variants: vec![],
-    }
+        systems: Vec::new(),
+    };
+    program.systems = program.faac_systems();
+    program
 }
 
 /// A uniform 5-term partition of `[lo, hi]` (feet at the neighbouring peaks).
@@ -171,11 +174,14 @@ pub fn uniform_mix() -> Program {
     let mut extend = map("hat_extend", [0, 1], 3, table, 0);
     extend.out_of_range = OutOfRange::Extend;
     let mixed = map("mixed", [2, 0], 3, table, 1);
-    Program {
+    let mut program = Program {
         scale: SCALE.iter().map(|s| s.to_string()).collect(),
         variables: vec![u, v, x, out],
         maps: vec![extend, mixed],
         param_blocks: vec![],
         variants: vec![],
-    }
+        systems: Vec::new(),
+    };
+    program.systems = program.faac_systems();
+    program
 }

@@ -51,6 +51,59 @@ pub(super) enum LowerError {
     Variant(VariantError),
     /// Parameters of a variant that contradict each other (the cross checks).
     Cross(CrossError),
+    /// A fault in a general variable's terms or a general map.
+    Fuzzy(FuzzyError),
+}
+
+/// Faults of the general language: terms of any shape, maps with any number of inputs and
+/// outputs, rule lines, operators, activations and defuzzifiers.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum FuzzyError {
+    /// A term constructor that is not one of the shapes (`known` lists them).
+    UnknownShape { name: String, span: Span, known: Vec<String> },
+    /// A constructor with the wrong number or kind of arguments; `form` is the expected form.
+    Arity { shape: &'static str, found: String, form: &'static str, span: Span },
+    /// A parameter out of what its shape allows: `why` says what, `form` is the expected form.
+    BadParameter { shape: &'static str, why: String, form: &'static str, span: Span },
+    /// A term named like a hedge or `any`, which a rule could not name.
+    ReservedTermName { term: String, span: Span },
+    /// A `function("...")` term: formulas are not supported yet.
+    FunctionNotSupported { span: Span },
+    /// An operator, activation, defuzzifier or weighted mode name that is not one of `known`;
+    /// `what` says which kind.
+    UnknownName { what: &'static str, name: String, span: Span, known: Vec<String> },
+    /// A variable named in a rule, table or per-variable settings that is not in the map's
+    /// signature (`vars` lists the map's variables).
+    NotInSignature { variable: String, map: String, vars: Vec<String>, span: Span },
+    /// A term that the variable does not have (`known` lists its terms).
+    UnknownTerm { term: String, variable: String, known: Vec<String>, span: Span },
+    /// A rule's conclusion on a variable that is not an output of the map.
+    ConclusionNotOutput { variable: String, outputs: Vec<String>, span: Span },
+    /// A `with` weight outside [0, 1].
+    WeightOutOfRange { text: String, span: Span },
+    /// `and`/`or` in a rule, or an integral output, without the operator it needs declared
+    /// (`none`): `key` is the setting to write.
+    MissingOperator { key: &'static str, why: String, span: Span },
+    /// `exact` on an output whose terms or operators do not keep the aggregate piecewise linear.
+    ExactNotSupported { output: String, why: String, span: Span },
+    /// An integral defuzzifier on an output with Takagi–Sugeno terms.
+    IntegralOnFunctions { output: String, term: String, span: Span },
+    /// A weighted defuzzifier on an output whose terms do not fit it.
+    WeightedTerms { output: String, why: String, span: Span },
+    /// An integral defuzzifier on an output with an infinite range.
+    InfiniteRange { output: String, span: Span },
+    /// A setting that does not belong where it is written (`hint` says where it does).
+    MisplacedSetting { key: String, hint: &'static str, span: Span },
+    /// The two axes of a matrix in a map that is not two-input, one-output.
+    MatrixShape { map: String, span: Span },
+    /// A map derived from a general map.
+    DeriveFromGeneral { map: String, base: String, span: Span },
+    /// A controller slot naming a map that is not a FAAC-form map.
+    SlotNotFaac { map: String, why: String, span: Span },
+    /// A general map without any rule.
+    NoRules { map: String, span: Span },
+    /// The same rule block name twice in a map.
+    DuplicateBlock { name: String, first: Span, span: Span },
 }
 
 /// What a [`LowerError::Duplicate`] repeats.
@@ -300,6 +353,7 @@ family!(
     CheckError => Check,
     VariantError => Variant,
     CrossError => Cross,
+    FuzzyError => Fuzzy,
 );
 
 /// A hint listing the declared names of a kind (`map`, `variant`, ...).
@@ -963,6 +1017,184 @@ impl From<LowerError> for Diagnostic {
             LowerError::Check(e) => e.into(),
             LowerError::Variant(e) => e.into(),
             LowerError::Cross(e) => e.into(),
+            LowerError::Fuzzy(e) => e.into(),
         }
+    }
+}
+
+impl From<FuzzyError> for Diagnostic {
+    fn from(e: FuzzyError) -> Self {
+        match e {
+            FuzzyError::UnknownShape { name, span, known } => error(
+                "unknown-shape",
+                format!("unknown term shape `{name}`"),
+                span,
+                "not a shape",
+                format!("shapes: {}; or the triangle shorthand `(a, b, c)`", listed(&known, ", ")),
+            ),
+            FuzzyError::Arity { shape, found, form, span } => error(
+                "term-arity",
+                format!("`{shape}` takes {}, found {found}", form_args(form)),
+                span,
+                "wrong arguments",
+                format!("write `{form}`"),
+            ),
+            FuzzyError::BadParameter { shape, why, form, span } => error(
+                "bad-term-parameter",
+                format!("invalid `{shape}` term: {why}"),
+                span,
+                why.clone(),
+                format!("the form is `{form}`; see the language reference (docs/language.md) for each shape's constraints"),
+            ),
+            FuzzyError::ReservedTermName { term, span } => error(
+                "reserved-term-name",
+                format!("a term cannot be named `{term}`"),
+                span,
+                "a hedge or `any`",
+                "`not`, `very`, `somewhat`, `extremely`, `seldom` and `any` are read as hedges in rules; choose another name",
+            ),
+            FuzzyError::FunctionNotSupported { span } => error(
+                "function-not-supported",
+                "`function` terms are not supported yet",
+                span,
+                "not yet",
+                "formulas are parsed by `fuzzy::formula`, which is not available yet; use `linear(...)` or `constant(...)` for now",
+            ),
+            FuzzyError::UnknownName { what, name, span, known } => error(
+                "unknown-operator",
+                format!("unknown {what} `{name}`"),
+                span,
+                format!("not a {what}"),
+                format!("{what}s: {}", listed(&known, ", ")),
+            ),
+            FuzzyError::NotInSignature { variable, map, vars, span } => error(
+                "variable-not-in-map",
+                format!("`{variable}` is not a variable of map `{map}`"),
+                span,
+                "not in the signature",
+                format!("the map's variables are {}; add it to the signature to use it", vars.join(", ")),
+            ),
+            FuzzyError::UnknownTerm { term, variable, known, span } => error(
+                "unknown-term",
+                format!("unknown term `{term}` of `{variable}`"),
+                span,
+                format!("not a term of `{variable}`"),
+                if known.is_empty() {
+                    format!("`{variable}` declares no terms")
+                } else {
+                    format!("the terms of `{variable}` are: {}", listed(&known, " "))
+                },
+            ),
+            FuzzyError::ConclusionNotOutput { variable, outputs, span } => error(
+                "conclusion-not-output",
+                format!("`{variable}` is not an output of the map, it cannot be concluded"),
+                span,
+                "not an output",
+                format!("a conclusion names one of the map's outputs: {}", outputs.join(", ")),
+            ),
+            FuzzyError::WeightOutOfRange { text, span } => error(
+                "weight-out-of-range",
+                format!("rule weight {text} is not in [0, 1]"),
+                span,
+                "needs 0 <= weight <= 1",
+                "a weight scales the rule's activation degree; write a number from 0 to 1, e.g. `with 0.5`",
+            ),
+            FuzzyError::MissingOperator { key, why, span } => error(
+                "missing-operator",
+                why,
+                span,
+                format!("needs `{key}`"),
+                format!("declare the operator in the map or block, e.g. `{}`", example_operator(key)),
+            ),
+            FuzzyError::ExactNotSupported { output, why, span } => error(
+                "exact-not-supported",
+                format!("`exact` cannot defuzzify `{output}`: {why}"),
+                span,
+                "not exactly integrable",
+                "use `samples N` or `midpoint N`",
+            ),
+            FuzzyError::IntegralOnFunctions { output, term, span } => error(
+                "integral-on-functions",
+                format!("an integral defuzzifier cannot defuzzify `{output}`: term `{term}` is not a membership function"),
+                span,
+                "integral defuzzifier",
+                "`constant`, `linear` and `function` terms are Takagi–Sugeno consequents; use `defuzzify weighted average` or `weighted sum`",
+            ),
+            FuzzyError::WeightedTerms { output, why, span } => error(
+                "weighted-term-kind",
+                format!("a weighted defuzzifier cannot defuzzify `{output}`: {why}"),
+                span,
+                "weighted defuzzifier",
+                "weighted defuzzifiers need all terms `constant`/`linear`/`function` (takagi_sugeno) or all `ramp`/`sigmoid`/`sshape`/`zshape`/`concave` (tsukamoto); use an integral defuzzifier such as `centroid exact` otherwise",
+            ),
+            FuzzyError::InfiniteRange { output, span } => error(
+                "integral-infinite-range",
+                format!("output `{output}` has an infinite range, which an integral defuzzifier cannot sample"),
+                span,
+                "infinite range",
+                "give the output a finite range `[lo, hi]`, or use a weighted defuzzifier",
+            ),
+            FuzzyError::MisplacedSetting { key, hint, span } => error(
+                "misplaced-setting",
+                format!("`{key}` cannot be set here"),
+                span,
+                "not allowed here",
+                hint,
+            ),
+            FuzzyError::MatrixShape { map, span } => error(
+                "matrix-shape",
+                format!("map `{map}` has a rule matrix but not exactly one output"),
+                span,
+                "matrix",
+                "a matrix `rules ROWS \\ COLUMNS { ... }` concludes on the map's one output; write rule lines `if ... then ...` for several outputs",
+            ),
+            FuzzyError::DeriveFromGeneral { map, base, span } => error(
+                "derive-from-general-map",
+                format!("map `{map}` derives from `{base}`, which is not a FAAC-form map"),
+                span,
+                "general base map",
+                "only two-input, one-output Mamdani maps over the scale can be derived from; copy the base map and edit it instead",
+            ),
+            FuzzyError::SlotNotFaac { map, why, span } => error(
+                "slot-needs-faac-map",
+                format!("map `{map}` cannot fill a controller slot: {why}"),
+                span,
+                "not a FAAC-form map",
+                "a controller slot takes a map with two inputs and one output over the scale, `and min`, `implication min`, `aggregation max` and a `centroid` defuzzifier",
+            ),
+            FuzzyError::NoRules { map, span } => error(
+                "missing-rules",
+                format!("map `{map}` has no rules"),
+                span,
+                "no rules",
+                "add rule lines `if VAR is TERM then OUT is TERM`, or a matrix `rules ROWS \\ COLUMNS { ... }`",
+            ),
+            FuzzyError::DuplicateBlock { name, first, span } => error(
+                "duplicate-setting",
+                format!("rule block `{name}` is declared twice"),
+                span,
+                "second block",
+                "rename one of them",
+            )
+            .with_secondary(first, "first block"),
+        }
+    }
+}
+
+/// "the arguments (a, b, c)" of a form `triangle(a, b, c)`.
+fn form_args(form: &str) -> String {
+    match form.find('(') {
+        Some(i) => format!("the arguments {}", &form[i..]),
+        None => "no arguments".to_string(),
+    }
+}
+
+/// An example of an operator setting.
+fn example_operator(key: &str) -> &'static str {
+    match key {
+        "and" => "and min",
+        "or" => "or max",
+        "implication" => "implication min",
+        _ => "aggregation max",
     }
 }

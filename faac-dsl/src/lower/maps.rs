@@ -1,7 +1,7 @@
 //! Maps: signatures, settings and rule overrides; derived maps copy their base.
 
 use super::derive::Visit;
-use super::error::{Declared, Derived, Duplicated, MapError};
+use super::error::{Declared, Derived, Duplicated, FuzzyError, MapError};
 use super::{Lowerer, MapInfo};
 use crate::ast::{self, Cell, Ident, MapHead, MapItem, RuleOverride, Span};
 use crate::ir::{self, Role, TermId};
@@ -20,8 +20,16 @@ impl Lowerer {
                 lowered: None,
                 cell_spans: Vec::new(),
                 outside_span: None,
+                general: None,
+                system: None,
             })
             .collect();
+        for (i, m) in kept.iter().enumerate() {
+            let general = self.general_reason(m);
+            if let Some(info) = self.maps.get_mut(i) {
+                info.general = general;
+            }
+        }
         let mut state = vec![Visit::Todo; kept.len()];
         for i in 0..kept.len() {
             self.resolve_map(i, &kept, &mut state, &mut Vec::new());
@@ -38,11 +46,23 @@ impl Lowerer {
     ) -> bool {
         let Some(decl) = decls.get(i).copied() else { return false };
         self.resolve_node(i, &decl.name, Derived::Map, state, stack, |this, state, stack| match &decl.head {
-            MapHead::Sig { inputs, output } => this.base_map(i, decl, inputs, output),
+            MapHead::Sig { inputs, outputs, .. } => match (inputs.as_slice(), outputs.as_slice()) {
+                ([in0, in1], [output]) if this.maps.get(i).is_none_or(|m| m.general.is_none()) => {
+                    this.base_map(i, decl, &[in0.clone(), in1.clone()], output)
+                }
+                // A general map: lowered by `general`, after the FAAC-form maps.
+                _ => false,
+            },
             MapHead::Base(base) => {
                 let name_of = |k: usize| decls.get(k).map(|m| m.name.name.clone());
                 let found = this.map_index.get(&base.name);
                 match this.find_base(Derived::Map, base, found, state, stack, decls.len(), name_of) {
+                    Some(j) if this.maps.get(j).is_some_and(|m| m.general.is_some()) => {
+                        let (map, base, span) =
+                            (decl.name.name.clone(), base.name.clone(), base.span.clone());
+                        this.report(FuzzyError::DeriveFromGeneral { map, base, span });
+                        false
+                    }
                     Some(j) => this.resolve_map(j, decls, state, stack) && this.derived_map(i, j, decl),
                     None => false,
                 }

@@ -26,11 +26,13 @@
 mod checks;
 mod derive;
 mod error;
+mod general;
 mod maps;
 mod names;
 mod params;
 mod settings;
 mod tables;
+mod terms;
 #[cfg(test)]
 mod tests;
 mod variables;
@@ -45,6 +47,10 @@ use crate::units::{self, SiUnit};
 use error::{Duplicated, LowerError, NameKind, ValueError};
 
 pub use checks::uncovered_point;
+pub use general::{COMPARISONS, INTEGRALS, SNORMS, TNORMS};
+pub use terms::{
+    is_monotonic, is_piecewise_linear, is_takagi_sugeno, shape_name, shape_params, RESERVED_TERM_NAMES,
+};
 pub use variables::uniform_partition;
 
 /// Longest chain of derived maps or variants (`a : b : c ...`) followed; longer chains are
@@ -64,22 +70,77 @@ pub fn lower(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
     lw.variables(file);
     lw.maps(file);
     lw.post_map_checks();
+    lw.general_maps(file);
     lw.params(file);
     lw.variants(file);
-    let diags = dedupe(lw.diags);
+    let diags = dedupe(std::mem::take(&mut lw.diags));
     let failed = diags.iter().any(Diagnostic::is_error);
-    let program = if failed {
-        None
-    } else {
-        Some(ir::Program {
-            scale: lw.scale,
-            variables: lw.vars.into_iter().map(|v| v.var).collect(),
-            maps: lw.maps.into_iter().filter_map(|m| m.lowered).collect(),
-            param_blocks: lw.blocks.into_iter().map(|b| b.block).collect(),
-            variants: lw.variants.into_iter().filter_map(|v| v.lowered).collect(),
-        })
-    };
+    let program = if failed { None } else { Some(lw.program()) };
     (program, diags)
+}
+
+impl Lowerer {
+    /// The program of a lowering without errors: the FAAC-form variables and maps (ids renumbered
+    /// without the general ones) and one system per map.
+    fn program(self) -> ir::Program {
+        let mut var_ids = Vec::new();
+        let mut next = 0;
+        for v in &self.vars {
+            var_ids.push(next);
+            if !v.general {
+                next += 1;
+            }
+        }
+        let mut map_ids = Vec::new();
+        let mut next = 0;
+        for m in &self.maps {
+            map_ids.push(next);
+            if m.lowered.is_some() {
+                next += 1;
+            }
+        }
+        let general: Vec<Option<crate::fuzzy::System>> = self.maps.iter().map(|m| m.system.clone()).collect();
+        let mut program = ir::Program {
+            scale: self.scale,
+            variables: self.vars.into_iter().filter(|v| !v.general).map(|v| v.var).collect(),
+            maps: self
+                .maps
+                .into_iter()
+                .filter_map(|m| m.lowered)
+                .map(|mut m| {
+                    m.inputs = m.inputs.map(|v| var_ids[v]);
+                    m.output = var_ids[m.output];
+                    m
+                })
+                .collect(),
+            param_blocks: self.blocks.into_iter().map(|b| b.block).collect(),
+            variants: self
+                .variants
+                .into_iter()
+                .filter_map(|v| v.lowered)
+                .map(|mut v| {
+                    for slot in [&mut v.mafm, &mut v.dmrfm, &mut v.rqsfm] {
+                        *slot = slot.map(|m| map_ids[m]);
+                    }
+                    v
+                })
+                .collect(),
+            systems: Vec::new(),
+        };
+        let mut faac = 0;
+        for g in general {
+            let system = match g {
+                Some(s) => s,
+                None => {
+                    let s = crate::fuzzy::from_map(&program, &program.maps[faac]);
+                    faac += 1;
+                    s
+                }
+            };
+            program.systems.push(system);
+        }
+        program
+    }
 }
 
 /// Drops repeated diagnostics (same code, span and message), e.g. a cross check failing in
@@ -106,6 +167,11 @@ struct VarInfo {
     /// Terms whose support misses the universe, with the span of their definition.
     outside_terms: Vec<(TermId, Span)>,
     name_span: Span,
+    /// True for a general variable (terms of its own; not in `Program.variables`).
+    general: bool,
+    /// The terms in the general view (a FAAC-form variable's scale triangles), empty if the
+    /// terms are broken.
+    fterms: Vec<crate::fuzzy::Term>,
 }
 
 /// A map during lowering.
@@ -117,6 +183,11 @@ struct MapInfo {
     cell_spans: Vec<Option<Span>>,
     /// Span of the `outside` setting, if written.
     outside_span: Option<Span>,
+    /// Why the map is a general map (not FAAC-form), if it is one; it is then lowered by
+    /// `general` into `system` only.
+    general: Option<String>,
+    /// The general map's system, once every check on it passed.
+    system: Option<crate::fuzzy::System>,
 }
 
 /// A parameter block during lowering.

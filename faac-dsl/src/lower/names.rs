@@ -79,7 +79,16 @@ impl Lowerer {
                 }
             }
         }
-        if first.is_none() {
+        // Only the FAAC form needs a scale: a file of general variables (terms of their own)
+        // does not.
+        let needs_scale = file.items.iter().any(|i| match i {
+            ast::Item::Var(v) => matches!(v.terms, ast::TermsDecl::Uniform(_)),
+            _ => false,
+        }) || !file
+            .items
+            .iter()
+            .any(|i| matches!(i, ast::Item::Var(v) if matches!(v.terms, ast::TermsDecl::Explicit(..))));
+        if first.is_none() && needs_scale {
             self.report(LowerError::MissingScale);
         }
     }

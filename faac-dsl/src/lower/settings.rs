@@ -63,14 +63,15 @@ impl Lowerer {
                 ok
             }
             MapItem::Default(q, _) => self.default_value(map, q, out),
-            MapItem::Rule(_) | MapItem::Rules(_) => true,
+            _ => true,
         }
     }
 
     /// `and`, `implication` or `aggregation`: only Mamdani's operators are supported.
     fn operator(&mut self, map: &mut ir::Map, kind: ast::OpKind, value: &Ident, key: &'static str) -> bool {
+        // A FAAC-form map has only Mamdani's operators (any other makes it a general map).
         let (want, op) = match kind {
-            ast::OpKind::Aggregation => ("max", Op::Max),
+            ast::OpKind::Aggregation | ast::OpKind::Or => ("max", Op::Max),
             _ => ("min", Op::Min),
         };
         let ok = value.name == want;
@@ -82,16 +83,25 @@ impl Lowerer {
             ast::OpKind::And => map.ops.and = op,
             ast::OpKind::Implication => map.ops.implication = op,
             ast::OpKind::Aggregation => map.ops.aggregation = op,
+            ast::OpKind::Or => {}
         }
         ok
     }
 
     /// `defuzzify centroid exact | samples N | midpoint N`.
     fn defuzzifier(&mut self, map: &mut ir::Map, d: &ast::DefuzzAst) -> bool {
+        // A FAAC-form map has a centroid (any other defuzzifier makes it a general map).
         let defuzz = match d {
-            ast::DefuzzAst::Exact => Some(Defuzz::Exact),
-            ast::DefuzzAst::Samples(n) => self.count(n, 2.0).map(Defuzz::Samples),
-            ast::DefuzzAst::Midpoint(n) => self.count(n, 1.0).map(Defuzz::Midpoint),
+            ast::DefuzzAst::Integral { sampling: None | Some(ast::SamplingAst::Exact(_)), .. } => {
+                Some(Defuzz::Exact)
+            }
+            ast::DefuzzAst::Integral { sampling: Some(ast::SamplingAst::Samples(n)), .. } => {
+                self.count(n, 2.0).map(Defuzz::Samples)
+            }
+            ast::DefuzzAst::Integral { sampling: Some(ast::SamplingAst::Midpoint(n)), .. } => {
+                self.count(n, 1.0).map(Defuzz::Midpoint)
+            }
+            _ => None,
         };
         if let Some(defuzz) = defuzz {
             map.defuzz = defuzz;
@@ -132,7 +142,7 @@ impl Lowerer {
     }
 
     /// A sample count: a whole number in [min, MAX_SAMPLES].
-    fn count(&mut self, n: &ast::Number, min: f64) -> Option<u32> {
+    pub(super) fn count(&mut self, n: &ast::Number, min: f64) -> Option<u32> {
         let v = n.value;
         if v.is_finite() && v.fract() == 0.0 && v >= min && v <= MAX_SAMPLES {
             // In range and whole, so the conversion is exact.
@@ -145,15 +155,19 @@ impl Lowerer {
 }
 
 /// The keyword and span of a setting; `None` for the rule table and `rule` overrides.
-fn setting_key(item: &MapItem) -> Option<(&'static str, Span)> {
+pub(super) fn setting_key(item: &MapItem) -> Option<(&'static str, Span)> {
     let (key, span) = match item {
         MapItem::Op { kind: ast::OpKind::And, span, .. } => ("and", span),
+        MapItem::Op { kind: ast::OpKind::Or, span, .. } => ("or", span),
+        MapItem::Activation(a) => ("activation", &a.span),
+        MapItem::Lock(l, span) if l.name == "range" => ("lock range", span),
+        MapItem::Lock(_, span) => ("lock previous", span),
         MapItem::Op { kind: ast::OpKind::Implication, span, .. } => ("implication", span),
         MapItem::Op { kind: ast::OpKind::Aggregation, span, .. } => ("aggregation", span),
         MapItem::Defuzz(_, span) => ("defuzzify", span),
         MapItem::Outside(_, span) => ("outside", span),
         MapItem::Default(_, span) => ("default", span),
-        MapItem::Rule(_) | MapItem::Rules(_) => return None,
+        _ => return None,
     };
     Some((key, span.clone()))
 }

@@ -299,3 +299,21 @@ fn line_col_is_one_based() {
     let expected_line = src.lines().position(|l| l.contains("f_contact")).expect("line") + 1;
     assert_eq!((line, col), (expected_line, 20));
 }
+
+#[test]
+fn the_general_example_compiles_to_one_system() {
+    let c = crate::compile("tipper.fz", include_str!("../../tests/data/tipper.fz"));
+    let rendered =
+        crate::diag::render("tipper.fz", include_str!("../../tests/data/tipper.fz"), &c.diagnostics);
+    let p = c.program.unwrap_or_else(|| panic!("{rendered}"));
+    assert!(p.maps.is_empty() && p.variables.is_empty());
+    assert_eq!(p.systems.len(), 1);
+    let s = &p.systems[0];
+    assert_eq!((s.inputs.len(), s.outputs.len(), s.blocks.len()), (2, 2, 2));
+    assert_eq!(s.blocks[0].rules.len(), 5);
+    assert_eq!(s.blocks[1].conjunction, Some(crate::fuzzy::TNorm::AlgebraicProduct));
+    assert_eq!(s.outputs[1].aggregation, None);
+    assert!(s.outputs[1].lock_previous && s.outputs[1].lock_range && s.outputs[1].default.is_nan());
+    assert_eq!(s.outputs[0].default, 15.0);
+    assert_eq!(s.inputs[0].terms[2].height, 0.8);
+}

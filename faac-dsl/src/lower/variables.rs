@@ -12,8 +12,13 @@ impl Lowerer {
         let decls = file.items.iter().filter_map(|i| if let ast::Item::Var(v) = i { Some(v) } else { None });
         let (kept, index) = self.declarations(Declared::Variable, decls, |v| &v.name);
         self.var_index = index;
+        let has_scale = file.items.iter().any(|i| matches!(i, ast::Item::Scale(_)));
         for v in kept {
-            let info = self.variable(v);
+            let info = if super::general::is_general_var(v, has_scale) {
+                self.general_variable(v)
+            } else {
+                self.variable(v)
+            };
             self.vars.push(info);
         }
     }
@@ -47,7 +52,10 @@ impl Lowerer {
             ok: ok && self.scale_ok,
             outside_terms,
             name_span: v.name.span.clone(),
+            general: false,
+            fterms: Vec::new(),
         }
+        .with_fterms(&self.scale)
     }
 
     /// Reads the universe of `v` (its unit and its ends) and checks that lo < hi in SI units.
@@ -141,7 +149,8 @@ impl Lowerer {
         slots: &mut [Option<(Triangle, Span)>],
     ) -> bool {
         let id = self.term(&def.name);
-        let vals: Vec<Option<f64>> = def.abc.iter().map(|x| self.finite(x)).collect();
+        let Some(abc) = def.shorthand() else { return false };
+        let vals: Vec<Option<f64>> = abc.iter().map(|x| self.finite(x)).collect();
         let Some(id) = id else { return false };
         if let Some(Some((_, prev))) = slots.get(id) {
             let what = Duplicated::Triangle { term: def.name.name.clone(), variable: v.name.name.clone() };
@@ -195,4 +204,20 @@ pub fn uniform_partition(lo: f64, hi: f64, n: usize) -> Vec<Triangle> {
             Triangle { a, b: peak(k), c }
         })
         .collect()
+}
+
+impl VarInfo {
+    /// Fills the general view of a FAAC-form variable: its triangles named by the scale.
+    fn with_fterms(mut self, scale: &[String]) -> Self {
+        self.fterms = scale
+            .iter()
+            .zip(&self.var.terms)
+            .map(|(name, t)| crate::fuzzy::Term {
+                name: name.clone(),
+                shape: crate::fuzzy::Shape::Triangle { a: t.a, b: t.b, c: t.c },
+                height: 1.0,
+            })
+            .collect();
+        self
+    }
 }

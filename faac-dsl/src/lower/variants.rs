@@ -159,6 +159,12 @@ impl Lowerer {
                 self.unknown(NameKind::Map, name, known);
                 false
             }
+            Some(m) if self.maps.get(m).is_some_and(|x| x.general.is_some()) => {
+                let why = self.maps[m].general.clone().unwrap_or_default();
+                let (map, span) = (name.name.clone(), name.span.clone());
+                self.report(super::error::FuzzyError::SlotNotFaac { map, why, span });
+                false
+            }
             Some(m) if self.slot_fits(slot, m, name) => {
                 st.slots[k] = Some(m);
                 true

@@ -1,0 +1,401 @@
+//! The terms of general variables: each constructor (`gaussian(0, 1.5)`, `discrete((0, 1), ...)`,
+//! ...) checked for its arity and parameters and converted to a [`fuzzy::Shape`] in SI units.
+
+use super::error::{FuzzyError, ValueError};
+use super::Lowerer;
+use crate::ast::{self, Arg, ShapeAst};
+use crate::fuzzy::{Shape, Term};
+
+/// How a parameter converts to SI units: an abscissa (×factor), an inverse abscissa such as a
+/// slope (÷factor), or a plain number.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Dim {
+    X,
+    Inv,
+    One,
+}
+
+use Dim::{Inv, One, X};
+
+/// A term constructor: its name, its form as written in hints, its parameters.
+struct Ctor {
+    name: &'static str,
+    form: &'static str,
+    params: &'static [Dim],
+}
+
+/// Every term constructor, in the order hints list them (fuzzylite's FLL parameter order).
+const CTORS: &[Ctor] = &[
+    Ctor { name: "triangle", form: "triangle(a, b, c)", params: &[X, X, X] },
+    Ctor { name: "trapezoid", form: "trapezoid(a, b, c, d)", params: &[X, X, X, X] },
+    Ctor { name: "rectangle", form: "rectangle(start, end)", params: &[X, X] },
+    Ctor { name: "gaussian", form: "gaussian(mean, sd)", params: &[X, X] },
+    Ctor {
+        name: "gaussian_product",
+        form: "gaussian_product(mean_a, sd_a, mean_b, sd_b)",
+        params: &[X, X, X, X],
+    },
+    Ctor { name: "bell", form: "bell(center, width, slope)", params: &[X, X, One] },
+    Ctor { name: "sigmoid", form: "sigmoid(inflection, slope)", params: &[X, Inv] },
+    Ctor {
+        name: "sigmoid_difference",
+        form: "sigmoid_difference(left, rising, falling, right)",
+        params: &[X, Inv, Inv, X],
+    },
+    Ctor {
+        name: "sigmoid_product",
+        form: "sigmoid_product(left, rising, falling, right)",
+        params: &[X, Inv, Inv, X],
+    },
+    Ctor { name: "zshape", form: "zshape(start, end)", params: &[X, X] },
+    Ctor { name: "sshape", form: "sshape(start, end)", params: &[X, X] },
+    Ctor {
+        name: "pishape",
+        form: "pishape(bottom_left, top_left, top_right, bottom_right)",
+        params: &[X, X, X, X],
+    },
+    Ctor { name: "ramp", form: "ramp(start, end)", params: &[X, X] },
+    Ctor { name: "cosine", form: "cosine(center, width)", params: &[X, X] },
+    Ctor { name: "spike", form: "spike(center, width)", params: &[X, X] },
+    Ctor { name: "concave", form: "concave(inflection, end)", params: &[X, X] },
+    Ctor { name: "binary", form: "binary(start, direction)", params: &[X, X] },
+    Ctor { name: "semi_ellipse", form: "semi_ellipse(start, end)", params: &[X, X] },
+    Ctor { name: "arc", form: "arc(start, end)", params: &[X, X] },
+    Ctor { name: "discrete", form: "discrete((x1, y1), (x2, y2), ...)", params: &[] },
+    Ctor { name: "constant", form: "constant(value)", params: &[X] },
+    Ctor { name: "linear", form: "linear(c1, ..., cn, c0)", params: &[] },
+    Ctor { name: "function", form: "function(\"formula\")", params: &[] },
+];
+
+/// Names that a rule reads as hedges (or `any`), so no term may have them.
+pub const RESERVED_TERM_NAMES: [&str; 6] = ["not", "very", "somewhat", "extremely", "seldom", "any"];
+
+/// The constructor's name of a shape (as written in `.fz`).
+pub fn shape_name(shape: &Shape) -> &'static str {
+    match shape {
+        Shape::Triangle { .. } => "triangle",
+        Shape::Trapezoid { .. } => "trapezoid",
+        Shape::Rectangle { .. } => "rectangle",
+        Shape::Gaussian { .. } => "gaussian",
+        Shape::GaussianProduct { .. } => "gaussian_product",
+        Shape::Bell { .. } => "bell",
+        Shape::Sigmoid { .. } => "sigmoid",
+        Shape::SigmoidDifference { .. } => "sigmoid_difference",
+        Shape::SigmoidProduct { .. } => "sigmoid_product",
+        Shape::ZShape { .. } => "zshape",
+        Shape::SShape { .. } => "sshape",
+        Shape::PiShape { .. } => "pishape",
+        Shape::Ramp { .. } => "ramp",
+        Shape::Cosine { .. } => "cosine",
+        Shape::Spike { .. } => "spike",
+        Shape::Concave { .. } => "concave",
+        Shape::Binary { .. } => "binary",
+        Shape::SemiEllipse { .. } => "semi_ellipse",
+        Shape::Arc { .. } => "arc",
+        Shape::Discrete { .. } => "discrete",
+        Shape::Constant { .. } => "constant",
+        Shape::Linear { .. } => "linear",
+        Shape::Function { .. } => "function",
+    }
+}
+
+/// The parameters of a shape in constructor order (`discrete`, `linear` and `function` have
+/// their own forms and give none here).
+pub fn shape_params(shape: &Shape) -> Vec<f64> {
+    match *shape {
+        Shape::Triangle { a, b, c } => vec![a, b, c],
+        Shape::Trapezoid { a, b, c, d } => vec![a, b, c, d],
+        Shape::Rectangle { start, end }
+        | Shape::ZShape { start, end }
+        | Shape::SShape { start, end }
+        | Shape::Ramp { start, end }
+        | Shape::SemiEllipse { start, end }
+        | Shape::Arc { start, end } => vec![start, end],
+        Shape::Gaussian { mean, sd } => vec![mean, sd],
+        Shape::GaussianProduct { mean_a, sd_a, mean_b, sd_b } => vec![mean_a, sd_a, mean_b, sd_b],
+        Shape::Bell { center, width, slope } => vec![center, width, slope],
+        Shape::Sigmoid { inflection, slope } => vec![inflection, slope],
+        Shape::SigmoidDifference { left, rising, falling, right }
+        | Shape::SigmoidProduct { left, rising, falling, right } => vec![left, rising, falling, right],
+        Shape::PiShape { bottom_left, top_left, top_right, bottom_right } => {
+            vec![bottom_left, top_left, top_right, bottom_right]
+        }
+        Shape::Cosine { center, width } | Shape::Spike { center, width } => vec![center, width],
+        Shape::Concave { inflection, end } => vec![inflection, end],
+        Shape::Binary { start, direction } => vec![start, direction],
+        Shape::Constant { value } => vec![value],
+        Shape::Discrete { .. } | Shape::Linear { .. } | Shape::Function { .. } => Vec::new(),
+    }
+}
+
+/// True for the shapes whose membership is piecewise linear (what `exact` integrates).
+pub fn is_piecewise_linear(shape: &Shape) -> bool {
+    matches!(
+        shape,
+        Shape::Triangle { .. }
+            | Shape::Trapezoid { .. }
+            | Shape::Rectangle { .. }
+            | Shape::Ramp { .. }
+            | Shape::Discrete { .. }
+    )
+}
+
+/// True for the Takagi–Sugeno consequents.
+pub fn is_takagi_sugeno(shape: &Shape) -> bool {
+    matches!(shape, Shape::Constant { .. } | Shape::Linear { .. } | Shape::Function { .. })
+}
+
+/// True for the monotonic shapes that Tsukamoto inference inverts.
+pub fn is_monotonic(shape: &Shape) -> bool {
+    matches!(
+        shape,
+        Shape::Ramp { .. }
+            | Shape::Sigmoid { .. }
+            | Shape::SShape { .. }
+            | Shape::ZShape { .. }
+            | Shape::Concave { .. }
+    )
+}
+
+/// A finding on a shape's parameters: the index of the offending argument (or `None` for the
+/// whole argument list) and what is wrong.
+type Fault = (Option<usize>, String);
+
+/// Checks the parameters of a fixed-arity shape (in the author's unit) and builds it.
+fn build(name: &str, p: &[f64]) -> Result<Shape, Fault> {
+    let need = |ok: bool, at: usize, why: &str| if ok { Ok(()) } else { Err((Some(at), why.to_string())) };
+    let finite = |at: &[usize]| -> Result<(), Fault> {
+        for &i in at {
+            need(p[i].is_finite(), i, "must be finite")?;
+        }
+        Ok(())
+    };
+    let shape = match name {
+        "triangle" => {
+            need(p[0] < f64::INFINITY, 0, "must be below +inf")?;
+            finite(&[1])?;
+            need(p[2] > f64::NEG_INFINITY, 2, "must be above -inf")?;
+            need(p[0] <= p[1], 1, "needs a <= b")?;
+            need(p[1] <= p[2], 2, "needs b <= c")?;
+            need(p[0] < p[2], 2, "needs a < c")?;
+            Shape::Triangle { a: p[0], b: p[1], c: p[2] }
+        }
+        "trapezoid" => {
+            need(p[0] < f64::INFINITY, 0, "must be below +inf")?;
+            finite(&[1, 2])?;
+            need(p[3] > f64::NEG_INFINITY, 3, "must be above -inf")?;
+            need(p[0] <= p[1], 1, "needs a <= b")?;
+            need(p[1] <= p[2], 2, "needs b <= c")?;
+            need(p[2] <= p[3], 3, "needs c <= d")?;
+            need(p[0] < p[3], 3, "needs a < d")?;
+            Shape::Trapezoid { a: p[0], b: p[1], c: p[2], d: p[3] }
+        }
+        "binary" => {
+            finite(&[0])?;
+            need(!p[1].is_nan(), 1, "must be a number")?;
+            need(p[1] != p[0], 1, "needs direction != start")?;
+            Shape::Binary { start: p[0], direction: p[1] }
+        }
+        _ => {
+            finite(&(0..p.len()).collect::<Vec<_>>())?;
+            let ordered = |what: &str| need(p[0] < p[1], 1, &format!("needs {what}"));
+            match name {
+                "rectangle" => ordered("start < end").map(|_| Shape::Rectangle { start: p[0], end: p[1] })?,
+                "gaussian" => {
+                    need(p[1] > 0.0, 1, "needs sd > 0")?;
+                    Shape::Gaussian { mean: p[0], sd: p[1] }
+                }
+                "gaussian_product" => {
+                    need(p[1] > 0.0, 1, "needs sd_a > 0")?;
+                    need(p[3] > 0.0, 3, "needs sd_b > 0")?;
+                    Shape::GaussianProduct { mean_a: p[0], sd_a: p[1], mean_b: p[2], sd_b: p[3] }
+                }
+                "bell" => {
+                    need(p[1] != 0.0, 1, "needs width != 0")?;
+                    Shape::Bell { center: p[0], width: p[1], slope: p[2] }
+                }
+                "sigmoid" => Shape::Sigmoid { inflection: p[0], slope: p[1] },
+                "sigmoid_difference" => {
+                    Shape::SigmoidDifference { left: p[0], rising: p[1], falling: p[2], right: p[3] }
+                }
+                "sigmoid_product" => {
+                    Shape::SigmoidProduct { left: p[0], rising: p[1], falling: p[2], right: p[3] }
+                }
+                "zshape" => ordered("start < end").map(|_| Shape::ZShape { start: p[0], end: p[1] })?,
+                "sshape" => ordered("start < end").map(|_| Shape::SShape { start: p[0], end: p[1] })?,
+                "pishape" => {
+                    need(p[0] < p[1], 1, "needs bottom_left < top_left")?;
+                    need(p[2] < p[3], 3, "needs top_right < bottom_right")?;
+                    Shape::PiShape { bottom_left: p[0], top_left: p[1], top_right: p[2], bottom_right: p[3] }
+                }
+                "ramp" => {
+                    need(p[0] != p[1], 1, "needs start != end")?;
+                    Shape::Ramp { start: p[0], end: p[1] }
+                }
+                "cosine" => {
+                    need(p[1] > 0.0, 1, "needs width > 0")?;
+                    Shape::Cosine { center: p[0], width: p[1] }
+                }
+                "spike" => {
+                    need(p[1] > 0.0, 1, "needs width > 0")?;
+                    Shape::Spike { center: p[0], width: p[1] }
+                }
+                "concave" => Shape::Concave { inflection: p[0], end: p[1] },
+                "semi_ellipse" => {
+                    ordered("start < end").map(|_| Shape::SemiEllipse { start: p[0], end: p[1] })?
+                }
+                "arc" => ordered("start < end").map(|_| Shape::Arc { start: p[0], end: p[1] })?,
+                _ => Shape::Constant { value: p[0] },
+            }
+        }
+    };
+    Ok(shape)
+}
+
+impl Lowerer {
+    /// Lowers one term of a general variable whose unit has the SI factor `factor`; reports
+    /// and returns `None` on any fault.
+    pub(super) fn general_term(&mut self, def: &ast::TermDef, factor: f64) -> Option<Term> {
+        let height = match &def.height {
+            None => 1.0,
+            Some(h) => self.finite(h)?,
+        };
+        let shape = match &def.shape {
+            ShapeAst::Short(abc) => {
+                let span = abc[0].span.start..abc[2].span.end;
+                let p = abc.iter().map(|n| n.value).collect::<Vec<_>>();
+                let nums: Vec<&ast::Number> = abc.iter().collect();
+                self.fixed_shape(&CTORS[0], &nums, &p, factor, span)?
+            }
+            ShapeAst::Ctor { name, args, args_span } => {
+                let Some(ctor) = CTORS.iter().find(|c| c.name == name.name) else {
+                    let known = CTORS.iter().map(|c| c.name.to_string()).collect();
+                    self.report(FuzzyError::UnknownShape {
+                        name: name.name.clone(),
+                        span: name.span.clone(),
+                        known,
+                    });
+                    return None;
+                };
+                self.ctor_shape(ctor, args, args_span.clone(), factor)?
+            }
+        };
+        if def.height.is_some() && super::terms::is_takagi_sugeno(&shape) {
+            let (shape_name, span) =
+                (shape_name(&shape), def.height.as_ref().map(|h| h.span.clone()).unwrap_or_default());
+            let form = CTORS.iter().find(|c| c.name == shape_name).map_or("", |c| c.form);
+            let why = "has no height".to_string();
+            self.report(FuzzyError::BadParameter { shape: shape_name, why, form, span });
+            return None;
+        }
+        Some(Term { name: def.name.name.clone(), shape, height })
+    }
+
+    /// A constructor with its arguments.
+    fn ctor_shape(&mut self, ctor: &Ctor, args: &[Arg], args_span: ast::Span, factor: f64) -> Option<Shape> {
+        let arity = |this: &mut Self, found: String| {
+            let span = args_span.clone();
+            this.report(FuzzyError::Arity { shape: ctor.name, found, form: ctor.form, span });
+            None
+        };
+        let describe = |args: &[Arg]| -> String {
+            let points = args.iter().filter(|a| matches!(a, Arg::Point(..))).count();
+            let strings = args.iter().filter(|a| matches!(a, Arg::Str(..))).count();
+            match (args.len(), points, strings) {
+                (0, _, _) => "none".to_string(),
+                (n, 0, 0) => format!("{n} number(s)"),
+                (n, _, _) => format!("{n} argument(s), {points} point(s) and {strings} string(s) among them"),
+            }
+        };
+        match ctor.name {
+            "function" => match args {
+                [Arg::Str(_, span)] => {
+                    self.report(FuzzyError::FunctionNotSupported { span: span.clone() });
+                    None
+                }
+                _ => arity(self, describe(args)),
+            },
+            "discrete" => {
+                let mut points = Vec::new();
+                for a in args {
+                    let Arg::Point(x, y, _) = a else { return arity(self, describe(args)) };
+                    points.push((x, y));
+                }
+                if points.is_empty() {
+                    return arity(self, describe(args));
+                }
+                let mut out: Vec<(f64, f64)> = Vec::new();
+                for (x, y) in points {
+                    let (xv, yv) = (self.finite(x)?, self.finite(y)?);
+                    if out.last().is_some_and(|&(px, _)| px > xv * factor) {
+                        let why = "needs the x of the points in ascending order".to_string();
+                        self.report(FuzzyError::BadParameter {
+                            shape: ctor.name,
+                            why,
+                            form: ctor.form,
+                            span: x.span.clone(),
+                        });
+                        return None;
+                    }
+                    out.push((xv * factor, yv));
+                }
+                Some(Shape::Discrete { points: out })
+            }
+            _ => {
+                let mut nums = Vec::new();
+                for a in args {
+                    let Arg::Num(n) = a else { return arity(self, describe(args)) };
+                    nums.push(n);
+                }
+                if ctor.name == "linear" {
+                    let mut coefficients = Vec::new();
+                    for n in nums {
+                        coefficients.push(self.finite(n)?);
+                    }
+                    return Some(Shape::Linear { coefficients });
+                }
+                if nums.len() != ctor.params.len() {
+                    return arity(self, describe(args));
+                }
+                for n in &nums {
+                    if n.value.is_nan() {
+                        self.report(ValueError::NonFinite { text: n.text.clone(), span: n.span.clone() });
+                        return None;
+                    }
+                }
+                let p: Vec<f64> = nums.iter().map(|n| n.value).collect();
+                self.fixed_shape(ctor, &nums, &p, factor, args_span)
+            }
+        }
+    }
+
+    /// A fixed-arity shape from its numbers as written: checked in the author's unit, then
+    /// converted to SI.
+    fn fixed_shape(
+        &mut self,
+        ctor: &Ctor,
+        nums: &[&ast::Number],
+        p: &[f64],
+        factor: f64,
+        all: ast::Span,
+    ) -> Option<Shape> {
+        match build(ctor.name, p) {
+            Ok(_) => {}
+            Err((at, why)) => {
+                let span = at.and_then(|i| nums.get(i)).map_or(all, |n| n.span.clone());
+                self.report(FuzzyError::BadParameter { shape: ctor.name, why, form: ctor.form, span });
+                return None;
+            }
+        }
+        let si: Vec<f64> = p
+            .iter()
+            .zip(ctor.params)
+            .map(|(&v, d)| match d {
+                X => v * factor,
+                Inv => v / factor,
+                One => v,
+            })
+            .collect();
+        build(ctor.name, &si).ok()
+    }
+}
