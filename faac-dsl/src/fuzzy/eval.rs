@@ -2,7 +2,14 @@
 //! implementation (generated code, exported engines run by their own tools) is checked against.
 //!
 //! It follows fuzzylite 7 (C++ master) step by step and is written to be read, not to be fast:
-//! one small function per step, each named in its doc comment. The facts it encodes are those of
+//! one small function per step, each named in its doc comment. In two places it follows the
+//! datasets that fuzzylite publishes with its example engines instead, because they were recorded
+//! so (and the acceptance check is against them): every rule with a degree `> 0` fires (master:
+//! `> 1e-6`), and the maxima defuzzifiers give NaN on an empty fuzzy set, so that the default
+//! applies (master: a point of the range). With these, 59 of the 61 example engines of
+//! pyfuzzylite 8.0.6 match their datasets within 1e-6 of each output's range (run
+//! `.ci/steps/fuzzylite_examples.sh`); the other two cannot, from their FLL files (see
+//! docs/import.md). The facts it encodes are those of
 //! `shared/notes/fuzzy-general.md`; the numbers of that file's sections are cited below as (§n).
 //!
 //! # One call of [`Evaluator::process`] (§6)
@@ -12,7 +19,7 @@
 //!    activation method ([`Activation`]); a rule's degree is `weight × antecedent`
 //!    ([`Evaluator::rule_degree`]); propositions on inputs read μ(value), on outputs the term's
 //!    degree in that output's fuzzy set so far ([`Evaluator::proposition`]); a rule triggers only
-//!    if its degree is ≻ 0, i.e. `> 1e-6` ([`Evaluator::trigger`]), appending `(term, degree,
+//!    if its degree is `> 0` ([`fires`], [`Evaluator::trigger`]), appending `(term, degree,
 //!    implication)` to each enabled concluded output (§4).
 //! 4. **Defuzzify every enabled output** in declaration order ([`Evaluator::defuzzify`]), then
 //!    post-process: lock-previous, default, lock-range ([`Evaluator::post_process`], §5).
@@ -844,9 +851,14 @@ pub fn group_by_term(set: &[Activated], out: &Output) -> Vec<(TermId, f64)> {
     groups
 }
 
-/// A rule triggers only if its degree is ≻ 0 (greater than 1e-6; NaN never).
+/// A rule triggers only if its degree is > 0 (NaN never).
+///
+/// Plain `>`, not fuzzylite C++ master's tolerant `≻ 0` (> 1e-6): the datasets fuzzylite
+/// publishes with its example engines were recorded with every positive degree firing (with the
+/// tolerant test, MATLAB's tank, tanksg, tipper1, invkine1 and invkine2 miss their recorded
+/// outputs by 1e-6 to 1e-3 of the range, where Takagi–Sugeno corners have only tiny degrees).
 pub fn fires(d: f64) -> bool {
-    is_gt(d, 0.0)
+    d > 0.0
 }
 
 /// `x` clamped into `[lo, hi]` (±∞ are clamped); NaN passes through.
@@ -927,9 +939,11 @@ pub fn sampled_bisector(xs: &[f64], ys: &[f64]) -> f64 {
 }
 
 /// Smallest of maximum: the first `x_i` whose `y_i` is strictly greater than every earlier one
-/// (NaN never wins; all NaN → NaN).
+/// (NaN never wins; all NaN → NaN). Only a positive maximum counts: an empty fuzzy set (every
+/// `y_i` 0) gives NaN, so that the output's default applies, as in the datasets fuzzylite
+/// publishes (C++ master would return `x_0`).
 pub fn smallest_of_maximum(xs: &[f64], ys: &[f64]) -> f64 {
-    let (mut best, mut at) = (f64::NEG_INFINITY, f64::NAN);
+    let (mut best, mut at) = (0.0, f64::NAN);
     for (&x, &y) in xs.iter().zip(ys) {
         if y > best {
             best = y;
@@ -939,9 +953,10 @@ pub fn smallest_of_maximum(xs: &[f64], ys: &[f64]) -> f64 {
     at
 }
 
-/// Largest of maximum: the last `x_i` whose `y_i` is ≥ the running maximum.
+/// Largest of maximum: the last `x_i` whose `y_i` is ≥ the running maximum; NaN when the
+/// maximum is not positive (an empty fuzzy set), as for [`smallest_of_maximum`].
 pub fn largest_of_maximum(xs: &[f64], ys: &[f64]) -> f64 {
-    let (mut best, mut at) = (f64::NEG_INFINITY, f64::NAN);
+    let (mut best, mut at) = (f64::MIN_POSITIVE, f64::NAN);
     for (&x, &y) in xs.iter().zip(ys) {
         if y >= best {
             best = y;
@@ -951,9 +966,14 @@ pub fn largest_of_maximum(xs: &[f64], ys: &[f64]) -> f64 {
     at
 }
 
-/// Mean of maximum: the mean of every `x_i` whose `y_i` equals the maximum exactly.
+/// Mean of maximum: the mean of every `x_i` whose `y_i` equals the maximum exactly; NaN when the
+/// maximum is not positive (an empty fuzzy set: the datasets fuzzylite publishes, e.g. its
+/// laundry engine, record NaN there, where C++ master would return the mean of all points).
 pub fn mean_of_maximum(xs: &[f64], ys: &[f64]) -> f64 {
     let max = ys.iter().copied().filter(|y| !y.is_nan()).fold(f64::NEG_INFINITY, f64::max);
+    if max <= 0.0 {
+        return f64::NAN;
+    }
     let (mut sum, mut count) = (0.0, 0u32);
     for (&x, &y) in xs.iter().zip(ys) {
         if y == max {

@@ -170,12 +170,27 @@ fn nothing_fired_gives_the_default_and_lock_previous_the_value_from_two_calls_ba
 }
 
 #[test]
-fn rules_below_eps_do_not_fire() {
+fn every_positive_degree_fires() {
     let mut s = base("Maximum", "Minimum", "Centroid 100", "0.5", "false");
     s.blocks[0].rules.truncate(1);
-    // p = 5 − 4e-6: μ_low = 8e-7 ≤ 1e-6: no rule fires in C++ ([py8] fires it).
-    assert_eq!(eval(&s, &[5.0 - 4e-6])[0], 0.5);
+    // p = 5 − 4e-6: μ_low = 8e-7. C++ master's tolerant test (> 1e-6) would not fire it; the
+    // datasets fuzzylite publishes were recorded with it firing (see `fires`).
+    assert_ne!(eval(&s, &[5.0 - 4e-6])[0], 0.5);
     assert_ne!(eval(&s, &[5.0 - 1e-5])[0], 0.5);
+    // p = 5: μ_low = 0 exactly: nothing fires, the default.
+    assert_eq!(eval(&s, &[5.0])[0], 0.5);
+}
+
+#[test]
+fn maxima_of_an_empty_set_are_nan() {
+    let xs = [0.0, 1.0, 2.0];
+    for f in [smallest_of_maximum, mean_of_maximum, largest_of_maximum] {
+        assert!(f(&xs, &[0.0, 0.0, 0.0]).is_nan());
+        assert!(f(&xs, &[f64::NAN, 0.0, f64::NAN]).is_nan());
+    }
+    assert_eq!(smallest_of_maximum(&xs, &[0.5, 1.0, 1.0]), 1.0);
+    assert_eq!(largest_of_maximum(&xs, &[1.0, 1.0, 0.5]), 1.0);
+    assert_eq!(mean_of_maximum(&xs, &[1.0, 0.5, 1.0]), 1.0);
 }
 
 #[test]
