@@ -8,7 +8,8 @@ fuzzylite's outputs written in full precision (repr).
 
 For tipper.fis it also writes tipper.matlab.fld: the outputs MATLAB's evalfis computes, by an
 independent numpy transcription of its documented Mamdani steps (101 points over the output
-range, both ends included; the range midpoint when no rule fires), and checks it against the
+range, both ends included; the range midpoint when no rule fires; no NaN row, as MATLAB does not
+document NaN inputs), and checks it against the
 value MATLAB's documentation prints for evalfis(tipper, [1 2]) = 5.5586.
 
 The tests read the committed .fld files and need no Python. Usage:
@@ -85,6 +86,9 @@ def matlab_tipper(service, food):
     gauss = lambda x, s, c: math.exp(-((x - c) ** 2) / (2 * s * s))
 
     def trap(x, a, b, c, d):
+        # trapmf: 0 outside [a, d], whatever the vertical sides.
+        if x < a or x > d:
+            return 0.0
         left = 1.0 if b == a else (x - a) / (b - a)
         right = 1.0 if d == c else (d - x) / (d - c)
         return max(0.0, min(left, 1.0, right))
@@ -113,7 +117,8 @@ def main():
     assert abs(published - 5.5586) < 5e-5, published
     engine = fl.FllImporter().from_file(os.path.join(HERE, "tipper.fll"))
     header, rows = dataset(engine)
-    rows = [r[:2] + [matlab_tipper(r[0], r[1])] for r in rows]
+    # MATLAB does not document what evalfis does with NaN inputs: no NaN row here.
+    rows = [r[:2] + [matlab_tipper(r[0], r[1])] for r in rows if not math.isnan(r[0])]
     write_fld(os.path.join(HERE, "tipper.matlab.fld"), header, rows)
     print(f"tipper.matlab.fld: {len(rows)} rows; evalfis([1 2]) = {published:.4f} (MATLAB prints 5.5586)")
 
