@@ -317,3 +317,20 @@ fn the_general_example_compiles_to_one_system() {
     assert_eq!(s.outputs[0].default, 15.0);
     assert_eq!(s.inputs[0].terms[2].height, 0.8);
 }
+
+#[test]
+fn a_general_map_sits_next_to_the_faac_maps() {
+    let text = include_str!("../../tests/data/small_general.fz");
+    let c = crate::compile("small_general.fz", text);
+    let rendered = crate::diag::render("small_general.fz", text, &c.diagnostics);
+    let p = c.program.unwrap_or_else(|| panic!("{rendered}"));
+    assert!(c.diagnostics.is_empty(), "{rendered}");
+    assert_eq!((p.maps.len(), p.systems.len()), (3, 4));
+    assert_eq!(p.variables.len(), 7, "the general variables are only in the systems");
+    assert_eq!(p.systems[3].name, "gm");
+    for (m, s) in p.maps.iter().zip(&p.systems) {
+        assert_eq!(*s, crate::fuzzy::from_map(&p, m));
+    }
+    let v = p.variant("v").expect("variant v");
+    assert_eq!(v.rqsfm, p.map("rqsfm"));
+}
