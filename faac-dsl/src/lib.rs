@@ -14,7 +14,6 @@ pub mod ast;
 pub mod codegen;
 pub mod diag;
 pub mod eval;
-pub mod export;
 pub mod fuzzy;
 pub mod ir;
 pub mod lower;

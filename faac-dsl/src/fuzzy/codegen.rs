@@ -158,6 +158,8 @@ pub fn generate_system(system: &System, opts: &SystemCodegenOptions) -> TokenStr
                     self.value
                 }
             }
+            /// The engine under a fixed name, for generic callers (`faac eval --engine compiled`).
+            pub type Engine = #strukt;
             #[doc = #fn_doc]
             pub fn #function(inputs: [f64; #n]) -> [f64; #m] {
                 #strukt::new().process(inputs)

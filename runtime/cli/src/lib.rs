@@ -3,12 +3,15 @@
 //! | module | what |
 //! |---|---|
 //! | [`evaluate`] | `faac eval` without the I/O: a table's rows through a fuzzy system, the outputs written back and checked |
+//! | [`compiled`] | `faac eval --engine compiled`: the generated code built once with rustc, cached, fed the table |
 //! | [`check`] | `faac check` without the I/O: bytes in, rendered diagnostics and summary out |
+//! | [`import`] | `faac import` without the I/O: a system as `.fz`, proven to read back the same |
 //! | [`force_sensor`] | the `[force]` source of a run set up: an external sensor opened, put below the safety layer and zeroed |
 //! | [`mod@reference`] | a controller configuration whose maps are the reference evaluator (`faac_dsl::eval`) over a checked program |
 //! | [`rules`] | reading a `.fz` file and reporting its diagnostics, alike in every subcommand |
 //! | [`run_config`] | the `faac run` configuration file, parsed and checked |
 //! | [`study`] | the comparative study (paper §4.8 and §5): scenarios, metrics, figures, report |
+//! | [`systems`] | fuzzy systems read from `.fz`, FLL or FIS files, with positioned diagnostics |
 //! | [`table`] | the whitespace-separated tables of `faac eval` (fuzzylite's `.fld` dataset format) |
 //!
 //! The subcommands themselves live in the binary (`src/cli/`). This package may use the
@@ -16,12 +19,15 @@
 //! UR driver (`faac-ur`) may not.
 
 pub mod check;
+pub mod compiled;
 pub mod evaluate;
 pub mod force_sensor;
 #[doc(hidden)]
 pub mod fuzz;
+pub mod import;
 pub mod reference;
 pub mod rules;
 pub mod run_config;
 pub mod study;
+pub mod systems;
 pub mod table;

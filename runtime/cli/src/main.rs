@@ -27,6 +27,10 @@ enum Command {
     Emit(cli::emit::Args),
     /// Export the maps of a .fz file to another tool's format (fuzzylite FLL, MATLAB FIS).
     Export(cli::export::Args),
+    /// Import a fuzzylite FLL or MATLAB FIS file as a readable .fz file.
+    Import(cli::import::Args),
+    /// Evaluate a map over a table read from stdin (fuzzylite's .fld format), writing the table with the outputs computed.
+    Eval(cli::eval::Args),
     /// Run the comparative simulation study and write the report.
     Study(cli::study::Args),
     /// Serve a simulated UR robot (RTDE, script port, dashboard) on loopback.
@@ -43,6 +47,8 @@ fn main() -> ExitCode {
         Some(Command::Surface(args)) => cli::surface::run(args),
         Some(Command::Emit(args)) => cli::emit::run(args),
         Some(Command::Export(args)) => cli::export::run(args),
+        Some(Command::Import(args)) => cli::import::run(args),
+        Some(Command::Eval(args)) => cli::eval::run(args),
         Some(Command::Study(args)) => cli::study::run(args),
         Some(Command::VirtualRobot(args)) => cli::virtual_robot::run(args),
         Some(Command::Run(args)) => cli::run::run(args),

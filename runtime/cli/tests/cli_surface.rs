@@ -154,24 +154,34 @@ fn surface_errors() {
 
 #[test]
 fn export_reads_back_as_the_same_maps() {
-    use faac_dsl::export::read::{read_fis, read_fll};
+    use faac_dsl::fuzzy::{fis, fll, from_map, System};
     let p = shipped();
-    for (to, read) in [("fll", read_fll as fn(&str) -> _), ("fis", read_fis)] {
+    for (to, read) in [("fll", fll::read as fn(&str) -> _), ("fis", fis::read)] {
+        // One map alone: a loadable file, read back by our own reader.
+        for m in &p.maps {
+            let o = faac(&["export", RULES, "--to", to, "--map", &m.name]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let s: System = read(&stdout(&o)).unwrap();
+            let want = from_map(&p, m);
+            assert_eq!(s.name, want.name);
+            assert_eq!(
+                s.inputs.iter().map(|v| &v.name).collect::<Vec<_>>(),
+                want.inputs.iter().map(|v| &v.name).collect::<Vec<_>>()
+            );
+            assert_eq!(s.outputs[0].name, want.outputs[0].name);
+            assert_eq!(s.outputs[0].terms, want.outputs[0].terms);
+            assert_eq!(s.blocks[0].rules, want.blocks[0].rules);
+            if to == "fll" {
+                assert_eq!(s.outputs[0].defuzzifier, want.outputs[0].defuzzifier, "FLL keeps the sampling");
+            } else {
+                assert!(stderr(&o).contains("MATLAB samples 101 points"), "{}", stderr(&o));
+            }
+        }
+        // Every map: one system after the other.
         let o = faac(&["export", RULES, "--to", to]);
         assert!(o.status.success(), "{}", stderr(&o));
-        let systems = read(&stdout(&o)).unwrap();
-        assert_eq!(systems.len(), p.maps.len());
-        for (m, s) in p.maps.iter().zip(&systems) {
-            assert_eq!(s.name, m.name);
-            assert_eq!(s.inputs[0].name, p.variables[m.inputs[0]].name);
-            assert_eq!(s.inputs[1].name, p.variables[m.inputs[1]].name);
-            assert_eq!(s.output.name, p.variables[m.output].name);
-            assert_eq!(s.rules.len(), m.rules.iter().flatten().count());
-        }
-        // One map alone.
-        let o = faac(&["export", RULES, "--to", to, "--map", "rqsfm"]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        assert_eq!(read(&stdout(&o)).unwrap(), vec![systems[2].clone()]);
+        let marker = if to == "fll" { "Engine:" } else { "[System]" };
+        assert_eq!(stdout(&o).matches(marker).count(), p.maps.len());
     }
 }
 

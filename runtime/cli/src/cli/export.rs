@@ -2,12 +2,20 @@
 //!
 //! Both formats hold one system per file: with `--map NAME` the output is one loadable file;
 //! without it every map is written, one system after the other (split them at the `Engine:` or
-//! `[System]` lines before loading). See `faac_dsl::export` for what each format can express.
+//! `[System]` lines before loading). The writers are `faac_dsl::fuzzy::fll` and
+//! `faac_dsl::fuzzy::fis`, the same that `faac import` reads back with.
+//!
+//! What FIS cannot say: a map's sampling and its inputs' `outside clamp`. MATLAB's `evalfis`
+//! samples 101 points and handles out-of-range inputs itself; a map that defuzzifies otherwise
+//! (`centroid exact`, `midpoint N`) or clamps is written without them, with a note on stderr. Anything else FIS cannot express is an error that
+//! names it. FLL records every sampling (fuzzylite reads `exact` and `samples N` as its nearest
+//! `Centroid N`, with a `# faac-sampling:` comment that `faac import` honours).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use faac_dsl::export;
+use faac_cli::systems;
+use faac_dsl::fuzzy::{fis, fll, Defuzzifier, Sampling, System};
 
 use super::source;
 
@@ -35,22 +43,60 @@ pub struct Args {
 
 /// Runs `faac export`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let Some(program) = source::load(&args.file)? else {
+    let loaded = systems::load(&args.file, Some(systems::Format::Fz))?;
+    eprint!("{}", loaded.report());
+    if loaded.has_errors() {
         return Ok(ExitCode::from(1));
+    }
+    let chosen: Vec<&System> = match &args.map {
+        Some(name) => vec![loaded.system(Some(name)).map_err(anyhow::Error::msg)?],
+        None => loaded.systems.iter().collect(),
     };
-    let text = match &args.map {
-        Some(name) => {
-            let map = source::find_map(&program, &args.file, name)?;
-            match args.to {
-                Format::Fll => export::to_fll_map(&program, map),
-                Format::Fis => export::to_fis_map(&program, map),
-            }
+    let mut text = String::new();
+    for system in chosen {
+        match args.to {
+            Format::Fll => text.push_str(&fll::write(system)),
+            Format::Fis => text.push_str(&to_fis(system)?),
         }
-        None => match args.to {
-            Format::Fll => export::to_fll(&program),
-            Format::Fis => export::to_fis(&program),
-        },
-    };
+    }
     source::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// One system as FIS, its sampling made MATLAB's (with a note when that changes it).
+fn to_fis(system: &System) -> anyhow::Result<String> {
+    let mut s = system.clone();
+    for i in &mut s.inputs {
+        if i.lock_range {
+            eprintln!(
+                "note: map `{}`, input `{}`: a .fis file cannot say `outside clamp`; MATLAB's evalfis handles out-of-range inputs itself",
+                system.name, i.name
+            );
+            i.lock_range = false;
+        }
+    }
+    for o in &mut s.outputs {
+        if let Some(Defuzzifier::Integral { sampling, .. }) = &mut o.defuzzifier {
+            if *sampling != Sampling::Endpoints(fis::MATLAB_SAMPLES) {
+                eprintln!(
+                    "note: map `{}`, output `{}`: a .fis file cannot say `{}`; MATLAB samples {} points",
+                    system.name,
+                    o.name,
+                    sampling_text(*sampling),
+                    fis::MATLAB_SAMPLES
+                );
+                *sampling = Sampling::Endpoints(fis::MATLAB_SAMPLES);
+            }
+        }
+    }
+    fis::write(&s).map_err(|e| anyhow::anyhow!("map `{}`: {e}", system.name))
+}
+
+/// A sampling as `.fz` writes it.
+fn sampling_text(s: Sampling) -> String {
+    match s {
+        Sampling::Exact => "exact".into(),
+        Sampling::Endpoints(n) => format!("samples {n}"),
+        Sampling::Midpoint(n) => format!("midpoint {n}"),
+    }
 }

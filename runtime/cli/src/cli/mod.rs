@@ -2,7 +2,9 @@
 
 pub mod check;
 pub mod emit;
+pub mod eval;
 pub mod export;
+pub mod import;
 pub mod run;
 #[cfg(test)]
 mod run_netft_tests;

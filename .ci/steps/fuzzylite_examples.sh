@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# The acceptance check of the general compiler: fuzzylite's published example engines, each with
+# its dataset of recorded outputs (.fld), through `faac import` and `faac eval`.
+#
+# The engines are not ours and are not committed: they are taken from the pyfuzzylite 8.0.6 wheel
+# on PyPI (its `fuzzylite/examples/` folder holds the FLL engines and their datasets), unpacked
+# into a temporary directory. For every engine with a dataset:
+#   1. faac import ENGINE.fll -o ENGINE.fz          (must succeed: the .fz reads back the same)
+#   2. faac eval ENGINE.fz --check 1e-6 < ENGINE.fld  (every output within 1e-6 of its range)
+#   3. faac eval ENGINE.fll --check 1e-6 < ENGINE.fld (the FLL read directly, the same)
+# and a sample through the compiled engine (`--engine compiled`). The step fails if any engine
+# fails; it prints one line per engine with its worst error.
+#
+# Environment: FAAC_EXAMPLES=DIR uses DIR instead of downloading (a folder of .fll + .fld);
+# FAAC_BIN=PATH uses that faac binary (default: target/release/faac, built here).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+faac="${FAAC_BIN:-}"
+if [ -z "$faac" ]; then
+    (cd "$root" && cargo build --release -q -p faac-cli)
+    faac="$root/target/release/faac"
+fi
+
+examples="${FAAC_EXAMPLES:-}"
+if [ -z "$examples" ]; then
+    python3 -m pip download -q --no-deps --only-binary=:all: pyfuzzylite==8.0.6 -d "$tmp/wheel"
+    python3 - "$tmp/wheel" "$tmp/x" <<'PY'
+import glob, sys, zipfile
+whl = glob.glob(sys.argv[1] + "/pyfuzzylite-*.whl")[0]
+with zipfile.ZipFile(whl) as z:
+    for n in z.namelist():
+        if n.startswith("fuzzylite/examples/") and n.endswith((".fll", ".fld")):
+            z.extract(n, sys.argv[2])
+PY
+    examples="$tmp/x/fuzzylite/examples"
+fi
+
+total=0
+failed=0
+compiled_done=0
+while IFS= read -r fll; do
+    fld="${fll%.fll}.fld"
+    [ -f "$fld" ] || continue
+    total=$((total + 1))
+    rel="${fll#"$examples"/}"
+    fz="$tmp/$(echo "$rel" | tr '/' '_').fz"
+    status=ok
+    if ! "$faac" import "$fll" -o "$fz" 2>"$tmp/err"; then
+        status="import failed: $(head -c 300 "$tmp/err")"
+    elif ! "$faac" eval "$fz" --check 1e-6 <"$fld" >/dev/null 2>"$tmp/err"; then
+        status="eval of the .fz failed: $(grep -v '^ok' "$tmp/err" | head -c 300)"
+    elif ! "$faac" eval "$fll" --check 1e-6 <"$fld" >/dev/null 2>"$tmp/err2"; then
+        status="eval of the .fll failed: $(grep -v '^ok' "$tmp/err2" | head -c 300)"
+    fi
+    worst="$( (grep -o "worst error [^ ]*" "$tmp/err" 2>/dev/null || true) | awk "{print \$3}" | sort -g | tail -1)"
+    if [ "$status" = ok ] && [ "$compiled_done" -lt 6 ]; then
+        if "$faac" eval "$fz" --engine compiled --check 1e-6 <"$fld" >/dev/null 2>"$tmp/err3"; then
+            status="ok (also compiled)"
+            compiled_done=$((compiled_done + 1))
+        else
+            status="compiled eval failed: $(grep -v '^ok' "$tmp/err3" | head -c 300)"
+        fi
+    fi
+    case "$status" in ok*) ;; *) failed=$((failed + 1)) ;; esac
+    printf '%-45s worst %-10s %s\n' "$rel" "${worst:--}" "$status"
+done < <(find "$examples" -name '*.fll' | sort)
+
+echo "fuzzylite examples: $((total - failed)) of $total within 1e-6 of each output's range"
+[ "$total" -gt 0 ] && [ "$failed" -eq 0 ]
