@@ -11,6 +11,14 @@
 # and a sample through the compiled engine (`--engine compiled`). The step fails if any engine
 # fails; it prints one line per engine with its worst error.
 #
+# Two engines cannot match their datasets from their FLL files, by any implementation (pyfuzzylite
+# fails them too): their datasets were recorded from the original engines, and the FLL files
+# fuzzylite ships hold parameters rounded to 3 decimals (terms/discrete: 128 rounded points;
+# takagi_sugeno/matlab/juggler: nine output terms all named `out1mf`, with 3 distinct rounded
+# linear consequents where the original has nine). They are listed in UNREACHABLE below, still run
+# and reported, and must still import; the step fails if any other engine fails, or if one of
+# these starts to match (then the list is out of date).
+#
 # Environment: FAAC_EXAMPLES=DIR uses DIR instead of downloading (a folder of .fll + .fld);
 # FAAC_BIN=PATH uses that faac binary (default: target/release/faac, built here).
 set -euo pipefail
@@ -38,8 +46,10 @@ PY
     examples="$tmp/x/fuzzylite/examples"
 fi
 
+UNREACHABLE=" terms/discrete.fll takagi_sugeno/matlab/juggler.fll "
 total=0
 failed=0
+unreachable=0
 compiled_done=0
 while IFS= read -r fll; do
     fld="${fll%.fll}.fld"
@@ -64,9 +74,17 @@ while IFS= read -r fll; do
             status="compiled eval failed: $(grep -v '^ok' "$tmp/err3" | head -c 300)"
         fi
     fi
-    case "$status" in ok*) ;; *) failed=$((failed + 1)) ;; esac
+    case "$UNREACHABLE" in
+    *" $rel "*)
+        case "$status" in
+        "eval of the .fz failed"*) status="expected mismatch (FLL rounded at export): $status"; unreachable=$((unreachable + 1)) ;;
+        ok*) status="matches, but is listed as unreachable: update UNREACHABLE"; failed=$((failed + 1)) ;;
+        *) failed=$((failed + 1)) ;;
+        esac ;;
+    *) case "$status" in ok*) ;; *) failed=$((failed + 1)) ;; esac ;;
+    esac
     printf '%-45s worst %-10s %s\n' "$rel" "${worst:--}" "$status"
 done < <(find "$examples" -name '*.fll' | sort)
 
-echo "fuzzylite examples: $((total - failed)) of $total within 1e-6 of each output's range"
+echo "fuzzylite examples: $((total - failed - unreachable)) of $total within 1e-6 of each output's range; $unreachable unreachable from their FLL (listed); $failed failed"
 [ "$total" -gt 0 ] && [ "$failed" -eq 0 ]
