@@ -10,8 +10,10 @@ pub type Span = Range<usize>;
 pub struct Ident {
     /// The name.
     pub name: String,
-    /// Where it is written.
+    /// Where it is written (`r#` included for a raw name).
     pub span: Span,
+    /// True if written as a raw name `r#NAME` (`name` is then NAME, without `r#`).
+    pub raw: bool,
 }
 
 /// A numeric literal.

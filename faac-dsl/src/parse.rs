@@ -113,7 +113,12 @@ fn trimmed_len(text: &str) -> usize {
 }
 
 fn ident(pair: Pair<'_, Rule>) -> Ident {
-    Ident { name: pair.as_str().to_string(), span: span_of(&pair) }
+    let text = pair.as_str();
+    let (name, raw) = match text.strip_prefix("r#") {
+        Some(name) => (name, true),
+        None => (text, false),
+    };
+    Ident { name: name.to_string(), span: span_of(&pair), raw }
 }
 
 fn number(pair: Pair<'_, Rule>) -> Number {
@@ -661,7 +666,7 @@ fn describe(rule: Rule) -> &'static str {
 fn describe_token(token: &str) -> String {
     match token {
         "*" | "/" | "·" => describe(Rule::unit_op).to_string(),
-        "_" => describe(Rule::ident).to_string(),
+        "_" | "r#" => describe(Rule::ident).to_string(),
         _ => format!("`{token}`"),
     }
 }
@@ -783,7 +788,10 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
     let unit_expected = expected.iter().any(|e| e == describe(Rule::unit));
     let hint = match &found {
         Found::Keyword(_) => {
-            format!("`{found_text}` is a keyword of the language and cannot be a name; choose another name")
+            format!(
+                "`{found_text}` is a keyword of the language and cannot be a plain name; write it raw, \
+                 `r#{found_text}`, or choose another name"
+            )
         }
         Found::EndOfLine if unit_expected => {
             "a unit is written whole on the line of its number, e.g. `2000 N/m/N/s`".to_string()

@@ -8,13 +8,17 @@
 //! in1 is B` without hedges, weight 1, one conclusion on the one output, in row-major order)
 //! is written as a labelled matrix, other blocks as rule lines.
 //!
-//! Names are kept where the language allows them; otherwise they are renamed, and the file
-//! says so in a `// renamed: OLD -> NEW` comment: characters other than ASCII letters, digits
-//! and `_` become `_`; a name starting with a digit (or empty) gets a leading `_`; a keyword of
-//! the language, a hedge, `any` or a rule word (`if then and or with`) gets a trailing `_`;
-//! a name that then collides with another gets `_2`, `_3`, ... (variables share one namespace,
-//! each variable's terms another). An unnamed rule block after the first is named `block_K`
-//! (K its index). Numbers are written in the shortest form that reads back exactly.
+//! Names are never changed when they are made of ASCII letters, digits, `_` and `.` (every
+//! name fuzzylite's sanitising leaves, and every name the FLL and FIS readers produce): a name
+//! that is not a plain identifier (a keyword of the language, a hedge, `any`, a rule word
+//! `if then and or with`, a name starting with a digit or containing `.`) is written as a raw
+//! name `r#NAME`, which means NAME exactly. Only other names are renamed, and the file says so
+//! in a `// renamed: OLD -> NEW` comment: their other characters become `_` (an empty name
+//! becomes `_`), and a name that then collides with another gets `_2`, `_3`, ... (variables
+//! share one namespace, each variable's terms another). An unnamed rule block after the first
+//! is named `block_K` (K its index). Numbers are written in the shortest form that reads back
+//! exactly; `function` formulas verbatim (they name the variables by their real names, never
+//! `r#`).
 //!
 //! Round trip: for every system the readers build that lowers (see the tests), lowering the
 //! written file gives an equal system, up to the renamings listed in the file.
@@ -71,17 +75,42 @@ const RESERVED: &[&str] = &[
     "any",
 ];
 
-/// A name as `.fz` allows it (before collisions are resolved).
+/// True if `name` can be written as it is: a letter or `_`, then letters, digits and `_`, and
+/// not a reserved word.
+fn plain(name: &str) -> bool {
+    name.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !RESERVED.contains(&name)
+}
+
+/// True for a character of a raw name `r#NAME`.
+fn raw_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_' || c == '.'
+}
+
+/// How `name` (a name `.fz` can hold, see [`legal`]) is written: as it is if [`plain`], else
+/// as a raw name `r#NAME`.
+pub fn spelled(name: &str) -> String {
+    if plain(name) {
+        name.to_string()
+    } else {
+        format!("r#{name}")
+    }
+}
+
+/// A name as `.fz` can hold it (before collisions are resolved): every name made of ASCII
+/// letters, digits, `_` and `.` is kept (written raw if need be); otherwise the other
+/// characters become `_` (and an empty name becomes `_`).
 fn legal(name: &str) -> String {
-    let mut s: String =
-        name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
-    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
-        s.insert(0, '_');
+    if !name.is_empty() && name.chars().all(raw_char) {
+        return name.to_string();
     }
-    if RESERVED.contains(&s.as_str()) {
-        s.push('_');
+    let s: String = name.chars().map(|c| if raw_char(c) { c } else { '_' }).collect();
+    if s.is_empty() {
+        "_".to_string()
+    } else {
+        s
     }
-    s
 }
 
 /// Assigns legal, distinct names to `names` (in order), recording each renaming.
@@ -96,7 +125,7 @@ fn assign(names: &[&str], renamed: &mut Vec<(String, String)>, prefix: &str) -> 
             k += 1;
         }
         if candidate != *name {
-            renamed.push((format!("{prefix}{name}"), format!("{prefix}{candidate}")));
+            renamed.push((format!("{prefix}{name}"), format!("{prefix}{}", spelled(&candidate))));
         }
         out.push(candidate);
     }
@@ -224,15 +253,23 @@ pub fn write_all(systems: &[System]) -> Result<String, WriteError> {
             let names: Vec<&str> = ts.iter().map(|t| t.name.as_str()).collect();
             assign(&names, renamed, &format!("{var}."))
         };
-        let in_terms = s.inputs.iter().zip(&vars).map(|(v, n)| terms(&v.terms, n, &mut renamed)).collect();
-        let out_terms =
+        let in_terms: Vec<Vec<String>> =
+            s.inputs.iter().zip(&vars).map(|(v, n)| terms(&v.terms, n, &mut renamed)).collect();
+        let out_terms: Vec<Vec<String>> =
             s.outputs.iter().zip(&outputs).map(|(v, n)| terms(&v.terms, n, &mut renamed)).collect();
         let mut map = assign(&[s.name.as_str()], &mut renamed, "map ").remove(0);
         while taken_maps.contains(&map) {
             map.push('_');
         }
         taken_maps.push(map.clone());
-        let names = Names { map, inputs: vars, outputs, in_terms, out_terms };
+        let sp = |v: Vec<String>| v.iter().map(|n| spelled(n)).collect::<Vec<_>>();
+        let names = Names {
+            map: spelled(&map),
+            inputs: sp(vars),
+            outputs: sp(outputs),
+            in_terms: in_terms.into_iter().map(sp).collect(),
+            out_terms: out_terms.into_iter().map(sp).collect(),
+        };
         system(&mut body, s, &names, &mut renamed);
     }
     let mut out = String::new();
@@ -314,9 +351,9 @@ fn system(out: &mut String, s: &System, n: &Names, renamed: &mut Vec<(String, St
             legal(&b.name)
         };
         if name != b.name && !b.name.is_empty() {
-            renamed.push((format!("block {}", b.name), format!("block {name}")));
+            renamed.push((format!("block {}", b.name), format!("block {}", spelled(&name))));
         }
-        let _ = writeln!(out, "\n    block {name} {{");
+        let _ = writeln!(out, "\n    block {} {{", spelled(&name));
         block_body(out, s, n, b, "        ");
         let _ = writeln!(out, "    }}");
     }

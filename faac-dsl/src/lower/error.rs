@@ -1051,7 +1051,7 @@ impl From<FuzzyError> for Diagnostic {
                 format!("a term cannot be named `{term}`"),
                 span,
                 "a hedge or `any`",
-                "`not`, `very`, `somewhat`, `extremely`, `seldom` and `any` are read as hedges in rules; choose another name",
+                "`not`, `very`, `somewhat`, `extremely`, `seldom` and `any` are read as hedges in rules; write the name raw (`r#very`, also in the rules) or choose another name",
             ),
             FuzzyError::FunctionNotSupported { span } => error(
                 "function-not-supported",

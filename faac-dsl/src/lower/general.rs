@@ -119,7 +119,7 @@ impl Lowerer {
         let mut spans: Vec<Span> = Vec::new();
         if let TermsDecl::Explicit(defs, _) = &v.terms {
             for def in defs {
-                if RESERVED_TERM_NAMES.contains(&def.name.name.as_str()) {
+                if !def.name.raw && RESERVED_TERM_NAMES.contains(&def.name.name.as_str()) {
                     self.report(FuzzyError::ReservedTermName {
                         term: def.name.name.clone(),
                         span: def.name.span.clone(),

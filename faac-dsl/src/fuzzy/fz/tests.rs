@@ -258,32 +258,107 @@ fn faac_maps_are_written_as_matrices_and_round_trip() {
 }
 
 #[test]
-fn names_the_language_cannot_take_are_renamed_without_collisions() {
+fn fuzzylite_names_are_written_raw_and_kept() {
     let mut s = every_construct();
-    s.name = "1 engine".into();
+    s.name = "1engine".into();
     s.inputs[0].name = "in".into();
     s.inputs[1].name = "a.b".into();
-    s.outputs[0].name = "a_b".into();
+    s.outputs[0].name = "rules".into();
     s.inputs[0].terms[0].name = "not".into();
-    s.inputs[0].terms[1].name = "not_".into();
+    s.inputs[0].terms[1].name = "any".into();
+    s.inputs[0].terms[2].name = "2x".into();
+    s.outputs[0].terms[0].name = "then".into();
     s.blocks[1].name = "if".into();
     let text = write(&s).expect("expressible");
+    assert!(!text.contains("// renamed"), "{text}");
+    for part in
+        ["input r#in in", "r#not = ", "r#any = ", "r#2x = ", "map r#1engine(r#in, r#a.b)", "block r#if {"]
+    {
+        assert!(text.contains(part), "{part}\n{text}");
+    }
+    round_trip(&s);
+}
+
+#[test]
+fn names_outside_raw_names_are_renamed_without_collisions() {
+    let mut s = every_construct();
+    s.name = "1 engine".into();
+    s.inputs[0].name = "in put".into();
+    s.inputs[1].name = "a-b".into();
+    s.outputs[0].name = "a_b".into();
+    s.inputs[0].terms[0].name = "no t".into();
+    s.inputs[0].terms[1].name = "no_t".into();
+    s.blocks[1].name = "i f".into();
+    let text = write(&s).expect("expressible");
     for line in [
-        "// renamed: in -> in_",
-        "// renamed: a.b -> a_b_2",
-        "// renamed: in_.not -> in_.not__2",
-        "// renamed: map 1 engine -> map _1_engine",
+        "// renamed: in put -> in_put",
+        "// renamed: a-b -> a_b_2",
+        "// renamed: in_put.no t -> in_put.no_t_2",
+        "// renamed: map 1 engine -> map r#1_engine",
+        "// renamed: block i f -> block i_f",
     ] {
         assert!(text.contains(line), "{line}\n{text}");
     }
     let back = lower_one(&text);
     let mut want = s.clone();
-    want.name = "_1_engine".into();
-    want.inputs[0].name = "in_".into();
+    want.name = "1_engine".into();
+    want.inputs[0].name = "in_put".into();
     want.inputs[1].name = "a_b_2".into();
-    want.inputs[0].terms[0].name = "not__2".into();
-    want.blocks[1].name = "if_".into();
+    want.inputs[0].terms[0].name = "no_t_2".into();
+    want.blocks[1].name = "i_f".into();
     assert_eq!(format!("{back:?}"), format!("{want:?}"), "\n{text}");
+}
+
+/// fuzzylite's example engines (a local copy of its `examples/` folder, not part of this
+/// repository) read, written as `.fz` and compiled back give the same systems. Run with
+/// `FAAC_FUZZYLITE_EXAMPLES=DIR cargo test -p faac-dsl -- --ignored fuzzylite_examples`.
+#[test]
+#[ignore = "needs FAAC_FUZZYLITE_EXAMPLES (a folder of fuzzylite's .fll examples)"]
+fn fuzzylite_examples_round_trip_through_fz() {
+    let Ok(dir) = std::env::var("FAAC_FUZZYLITE_EXAMPLES") else {
+        eprintln!("FAAC_FUZZYLITE_EXAMPLES is not set: skipped");
+        return;
+    };
+    fn files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        let mut entries: Vec<_> = std::fs::read_dir(dir).expect("readable folder").flatten().collect();
+        entries.sort_by_key(|e| e.path());
+        for e in entries {
+            let p = e.path();
+            if p.is_dir() {
+                files(&p, out);
+            } else if p.extension().is_some_and(|x| x == "fll") {
+                out.push(p);
+            }
+        }
+    }
+    let mut paths = Vec::new();
+    files(std::path::Path::new(&dir), &mut paths);
+    let mut failures = Vec::new();
+    for p in &paths {
+        let text = std::fs::read_to_string(p).expect("readable file");
+        let why = match crate::fuzzy::fll::read(&text) {
+            Err(d) => Some(format!("fll::read: {}", d[0].message)),
+            Ok(s) => match write(&s) {
+                Err(e) => Some(e.to_string()),
+                Ok(fz) => {
+                    let c = crate::compile("written.fz", &fz);
+                    match c.program {
+                        None => Some(crate::diag::render("written.fz", &fz, &c.diagnostics)),
+                        Some(prog) if prog.systems.len() != 1 => Some("not one system".to_string()),
+                        Some(prog) if format!("{:?}", prog.systems[0]) != format!("{s:?}") => {
+                            Some("a different system".to_string())
+                        }
+                        Some(_) => None,
+                    }
+                }
+            },
+        };
+        if let Some(why) = why {
+            failures.push(format!("{}: {why}", p.display()));
+        }
+    }
+    eprintln!("{} of {} round-trip", paths.len() - failures.len(), paths.len());
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
@@ -304,4 +379,29 @@ fn numbers_are_written_shortest_and_exact() {
     }
     assert_eq!(super::number(5.0), "5");
     assert_eq!(super::number(1e-7), "1e-7");
+}
+
+#[test]
+fn raw_names_are_accepted_in_rule_lines_and_matrices() {
+    let text = "input r#in in [0, 1] { r#very = ramp(1, 0)  r#1.5 = ramp(0, 1) }\n\
+                input r#is in [0, 1] { r#any = ramp(1, 0)  b = ramp(0, 1) }\n\
+                output r#rules in [0, 1] { r#then = triangle(0, 0, 1)  r#with = triangle(0, 1, 1) }\n\
+                map r#map(r#in, r#is) -> r#rules {\n\
+                    rules r#in \\ r#is {\n\
+                                 r#any   b\n\
+                        r#very | r#then  r#with\n\
+                        r#1.5  | -       r#then\n\
+                    }\n\
+                    block r#block.1 { if r#in is not r#very and r#is is r#any then r#rules is very r#with }\n\
+                }\n";
+    let s = lower_one(text);
+    assert_eq!(s.name, "map");
+    assert_eq!(s.inputs[0].name, "in");
+    assert_eq!(s.inputs[0].terms[1].name, "1.5");
+    assert_eq!(s.outputs[0].name, "rules");
+    assert_eq!(s.blocks[0].rules.len(), 3);
+    assert_eq!(s.blocks[1].name, "block.1");
+    let r = &s.blocks[1].rules[0];
+    assert_eq!(r.conclusions[0].hedges, vec![Hedge::Very]);
+    round_trip(&s);
 }
