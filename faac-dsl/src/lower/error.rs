@@ -67,8 +67,9 @@ pub(super) enum FuzzyError {
     BadParameter { shape: &'static str, why: String, form: &'static str, span: Span },
     /// A term named like a hedge or `any`, which a rule could not name.
     ReservedTermName { term: String, span: Span },
-    /// A `function("...")` term: formulas are not supported yet.
-    FunctionNotSupported { span: Span },
+    /// A `function("...")` formula that does not parse (or, in a map, names something that is
+    /// not one of `vars`, the map's variables); `span` is the offending text inside the string.
+    BadFormula { error: crate::fuzzy::formula::FormulaError, span: Span, vars: Vec<String> },
     /// An operator, activation, defuzzifier or weighted mode name that is not one of `known`;
     /// `what` says which kind.
     UnknownName { what: &'static str, name: String, span: Span, known: Vec<String> },
@@ -1053,13 +1054,30 @@ impl From<FuzzyError> for Diagnostic {
                 "a hedge or `any`",
                 "`not`, `very`, `somewhat`, `extremely`, `seldom` and `any` are read as hedges in rules; write the name raw (`r#very`, also in the rules) or choose another name",
             ),
-            FuzzyError::FunctionNotSupported { span } => error(
-                "function-not-supported",
-                "`function` terms are not supported yet",
-                span,
-                "not yet",
-                "formulas are parsed by `fuzzy::formula`, which is not available yet; use `linear(...)` or `constant(...)` for now",
-            ),
+            FuzzyError::BadFormula { error: e, span, vars } => {
+                use crate::fuzzy::formula::FormulaErrorKind as K;
+                let label = match e.kind {
+                    K::Syntax => "does not fit the formula's grammar",
+                    K::UnknownName => "not `x` nor a variable of the map",
+                    K::UnknownFunction => "not a function",
+                    K::Arity => "wrong number of arguments",
+                };
+                let hint = match e.kind {
+                    K::UnknownName if vars.is_empty() => {
+                        "a formula may use `x`, numbers and the names of its map's variables (case-sensitive, without `r#`)".to_string()
+                    }
+                    K::UnknownName => format!(
+                        "a formula may use `x`, numbers and the names of its map's variables (case-sensitive, without `r#`): {}",
+                        listed(&vars, " ")
+                    ),
+                    K::UnknownFunction | K::Arity => "the functions are abs acos asin atan atan2(y, x) ceil cos cosh eq(a, b) exp fabs \
+                         floor fmod(a, b) ge(a, b) gt(a, b) le(a, b) log log10 lt(a, b) max(a, b) min(a, b) \
+                         neq(a, b) pow(a, b) round sin sinh sqrt tan tanh acosh asinh atanh log1p".to_string(),
+                    K::Syntax => "formulas use numbers, `x`, variable names, `^ * / % + -`, `and`, `or`, `!`, `~` \
+                         (negation) and parentheses, as in fuzzylite".to_string(),
+                };
+                error("bad-formula", format!("invalid formula: {}", e.message), span, label, hint)
+            }
             FuzzyError::UnknownName { what, name, span, known } => error(
                 "unknown-operator",
                 format!("unknown {what} `{name}`"),

@@ -15,10 +15,13 @@ use super::error::{
 use super::settings::setting_key;
 use super::terms::{is_monotonic, is_piecewise_linear, is_takagi_sugeno, RESERVED_TERM_NAMES};
 use super::{Lowerer, VarInfo};
-use crate::ast::{self, AnteAst, Cell, HedgeAst, Ident, MapHead, MapItem, PropAst, Span, TermsDecl};
+use crate::ast::{
+    self, AnteAst, Cell, HedgeAst, Ident, MapHead, MapItem, PropAst, ShapeAst, Span, TermsDecl,
+};
 use crate::fuzzy::{
     Activation, Antecedent, Comparison, Conclusion, Defuzzifier, Hedge, Input, IntegralKind, Output,
-    Proposition, Rule, RuleBlock, SNorm, Sampling, System, TNorm, Term, VarRef, WeightedKind, WeightedMode,
+    Proposition, Rule, RuleBlock, SNorm, Sampling, Shape, System, TNorm, Term, VarRef, WeightedKind,
+    WeightedMode,
 };
 use crate::ir::{self, Role, VarId};
 
@@ -117,6 +120,7 @@ impl Lowerer {
         }
         let mut terms: Vec<Term> = Vec::new();
         let mut spans: Vec<Span> = Vec::new();
+        let mut formulas = Vec::new();
         if let TermsDecl::Explicit(defs, _) = &v.terms {
             for def in defs {
                 if !def.name.raw && RESERVED_TERM_NAMES.contains(&def.name.name.as_str()) {
@@ -137,6 +141,12 @@ impl Lowerer {
                 }
                 match self.general_term(def, factor) {
                     Some(t) => {
+                        if let (Shape::Function { .. }, ShapeAst::Ctor { args, .. }) = (&t.shape, &def.shape)
+                        {
+                            if let Some(ast::Arg::Str(text, span)) = args.first() {
+                                formulas.push((terms.len(), span.start + 1, text.clone()));
+                            }
+                        }
                         terms.push(t);
                         spans.push(def.span.clone());
                     }
@@ -161,6 +171,7 @@ impl Lowerer {
             name_span: v.name.span.clone(),
             general: true,
             fterms: terms,
+            formulas,
         }
     }
 
@@ -303,6 +314,7 @@ impl Lowerer {
             blocks: Vec::new(),
         };
         let mut cx = Ctx { map, ins, outs, system, ok: true };
+        cx.ok &= self.resolve_formulas(&mut cx);
         // Where each output's defuzzifier is set (the output's name in the signature if not).
         let mut defuzz_spans: Vec<Span> = outputs.iter().map(|o| o.span.clone()).collect();
         let mut ops = BlockOps {
@@ -412,6 +424,48 @@ impl Lowerer {
             }
         }
         cx.ok.then_some(cx.system)
+    }
+
+    /// Parses the formulas of the map's `function` terms again, their names now resolved
+    /// against the map's variables (inputs, then outputs, by their real names); false
+    /// (reported) if one names something else.
+    fn resolve_formulas(&mut self, cx: &mut Ctx) -> bool {
+        let s = &cx.system;
+        let names: Vec<String> =
+            s.inputs.iter().map(|v| v.name.clone()).chain(s.outputs.iter().map(|v| v.name.clone())).collect();
+        let n_in = s.inputs.len();
+        let resolve = |name: &str| {
+            let k = names.iter().position(|n| n == name)?;
+            Some(if k < n_in { VarRef::Input(k) } else { VarRef::Output(k - n_in) })
+        };
+        let mut ok = true;
+        let vars: Vec<(VarRef, VarId)> = cx
+            .ins
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| (VarRef::Input(k), v))
+            .chain(cx.outs.iter().enumerate().map(|(k, &v)| (VarRef::Output(k), v)))
+            .collect();
+        for (at, v) in vars {
+            for (t, start, text) in self.vars[v].formulas.clone() {
+                let terms = match at {
+                    VarRef::Input(k) => &mut cx.system.inputs[k].terms,
+                    VarRef::Output(k) => &mut cx.system.outputs[k].terms,
+                };
+                let Some(Term { shape: Shape::Function { formula }, .. }) = terms.get_mut(t) else {
+                    continue;
+                };
+                match crate::fuzzy::formula::parse(&text, &resolve) {
+                    Ok(f) => *formula = f,
+                    Err(e) => {
+                        let span = start + e.offset..start + e.offset + e.len;
+                        self.report(FuzzyError::BadFormula { error: e, span, vars: names.clone() });
+                        ok = false;
+                    }
+                }
+            }
+        }
+        ok
     }
 
     /// Records the setting `item` in `seen`; false (reported) if it was already set.

@@ -172,6 +172,9 @@ struct VarInfo {
     /// The terms in the general view (a FAAC-form variable's scale triangles), empty if the
     /// terms are broken.
     fterms: Vec<crate::fuzzy::Term>,
+    /// The `function` terms among `fterms`: their index, where their formula's text starts and
+    /// the text as written (its names are resolved against each map's variables).
+    formulas: Vec<(usize, usize, String)>,
 }
 
 /// A map during lowering.

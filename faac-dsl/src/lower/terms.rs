@@ -309,9 +309,18 @@ impl Lowerer {
         };
         match ctor.name {
             "function" => match args {
-                [Arg::Str(_, span)] => {
-                    self.report(FuzzyError::FunctionNotSupported { span: span.clone() });
-                    None
+                [Arg::Str(text, span)] => {
+                    // Checked here with every name taken for a variable; each map reading the
+                    // variable parses it again with its own variables (`general::resolve_formulas`).
+                    match crate::fuzzy::formula::parse(text, &|_| Some(crate::fuzzy::VarRef::Input(0))) {
+                        Ok(formula) => Some(Shape::Function { formula }),
+                        Err(error) => {
+                            let start = span.start + 1 + error.offset;
+                            let span = start..start + error.len;
+                            self.report(FuzzyError::BadFormula { error, span, vars: Vec::new() });
+                            None
+                        }
+                    }
                 }
                 _ => arity(self, describe(args)),
             },

@@ -54,6 +54,7 @@ impl Lowerer {
             name_span: v.name.span.clone(),
             general: false,
             fterms: Vec::new(),
+            formulas: Vec::new(),
         }
         .with_fterms(&self.scale)
     }

@@ -405,3 +405,38 @@ fn raw_names_are_accepted_in_rule_lines_and_matrices() {
     assert_eq!(r.conclusions[0].hedges, vec![Hedge::Very]);
     round_trip(&s);
 }
+
+#[test]
+fn formulas_name_variables_by_their_real_names() {
+    let text = "input r#input in [0, 1] { lo = ramp(1, 0)  hi = ramp(0, 1) }\n\
+                output r#1out in [0, 1] { f = function(\"  2 * input + fabs(x) \")  c = constant(1) }\n\
+                map m(r#input) -> r#1out {\n\
+                    defuzzify weighted average\n\
+                    if r#input is lo then r#1out is f\n\
+                    if r#input is hi then r#1out is c\n\
+                }\n";
+    let s = lower_one(text);
+    let Shape::Function { formula } = &s.outputs[0].terms[0].shape else { panic!("{s:?}") };
+    assert_eq!(formula.text, "2 * input + fabs(x)");
+    assert_eq!(formula.eval(3.0, &|_| 0.25), 3.5);
+    round_trip(&s);
+}
+
+#[test]
+fn a_bad_formula_is_reported_inside_its_string() {
+    for (formula, bad) in [("x + (2", ""), ("2 * y", "y"), ("x + foo(1)", "foo"), ("x $ 2", "$"), ("-x", "-")]
+    {
+        let text = format!(
+            "input a in [0, 1] {{ lo = ramp(1, 0) }}\n\
+             output b in [0, 1] {{ f = function(\"{formula}\") }}\n\
+             map m(a) -> b {{ defuzzify weighted average  if a is lo then b is f }}\n"
+        );
+        let c = crate::compile("f.fz", &text);
+        assert!(c.program.is_none(), "{formula}");
+        let d = &c.diagnostics[0];
+        assert_eq!(d.code, "bad-formula", "{formula}");
+        let at = text.find(formula).expect("written") + formula.find(bad).unwrap_or(formula.len());
+        let at = if bad.is_empty() { text.find(formula).unwrap() + formula.len() } else { at };
+        assert_eq!(d.span, at..at + bad.len(), "{formula}: {d:?}");
+    }
+}
