@@ -368,6 +368,12 @@ fn fll_system(seed: u64) -> System {
                 sampling: Sampling::Midpoint(rng.gen_range(1..5000)),
             }),
         };
+        // An integral defuzzifier needs lo < hi (`empty-range`).
+        let hi = if matches!(defuzzifier, Some(Defuzzifier::Integral { .. })) && lo == hi {
+            lo + lo.abs().max(1.0)
+        } else {
+            hi
+        };
         s.outputs.push(Output {
             name: format!("out{i}"),
             lo,
@@ -443,6 +449,12 @@ fn fis_system(seed: u64) -> System {
     });
     for i in 0..rng.gen_range(1..3) {
         let [lo, hi] = sorted(rng);
+        // An integral defuzzifier needs lo < hi (`empty-range`).
+        let hi = if matches!(defuzzifier, Some(Defuzzifier::Integral { .. })) && lo == hi {
+            lo + lo.abs().max(1.0)
+        } else {
+            hi
+        };
         s.outputs.push(Output {
             name: format!("out{i}"),
             lo,

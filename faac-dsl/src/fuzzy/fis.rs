@@ -39,7 +39,7 @@
 //!
 //! Error codes: `missing-equals`, `unknown-section`, `key-outside-section`, `unknown-key`,
 //! `duplicate-key`, `duplicate-section`, `missing-section`, `missing-key`, `count-mismatch`, `invalid-number`,
-//! `invalid-flag`, `invalid-range`, `range-order`, `unknown-method`, `unknown-type`,
+//! `invalid-flag`, `invalid-range`, `range-order`, `empty-range`, `unknown-method`, `unknown-type`,
 //! `mf-syntax`, `mf-index`, `unknown-mf-type`, `mf-parameters`, `non-finite-parameter`,
 //! `term-order`, `duplicate-variable`, `rule-syntax`, `rule-arity`, `rule-code`,
 //! `rule-connector`, `empty-rule`, `invalid-weight`, `missing-conjunction`,
@@ -1005,6 +1005,24 @@ impl<'a> Reader<'a> {
         for o in &mut system.outputs {
             o.defuzzifier = defuzz;
             o.aggregation = if weighted { None } else { s[1] };
+            if matches!(defuzz, Some(Defuzzifier::Integral { .. })) && o.lo >= o.hi {
+                let at = decls
+                    .iter()
+                    .rev()
+                    .find(|(n, _)| *n == o.name)
+                    .map(|(_, at)| at.clone())
+                    .unwrap_or_default();
+                self.errors.push(err(
+                    "empty-range",
+                    format!(
+                        "output `{}` has an empty range, which an integral defuzzifier cannot sample",
+                        o.name
+                    ),
+                    at,
+                    "empty range",
+                    "give the output a range `[min max]` with min < max",
+                ));
+            }
         }
         let mut block = RuleBlock {
             name: String::new(),

@@ -47,7 +47,7 @@
 //!
 //! Error codes: `missing-colon`, `key-outside-section`, `unknown-key`, `duplicate-key`,
 //! `engine-not-first`, `invalid-number`, `invalid-boolean`, `invalid-range`, `range-order`,
-//! `infinite-range`, `duplicate-variable`, `term-syntax`, `unknown-term-class`,
+//! `infinite-range`, `empty-range`, `duplicate-variable`, `term-syntax`, `unknown-term-class`,
 //! `term-parameters`, `non-finite-parameter`, `term-order`, `formula-syntax`,
 //! `formula-unknown-name`, `formula-unknown-function`, `formula-arity`, `unknown-norm`,
 //! `unknown-defuzzifier`, `defuzzifier-parameters`, `invalid-resolution`, `unknown-pragma`,
@@ -1190,19 +1190,22 @@ impl<'a> Reader<'a> {
                 }
             }
         }
-        // Integral defuzzifiers need a finite range.
+        // Integral defuzzifiers need a finite, non-empty range.
         for (out, span) in std::mem::take(&mut self.integral_at) {
             let o = &self.system.outputs[out];
-            if !(o.lo.is_finite() && o.hi.is_finite()) {
+            let finite = o.lo.is_finite() && o.hi.is_finite();
+            if !finite || o.lo >= o.hi {
                 let name = o.name.clone();
+                let (code, what) =
+                    if finite { ("empty-range", "empty") } else { ("infinite-range", "not finite") };
                 let mut d = Diagnostic::error(
-                    "infinite-range",
-                    format!("`{name}` has an integral defuzzifier but its range is not finite"),
+                    code,
+                    format!("`{name}` has an integral defuzzifier but its range is {what}"),
                     span,
-                    "needs a finite range",
+                    "needs a finite range with min < max",
                 )
                 .with_hint(
-                    "give the output a finite `range: <min> <max>`: an integral defuzzifier samples it",
+                    "give the output a finite `range: <min> <max>` with min < max: an integral defuzzifier samples it",
                 );
                 if let Some((_, r)) = self.range_at.iter().find(|(v, _)| *v == VarRef::Output(out)) {
                     d = d.with_secondary(r.clone(), "the range");

@@ -93,6 +93,8 @@ pub(super) enum FuzzyError {
     WeightedTerms { output: String, why: String, span: Span },
     /// An integral defuzzifier on an output with an infinite range.
     InfiniteRange { output: String, span: Span },
+    /// An output with an integral defuzzifier whose range is one point (`[lo, lo]`).
+    EmptyRange { output: String, span: Span },
     /// A setting that does not belong where it is written (`hint` says where it does).
     MisplacedSetting { key: String, hint: &'static str, span: Span },
     /// The two axes of a matrix in a map that is not two-input, one-output.
@@ -1151,6 +1153,13 @@ impl From<FuzzyError> for Diagnostic {
                 span,
                 "infinite range",
                 "give the output a finite range `[lo, hi]`, or use a weighted defuzzifier",
+            ),
+            FuzzyError::EmptyRange { output, span } => error(
+                "integral-empty-range",
+                format!("output `{output}` has an empty range, which an integral defuzzifier cannot sample"),
+                span,
+                "empty range",
+                "give the output a range `[lo, hi]` with lo < hi, or use a weighted defuzzifier (whose outputs may have `[lo, lo]`)",
             ),
             FuzzyError::MisplacedSetting { key, hint, span } => error(
                 "misplaced-setting",

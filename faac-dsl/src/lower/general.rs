@@ -112,8 +112,10 @@ impl Lowerer {
             n.value * factor
         };
         let (lo, hi) = (end(self, &v.universe.lo), end(self, &v.universe.hi));
-        if ok && lo >= hi {
-            let fault = if lo == hi { UniverseFault::Empty } else { UniverseFault::Inverted };
+        // lo == hi is allowed: the range of an input or of a weighted output is never used (an
+        // integral defuzzifier needs lo < hi: `check_defuzzifier`).
+        if ok && lo > hi {
+            let fault = UniverseFault::Inverted;
             let (variable, span) = (v.name.name.clone(), v.universe.span.clone());
             self.report(ValueError::Universe { variable, fault, span });
             ok = false;
@@ -1024,6 +1026,10 @@ impl Lowerer {
                 }
                 if !(out.lo.is_finite() && out.hi.is_finite()) {
                     self.report(FuzzyError::InfiniteRange { output: name, span });
+                    return false;
+                }
+                if out.lo >= out.hi {
+                    self.report(FuzzyError::EmptyRange { output: name, span });
                     return false;
                 }
                 if out.aggregation.is_none() {

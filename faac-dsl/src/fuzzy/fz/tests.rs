@@ -409,7 +409,7 @@ fn raw_names_are_accepted_in_rule_lines_and_matrices() {
 #[test]
 fn formulas_name_variables_by_their_real_names() {
     let text = "input r#input in [0, 1] { lo = ramp(1, 0)  hi = ramp(0, 1) }\n\
-                output r#1out in [0, 1] { f = function(\"  2 * input + fabs(x) \")  c = constant(1) }\n\
+                output r#1out in [0, 0] { f = function(\"  2 * input + fabs(x) \")  c = constant(1) }\n\
                 map m(r#input) -> r#1out {\n\
                     defuzzify weighted average\n\
                     if r#input is lo then r#1out is f\n\
