@@ -1138,7 +1138,7 @@ impl From<FuzzyError> for Diagnostic {
                 format!("an integral defuzzifier cannot defuzzify `{output}`: term `{term}` is not a membership function"),
                 span,
                 "integral defuzzifier",
-                "`constant`, `linear` and `function` terms are Takagi–Sugeno consequents; use `defuzzify weighted average` or `weighted sum`",
+                "`constant` and `linear` terms are Takagi–Sugeno consequents; use `defuzzify weighted average` or `weighted sum`",
             ),
             FuzzyError::WeightedTerms { output, why, span } => error(
                 "weighted-term-kind",

@@ -1020,7 +1020,13 @@ impl Lowerer {
         match out.defuzzifier {
             None => true,
             Some(Defuzzifier::Integral { kind, sampling }) => {
-                if let Some(t) = out.terms.iter().find(|t| is_takagi_sugeno(&t.shape)) {
+                // A `function` is a membership function of x here (as in fuzzylite); `constant`
+                // and `linear` do not depend on x.
+                if let Some(t) = out
+                    .terms
+                    .iter()
+                    .find(|t| matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. }))
+                {
                     self.report(FuzzyError::IntegralOnFunctions { output: name, term: t.name.clone(), span });
                     return false;
                 }

@@ -162,6 +162,17 @@ pub fn is_monotonic(shape: &Shape) -> bool {
 type Fault = (Option<usize>, String);
 
 /// Checks the parameters of a fixed-arity shape (in the author's unit) and builds it.
+///
+/// The checks are the FLL reader's (`fll::read`), so that every term it accepts is writable as
+/// `.fz`: every parameter finite, except a triangle's and trapezoid's outer ends (`-inf` on the
+/// left, `inf` on the right) and a binary's direction; a triangle's and trapezoid's vertices in
+/// ascending order. Everything else is accepted in either order, as fuzzylite does, and gives
+/// what fuzzylite's formulas give (the reference evaluator never panics): decreasing
+/// `ramp`/`arc`/`concave`/`sigmoid` shapes, `semi_ellipse` and `rectangle` with their ends
+/// swapped (a swapped `rectangle` is 0 everywhere), `zshape`/`sshape`/`pishape` with any ends,
+/// negative widths and standard deviations (squared or taken absolute by the formulas), and the
+/// degenerate cases: `gaussian` with sd = 0 (0, NaN at the mean), `ramp` with start = end
+/// (NaN), `bell`/`cosine`/`spike` with width 0, `binary` with direction = start (0).
 fn build(name: &str, p: &[f64]) -> Result<Shape, Fault> {
     let need = |ok: bool, at: usize, why: &str| if ok { Ok(()) } else { Err((Some(at), why.to_string())) };
     let finite = |at: &[usize]| -> Result<(), Fault> {
@@ -177,43 +188,32 @@ fn build(name: &str, p: &[f64]) -> Result<Shape, Fault> {
             need(p[2] > f64::NEG_INFINITY, 2, "must be above -inf")?;
             need(p[0] <= p[1], 1, "needs a <= b")?;
             need(p[1] <= p[2], 2, "needs b <= c")?;
-            need(p[0] < p[2], 2, "needs a < c")?;
             Shape::Triangle { a: p[0], b: p[1], c: p[2] }
         }
         "trapezoid" => {
             need(p[0] < f64::INFINITY, 0, "must be below +inf")?;
-            finite(&[1, 2])?;
+            need(p[1] < f64::INFINITY, 1, "must be below +inf")?;
+            need(p[2] > f64::NEG_INFINITY, 2, "must be above -inf")?;
             need(p[3] > f64::NEG_INFINITY, 3, "must be above -inf")?;
             need(p[0] <= p[1], 1, "needs a <= b")?;
             need(p[1] <= p[2], 2, "needs b <= c")?;
             need(p[2] <= p[3], 3, "needs c <= d")?;
-            need(p[0] < p[3], 3, "needs a < d")?;
             Shape::Trapezoid { a: p[0], b: p[1], c: p[2], d: p[3] }
         }
         "binary" => {
             finite(&[0])?;
             need(!p[1].is_nan(), 1, "must be a number")?;
-            need(p[1] != p[0], 1, "needs direction != start")?;
             Shape::Binary { start: p[0], direction: p[1] }
         }
         _ => {
             finite(&(0..p.len()).collect::<Vec<_>>())?;
-            let ordered = |what: &str| need(p[0] < p[1], 1, &format!("needs {what}"));
             match name {
-                "rectangle" => ordered("start < end").map(|_| Shape::Rectangle { start: p[0], end: p[1] })?,
-                "gaussian" => {
-                    need(p[1] > 0.0, 1, "needs sd > 0")?;
-                    Shape::Gaussian { mean: p[0], sd: p[1] }
-                }
+                "rectangle" => Shape::Rectangle { start: p[0], end: p[1] },
+                "gaussian" => Shape::Gaussian { mean: p[0], sd: p[1] },
                 "gaussian_product" => {
-                    need(p[1] > 0.0, 1, "needs sd_a > 0")?;
-                    need(p[3] > 0.0, 3, "needs sd_b > 0")?;
                     Shape::GaussianProduct { mean_a: p[0], sd_a: p[1], mean_b: p[2], sd_b: p[3] }
                 }
-                "bell" => {
-                    need(p[1] != 0.0, 1, "needs width != 0")?;
-                    Shape::Bell { center: p[0], width: p[1], slope: p[2] }
-                }
+                "bell" => Shape::Bell { center: p[0], width: p[1], slope: p[2] },
                 "sigmoid" => Shape::Sigmoid { inflection: p[0], slope: p[1] },
                 "sigmoid_difference" => {
                     Shape::SigmoidDifference { left: p[0], rising: p[1], falling: p[2], right: p[3] }
@@ -221,30 +221,17 @@ fn build(name: &str, p: &[f64]) -> Result<Shape, Fault> {
                 "sigmoid_product" => {
                     Shape::SigmoidProduct { left: p[0], rising: p[1], falling: p[2], right: p[3] }
                 }
-                "zshape" => ordered("start < end").map(|_| Shape::ZShape { start: p[0], end: p[1] })?,
-                "sshape" => ordered("start < end").map(|_| Shape::SShape { start: p[0], end: p[1] })?,
+                "zshape" => Shape::ZShape { start: p[0], end: p[1] },
+                "sshape" => Shape::SShape { start: p[0], end: p[1] },
                 "pishape" => {
-                    need(p[0] < p[1], 1, "needs bottom_left < top_left")?;
-                    need(p[2] < p[3], 3, "needs top_right < bottom_right")?;
                     Shape::PiShape { bottom_left: p[0], top_left: p[1], top_right: p[2], bottom_right: p[3] }
                 }
-                "ramp" => {
-                    need(p[0] != p[1], 1, "needs start != end")?;
-                    Shape::Ramp { start: p[0], end: p[1] }
-                }
-                "cosine" => {
-                    need(p[1] > 0.0, 1, "needs width > 0")?;
-                    Shape::Cosine { center: p[0], width: p[1] }
-                }
-                "spike" => {
-                    need(p[1] > 0.0, 1, "needs width > 0")?;
-                    Shape::Spike { center: p[0], width: p[1] }
-                }
+                "ramp" => Shape::Ramp { start: p[0], end: p[1] },
+                "cosine" => Shape::Cosine { center: p[0], width: p[1] },
+                "spike" => Shape::Spike { center: p[0], width: p[1] },
                 "concave" => Shape::Concave { inflection: p[0], end: p[1] },
-                "semi_ellipse" => {
-                    ordered("start < end").map(|_| Shape::SemiEllipse { start: p[0], end: p[1] })?
-                }
-                "arc" => ordered("start < end").map(|_| Shape::Arc { start: p[0], end: p[1] })?,
+                "semi_ellipse" => Shape::SemiEllipse { start: p[0], end: p[1] },
+                "arc" => Shape::Arc { start: p[0], end: p[1] },
                 _ => Shape::Constant { value: p[0] },
             }
         }

@@ -440,3 +440,18 @@ fn a_bad_formula_is_reported_inside_its_string() {
         assert_eq!(d.span, at..at + bad.len(), "{formula}: {d:?}");
     }
 }
+
+#[test]
+fn shapes_take_their_parameters_in_either_order_as_in_fuzzylite() {
+    let text = "input x in [0, 0] {\n\
+                    a = arc(0.666, 0)  b = semi_ellipse(2, 1)  c = gaussian(0, 0)  d = ramp(1, 1)\n\
+                    e = rectangle(2, 1)  f = pishape(4, 3, 2, 1)  g = cosine(0, -1)  h = binary(0, 0)\n\
+                    i = zshape(2, 1)  j = sshape(1, 1)  k = spike(0, 0)  l = bell(0, 0, 1)\n\
+                    m = triangle(1, 1, 1)  n = trapezoid(-inf, -inf, inf, inf)  o = concave(2, 1)\n\
+                }\n\
+                output y in [0, 1] { lo = triangle(0, 0, 1) }\n\
+                map m(x) -> y { if x is a then y is lo }\n";
+    let s = lower_one(text);
+    assert_eq!(s.inputs[0].terms.len(), 15);
+    round_trip(&s);
+}
