@@ -67,8 +67,9 @@ pub(super) enum FuzzyError {
     BadParameter { shape: &'static str, why: String, form: &'static str, span: Span },
     /// A term named like a hedge or `any`, which a rule could not name.
     ReservedTermName { term: String, span: Span },
-    /// A `function("...")` term: formulas are not supported yet.
-    FunctionNotSupported { span: Span },
+    /// A `function("...")` formula that does not parse (or, in a map, names something that is
+    /// not one of `vars`, the map's variables); `span` is the offending text inside the string.
+    BadFormula { error: crate::fuzzy::formula::FormulaError, span: Span, vars: Vec<String> },
     /// An operator, activation, defuzzifier or weighted mode name that is not one of `known`;
     /// `what` says which kind.
     UnknownName { what: &'static str, name: String, span: Span, known: Vec<String> },
@@ -92,6 +93,8 @@ pub(super) enum FuzzyError {
     WeightedTerms { output: String, why: String, span: Span },
     /// An integral defuzzifier on an output with an infinite range.
     InfiniteRange { output: String, span: Span },
+    /// An output with an integral defuzzifier whose range is one point (`[lo, lo]`).
+    EmptyRange { output: String, span: Span },
     /// A setting that does not belong where it is written (`hint` says where it does).
     MisplacedSetting { key: String, hint: &'static str, span: Span },
     /// The two axes of a matrix in a map that is not two-input, one-output.
@@ -1051,15 +1054,32 @@ impl From<FuzzyError> for Diagnostic {
                 format!("a term cannot be named `{term}`"),
                 span,
                 "a hedge or `any`",
-                "`not`, `very`, `somewhat`, `extremely`, `seldom` and `any` are read as hedges in rules; choose another name",
+                "`not`, `very`, `somewhat`, `extremely`, `seldom` and `any` are read as hedges in rules; write the name raw (`r#very`, also in the rules) or choose another name",
             ),
-            FuzzyError::FunctionNotSupported { span } => error(
-                "function-not-supported",
-                "`function` terms are not supported yet",
-                span,
-                "not yet",
-                "formulas are parsed by `fuzzy::formula`, which is not available yet; use `linear(...)` or `constant(...)` for now",
-            ),
+            FuzzyError::BadFormula { error: e, span, vars } => {
+                use crate::fuzzy::formula::FormulaErrorKind as K;
+                let label = match e.kind {
+                    K::Syntax => "does not fit the formula's grammar",
+                    K::UnknownName => "not `x` nor a variable of the map",
+                    K::UnknownFunction => "not a function",
+                    K::Arity => "wrong number of arguments",
+                };
+                let hint = match e.kind {
+                    K::UnknownName if vars.is_empty() => {
+                        "a formula may use `x`, numbers and the names of its map's variables (case-sensitive, without `r#`)".to_string()
+                    }
+                    K::UnknownName => format!(
+                        "a formula may use `x`, numbers and the names of its map's variables (case-sensitive, without `r#`): {}",
+                        listed(&vars, " ")
+                    ),
+                    K::UnknownFunction | K::Arity => "the functions are abs acos asin atan atan2(y, x) ceil cos cosh eq(a, b) exp fabs \
+                         floor fmod(a, b) ge(a, b) gt(a, b) le(a, b) log log10 lt(a, b) max(a, b) min(a, b) \
+                         neq(a, b) pow(a, b) round sin sinh sqrt tan tanh acosh asinh atanh log1p".to_string(),
+                    K::Syntax => "formulas use numbers, `x`, variable names, `^ * / % + -`, `and`, `or`, `!`, `~` \
+                         (negation) and parentheses, as in fuzzylite".to_string(),
+                };
+                error("bad-formula", format!("invalid formula: {}", e.message), span, label, hint)
+            }
             FuzzyError::UnknownName { what, name, span, known } => error(
                 "unknown-operator",
                 format!("unknown {what} `{name}`"),
@@ -1118,7 +1138,7 @@ impl From<FuzzyError> for Diagnostic {
                 format!("an integral defuzzifier cannot defuzzify `{output}`: term `{term}` is not a membership function"),
                 span,
                 "integral defuzzifier",
-                "`constant`, `linear` and `function` terms are Takagi–Sugeno consequents; use `defuzzify weighted average` or `weighted sum`",
+                "`constant` and `linear` terms are Takagi–Sugeno consequents; use `defuzzify weighted average` or `weighted sum`",
             ),
             FuzzyError::WeightedTerms { output, why, span } => error(
                 "weighted-term-kind",
@@ -1133,6 +1153,13 @@ impl From<FuzzyError> for Diagnostic {
                 span,
                 "infinite range",
                 "give the output a finite range `[lo, hi]`, or use a weighted defuzzifier",
+            ),
+            FuzzyError::EmptyRange { output, span } => error(
+                "integral-empty-range",
+                format!("output `{output}` has an empty range, which an integral defuzzifier cannot sample"),
+                span,
+                "empty range",
+                "give the output a range `[lo, hi]` with lo < hi, or use a weighted defuzzifier (whose outputs may have `[lo, lo]`)",
             ),
             FuzzyError::MisplacedSetting { key, hint, span } => error(
                 "misplaced-setting",
