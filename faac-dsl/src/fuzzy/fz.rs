@@ -368,7 +368,8 @@ fn variable(out: &mut String, role: &str, name: &str, lo: f64, hi: f64, terms: &
     let _ = writeln!(out, "}}\n");
 }
 
-fn defuzzifier(d: Option<Defuzzifier>) -> String {
+/// An output's defuzzifier as the `.fz` setting that declares it (`defuzzify centroid exact`).
+pub fn defuzzifier(d: Option<Defuzzifier>) -> String {
     match d {
         None => "defuzzify none".to_string(),
         Some(Defuzzifier::Integral { kind, sampling }) => {

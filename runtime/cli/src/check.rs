@@ -52,13 +52,21 @@ fn summary(name: &str, p: &Program, warnings: usize) -> String {
     let _ = writeln!(
         out,
         "{name}: ok ({warnings} warning(s)); {} maps, {} variants",
-        p.maps.len(),
+        p.systems.len(),
         p.variants.len()
     );
-    for m in &p.maps {
-        let defuzz = m.defuzz;
-        let rules = m.rules.iter().filter(|r| r.is_some()).count();
-        let _ = writeln!(out, "map {}: {defuzz}, {rules} rules", p.signature(m));
+    for s in &p.systems {
+        match p.map(&s.name) {
+            Some(id) => {
+                let m = &p.maps[id];
+                let defuzz = m.defuzz;
+                let rules = m.rules.iter().filter(|r| r.is_some()).count();
+                let _ = writeln!(out, "map {}: {defuzz}, {rules} rules", p.signature(m));
+            }
+            None => {
+                let _ = writeln!(out, "{}", general_summary(s));
+            }
+        }
     }
     for v in &p.variants {
         let slot = |s: Option<usize>| s.and_then(|m| p.maps.get(m)).map(|m| m.name.as_str());
@@ -84,6 +92,28 @@ fn summary(name: &str, p: &Program, warnings: usize) -> String {
         let _ = writeln!(out, "variant {}: {active}", v.name);
     }
     out
+}
+
+/// One line for a general map: `map tipper(service, food) -> tip: 3 rules in 1 block; tip:
+/// defuzzify centroid midpoint 1000`.
+fn general_summary(s: &faac_dsl::fuzzy::System) -> String {
+    let names = |v: &mut dyn Iterator<Item = &str>| v.collect::<Vec<_>>().join(", ");
+    let inputs = names(&mut s.inputs.iter().map(|v| v.name.as_str()));
+    let outputs = names(&mut s.outputs.iter().map(|v| v.name.as_str()));
+    let outputs = if s.outputs.len() == 1 { outputs } else { format!("({outputs})") };
+    let rules: usize = s.blocks.iter().map(|b| b.rules.len()).sum();
+    let blocks = s.blocks.len();
+    let defuzz: Vec<String> = s
+        .outputs
+        .iter()
+        .map(|o| format!("{}: {}", o.name, faac_dsl::fuzzy::fz::defuzzifier(o.defuzzifier)))
+        .collect();
+    format!(
+        "map {}({inputs}) -> {outputs}: {rules} rules in {blocks} block{}; {}",
+        s.name,
+        if blocks == 1 { "" } else { "s" },
+        defuzz.join("; ")
+    )
 }
 
 #[cfg(test)]

@@ -85,3 +85,16 @@ fn virtual_robot_refuses_a_duration_out_of_range() {
         assert!(stderr.contains("--seconds") && stderr.contains("expected a finite number >= 0"), "{stderr}");
     }
 }
+
+/// A general map is summarised with its signature, rules, blocks and each output's defuzzifier.
+#[test]
+fn a_general_map_is_summarised() {
+    let out = faac(&["check", "faac-dsl/tests/data/tipper.fz"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("1 maps, 0 variants"), "{stdout}");
+    assert!(
+        stdout.contains("map tipper(service, food) -> (tip, ts): 6 rules in 2 blocks; tip: defuzzify centroid exact; ts: defuzzify weighted average"),
+        "{stdout}"
+    );
+}

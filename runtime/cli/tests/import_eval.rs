@@ -151,7 +151,6 @@ fn a_malformed_engine_gets_a_positioned_diagnostic() {
 
 /// import → export → import gives the same program.
 #[test]
-#[ignore = "the writer renames reserved words; raw names are the next commit"]
 fn import_export_import_is_identical() {
     for engine in ["tipper.fll", "sugeno_linear.fll", "hybrid_blocks.fll", "tsukamoto_mix.fll", "tipper.fis"]
     {

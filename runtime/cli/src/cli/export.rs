@@ -76,13 +76,13 @@ fn to_fis(system: &System) -> anyhow::Result<String> {
         }
     }
     for o in &mut s.outputs {
+        let declared = faac_dsl::fuzzy::fz::defuzzifier(o.defuzzifier);
         if let Some(Defuzzifier::Integral { sampling, .. }) = &mut o.defuzzifier {
             if *sampling != Sampling::Endpoints(fis::MATLAB_SAMPLES) {
                 eprintln!(
-                    "note: map `{}`, output `{}`: a .fis file cannot say `{}`; MATLAB samples {} points",
+                    "note: map `{}`, output `{}`: a .fis file cannot say `{declared}`; MATLAB samples {} points",
                     system.name,
                     o.name,
-                    sampling_text(*sampling),
                     fis::MATLAB_SAMPLES
                 );
                 *sampling = Sampling::Endpoints(fis::MATLAB_SAMPLES);
@@ -90,13 +90,4 @@ fn to_fis(system: &System) -> anyhow::Result<String> {
         }
     }
     fis::write(&s).map_err(|e| anyhow::anyhow!("map `{}`: {e}", system.name))
-}
-
-/// A sampling as `.fz` writes it.
-fn sampling_text(s: Sampling) -> String {
-    match s {
-        Sampling::Exact => "exact".into(),
-        Sampling::Endpoints(n) => format!("samples {n}"),
-        Sampling::Midpoint(n) => format!("midpoint {n}"),
-    }
 }
