@@ -9,7 +9,14 @@
 #[allow(dead_code, reason = "shared with the library; the build script uses only the constructors")]
 mod handbuilt;
 
+#[path = "src/systems.rs"]
+#[allow(dead_code, reason = "shared with the library")]
+mod systems;
+
 use faac_dsl::codegen::{generate, CodegenOptions};
+use faac_dsl::fuzzy::codegen::{
+    generate_system, system_module_name, system_struct_name, SystemCodegenOptions,
+};
 use faac_dsl::ir::Defuzz;
 
 fn main() {
@@ -37,6 +44,30 @@ fn main() {
         }
     }
     std::fs::write(std::path::Path::new(&out).join("generated.rs"), code).expect("OUT_DIR is writable");
+    // General systems (`faac_dsl::fuzzy::codegen`): one module each, and `stepper(name)`, a
+    // boxed stateful `process` over slices for the equivalence tests.
+    let mut code = String::new();
+    let mut arms = String::new();
+    for system in systems::all() {
+        let opts = SystemCodegenOptions::default();
+        code.push_str(&generate_system(&system, &opts).to_string());
+        code.push('\n');
+        let (m, s, n) =
+            (system_module_name(&system, &opts), system_struct_name(&system, &opts), system.inputs.len());
+        arms.push_str(&format!(
+            "\"{m}\" => {{ let mut e = {m}::{s}::new(); Some(Box::new(move |x: &[f64]| {{ \
+             let mut a = [f64::NAN; {n}]; for (i, v) in x.iter().take({n}).enumerate() {{ a[i] = *v; }} \
+             e.process(a).to_vec() }})) }}\n"
+        ));
+    }
+    code.push_str(&format!(
+        "/// A stateful compiled engine over slices: inputs in, outputs out.\n\
+         pub type Stepper = Box<dyn FnMut(&[f64]) -> Vec<f64>>;\n\
+         /// A fresh compiled engine of the named system.\n\
+         pub fn stepper(name: &str) -> Option<Stepper> {{ match name {{ {arms} _ => None }} }}\n"
+    ));
+    std::fs::write(std::path::Path::new(&out).join("systems.rs"), code).expect("OUT_DIR is writable");
+    println!("cargo::rerun-if-changed=src/systems.rs");
     println!("cargo::rerun-if-changed=src/handbuilt.rs");
     println!("cargo::rerun-if-changed=build.rs");
 }

@@ -46,6 +46,11 @@ pub fn system_module_name(system: &System, opts: &SystemCodegenOptions) -> Strin
     opts.module_name.clone().unwrap_or_else(|| crate::codegen::module_name(&system.name))
 }
 
+/// The state struct's identifier for `system` under `opts` (`tipper` → `Tipper`).
+pub fn system_struct_name(system: &System, opts: &SystemCodegenOptions) -> String {
+    camel(&system_module_name(system, opts))
+}
+
 /// `tipper_2` → `Tipper2`.
 fn camel(name: &str) -> String {
     let mut out = String::new();
@@ -532,14 +537,15 @@ impl Gen<'_> {
             }
             Activation::Proportional => {
                 let ds: Vec<E> = (0..nr).map(|r| degree(self, r, &mut memo)).collect();
+                // The sum of the degrees that fire on their own; every rule is then triggered
+                // with d / sum (and fires if that is ≻ 0).
                 let mut sum = c(0.0);
                 for d in &ds {
-                    sum = add(sum, d.clone());
+                    sum = add(sum, sel(positive(d), d.clone(), c(0.0)));
                 }
                 let sum = self.bind("sum", sum);
                 for (r, d) in ds.into_iter().enumerate() {
-                    let q = div(d, sum.clone());
-                    let q = self.bind("q", sel(is_nan(q.clone()), c(0.0), q));
+                    let q = self.bind("q", div(d, sum.clone()));
                     let f = self.bind_bool("f", &positive(&q));
                     self.trigger(bi, r, q, &f);
                 }

@@ -10,7 +10,8 @@
 //! - **Uniform partition** (triangles, height 1, peaks `lo + k·h`, feet on the neighbours' peaks,
 //!   `Minimum`, Centroid): per strip `[p_k, p_k+1]` with `a = min(w_k, 1)`, `b = min(w_k+1, 1)`,
 //!   `c = min(a, b, ½)`: area `h·((a − a²/2) + (b − b²/2) − (c − c²))` and first moment
-//!   `h·(p_k·A + h·M)` with `M = (1 − (1 − a)³)/6 + (b/2 − b³/6) − (c − c²)/2` (the clipped
+//!   `h·(p_k·A + h·M)` with `M = (1 − (1 − a)³)/6 + (b/2 − b³/6) − (c − c²)/2` (the first term
+//!   evaluated as `a(½ − a(½ − a/6))`, stable for small `a`) (the clipped
 //!   falling and rising halves, minus their overlap `min(t, 1 − t, c)`).
 //! - **General**: the static knots (all term breakpoints in the range) cut it into intervals on
 //!   which every term is one line. On an interval the aggregate `max_g I(l_g(x), w_g)` kinks only
@@ -250,8 +251,8 @@ fn uniform(g: &mut Gen, o: usize, groups: &[Group]) -> Option<E> {
         let over = g.bind("ov", sub(cc.clone(), mul(cc.clone(), cc.clone())));
         let half = |v: E| sub(v.clone(), mul(mul(c(0.5), v.clone()), v));
         let ar = g.bind("ar", sub(add(half(a.clone()), half(b.clone())), over.clone()));
-        let one_a = sub(c(1.0), a);
-        let ma = div(sub(c(1.0), mul(mul(one_a.clone(), one_a.clone()), one_a)), c(6.0));
+        // (1 − (1 − a)³)/6 = a(½ − a(½ − a/6)), without the cancellation at small a.
+        let ma = mul(a.clone(), sub(c(0.5), mul(a.clone(), sub(c(0.5), div(a, c(6.0))))));
         let mb = sub(mul(c(0.5), b.clone()), div(mul(mul(b.clone(), b.clone()), b), c(6.0)));
         let mm = sub(add(ma, mb), mul(c(0.5), over));
         let p = lo + k as f64 * h;
