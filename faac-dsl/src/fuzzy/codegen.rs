@@ -177,11 +177,13 @@ fn helpers() -> TokenStream {
     quote! {
         /// fuzzylite's ε.
         const EPS: f64 = 1e-6;
-        /// `c ? a : b` as bit arithmetic (no jump; both operands are already computed).
+        /// `c ? a : b` of two already computed values, as LLVM's `select` marked unpredictable,
+        /// which the x86-64 backend keeps as a compare mask and a blend (or `cmov`) instead of
+        /// turning it into a jump (a plain `if` or a bit-mask select were turned into jumps;
+        /// `tests/tests/system_branch_free.rs` counts the conditional jumps of the machine code).
         #[inline(always)]
         fn sel(c: bool, a: f64, b: f64) -> f64 {
-            let m = (c as u64).wrapping_neg();
-            f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+            ::core::hint::select_unpredictable(c, a, b)
         }
         /// `a ≈ b`.
         #[inline(always)]

@@ -422,8 +422,8 @@ impl E {
                 let a = a.tokens(cx);
                 quote!((-#a))
             }
-            E::Bin(op, a, b) => {
-                let (a, b) = (a.tokens(cx), b.tokens(cx));
+            E::Bin(op, a, rhs) => {
+                let (a, b) = (a.tokens(cx), rhs.tokens(cx));
                 match op {
                     Op::Add => quote!((#a + #b)),
                     Op::Sub => quote!((#a - #b)),
