@@ -46,6 +46,11 @@ pub fn system_module_name(system: &System, opts: &SystemCodegenOptions) -> Strin
     opts.module_name.clone().unwrap_or_else(|| crate::codegen::module_name(&system.name))
 }
 
+/// The state struct's identifier for `system` under `opts` (`tipper` → `Tipper`).
+pub fn system_struct_name(system: &System, opts: &SystemCodegenOptions) -> String {
+    camel(&system_module_name(system, opts))
+}
+
 /// `tipper_2` → `Tipper2`.
 fn camel(name: &str) -> String {
     let mut out = String::new();
@@ -174,11 +179,13 @@ fn helpers() -> TokenStream {
     quote! {
         /// fuzzylite's ε.
         const EPS: f64 = 1e-6;
-        /// `c ? a : b` as bit arithmetic (no jump; both operands are already computed).
+        /// `c ? a : b` of two already computed values, as LLVM's `select` marked unpredictable,
+        /// which the x86-64 backend keeps as a compare mask and a blend (or `cmov`) instead of
+        /// turning it into a jump (a plain `if` or a bit-mask select were turned into jumps;
+        /// `tests/tests/system_branch_free.rs` counts the conditional jumps of the machine code).
         #[inline(always)]
         fn sel(c: bool, a: f64, b: f64) -> f64 {
-            let m = (c as u64).wrapping_neg();
-            f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+            ::core::hint::select_unpredictable(c, a, b)
         }
         /// `a ≈ b`.
         #[inline(always)]
@@ -534,14 +541,15 @@ impl Gen<'_> {
             }
             Activation::Proportional => {
                 let ds: Vec<E> = (0..nr).map(|r| degree(self, r, &mut memo)).collect();
+                // The sum of the degrees that fire on their own; every rule is then triggered
+                // with d / sum (and fires if that is ≻ 0).
                 let mut sum = c(0.0);
                 for d in &ds {
-                    sum = add(sum, d.clone());
+                    sum = add(sum, sel(positive(d), d.clone(), c(0.0)));
                 }
                 let sum = self.bind("sum", sum);
                 for (r, d) in ds.into_iter().enumerate() {
-                    let q = div(d, sum.clone());
-                    let q = self.bind("q", sel(is_nan(q.clone()), c(0.0), q));
+                    let q = self.bind("q", div(d, sum.clone()));
                     let f = self.bind_bool("f", &positive(&q));
                     self.trigger(bi, r, q, &f);
                 }
