@@ -466,7 +466,8 @@ impl Gen<'_> {
             let a = g.antecedent(&rule.antecedent, conj, disj, memo);
             g.bind("d", mul(c(rule.weight), a))
         };
-        let positive = |d: &E| cmp(Cmp::TGt, d.clone(), c(0.0));
+        // `fuzzy::eval::fires`: every degree > 0 fires (plain comparison).
+        let positive = |d: &E| cmp(Cmp::Gt, d.clone(), c(0.0));
         match block.activation {
             Activation::General => {
                 for r in 0..nr {
@@ -812,8 +813,14 @@ impl Gen<'_> {
             IntegralKind::SmallestOfMaximum | IntegralKind::LargestOfMaximum => {
                 let better =
                     if kind == IntegralKind::SmallestOfMaximum { quote!(y > m) } else { quote!(y >= m) };
+                // Only a positive maximum counts (an empty set gives NaN), as `fuzzy::eval`.
+                let start = if kind == IntegralKind::SmallestOfMaximum {
+                    quote!(0.0f64)
+                } else {
+                    quote!(f64::MIN_POSITIVE)
+                };
                 quote! {
-                    let mut m = f64::NEG_INFINITY;
+                    let mut m = #start;
                     let mut best = f64::NAN;
                     for i in 0..#nl {
                         #(#loop_stmts)*
@@ -838,7 +845,7 @@ impl Gen<'_> {
                     sx = sel(better, #x, sel(same, sx + #x, sx));
                     cnt = sel(better, 1.0, sel(same, cnt + 1.0, cnt));
                 }
-                sx / cnt
+                sel(m > 0.0, sx / cnt, f64::NAN)
             },
         };
         self.stmts.push(quote!(let #res_id: f64 = { #body };));

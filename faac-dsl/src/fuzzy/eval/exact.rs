@@ -384,7 +384,8 @@ fn maximum(pl: &Pl, kind: IntegralKind) -> f64 {
     let Some(max) = pl.ends.iter().map(|&(a, b)| nan_max(a, b)).reduce(nan_max) else {
         return f64::NAN;
     };
-    if max.is_nan() {
+    // An empty set (maximum 0) has no maximum: NaN, as the sampled maxima (see `eval`).
+    if max.is_nan() || max <= 0.0 {
         return f64::NAN;
     }
     let mut at_max: Vec<f64> = Vec::new();

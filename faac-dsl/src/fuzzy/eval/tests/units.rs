@@ -146,8 +146,10 @@ fn exact_maxima() {
     assert!((eval(&s, &[2.0])[0] - 0.36).abs() < 1e-14);
     set_sampling(&mut s, IntegralKind::MeanOfMaximum, Sampling::Exact);
     assert!((eval(&s, &[2.0])[0] - 0.21).abs() < 1e-14);
-    // Nothing fires at NaN: master's limits lo, hi, midpoint (not the default).
-    assert_eq!(eval(&s, &[f64::NAN])[0], 0.5);
+    // Nothing fires at NaN: no maximum, NaN, and the output's default (NaN here; 0.25 below).
+    assert!(eval(&s, &[f64::NAN])[0].is_nan());
+    s.outputs[0].default = 0.25;
+    assert_eq!(eval(&s, &[f64::NAN])[0], 0.25);
 }
 
 #[test]
