@@ -118,6 +118,7 @@ pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
     let map_fns = program.maps.iter().map(|m| map_fn(program, m, opts.defuzz.unwrap_or(m.defuzz)));
     let params = params_module(program);
     let variants = variants_items(program);
+    let general = general_systems(program, opts.defuzz);
     let module = format_ident!("{}", opts.module_name);
     let lattice = lattice(opts.intrinsics);
     quote! {
@@ -133,8 +134,28 @@ pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
             #(#map_fns)*
             #params
             #variants
+            #(#general)*
         }
     }
+}
+
+/// The general maps of the program (those not in FAAC form, which are compiled above): one
+/// submodule each, named after the map, as `crate::fuzzy::codegen::generate_system` writes it.
+/// A `defuzz` override replaces the sampling of their integral defuzzifiers too.
+fn general_systems(program: &Program, defuzz: Option<Defuzz>) -> Vec<TokenStream> {
+    use crate::fuzzy::codegen;
+    program
+        .systems
+        .iter()
+        .filter(|s| program.map(&s.name).is_none())
+        .map(|s| {
+            let mut s = s.clone();
+            if let Some(d) = defuzz {
+                s.set_sampling(d.into());
+            }
+            codegen::generate_system(&s, &codegen::SystemCodegenOptions::default())
+        })
+        .collect()
 }
 
 /// A module with the same items as [`generate`]'s but no content: every named map returns NaN and

@@ -406,6 +406,30 @@ impl System {
     }
 }
 
+impl From<crate::ir::Defuzz> for Sampling {
+    /// A FAAC map's defuzzifier as a sampling: `exact` → `Exact`, `samples N` → `Endpoints(N)`,
+    /// `midpoint N` → `Midpoint(N)`.
+    fn from(d: crate::ir::Defuzz) -> Self {
+        match d {
+            crate::ir::Defuzz::Exact => Sampling::Exact,
+            crate::ir::Defuzz::Samples(n) => Sampling::Endpoints(n),
+            crate::ir::Defuzz::Midpoint(n) => Sampling::Midpoint(n),
+        }
+    }
+}
+
+impl System {
+    /// Replaces the sampling of every integral defuzzifier (weighted ones are left as they are):
+    /// the `--defuzz` / `defuzz = "..."` overrides.
+    pub fn set_sampling(&mut self, sampling: Sampling) {
+        for o in &mut self.outputs {
+            if let Some(Defuzzifier::Integral { sampling: s, .. }) = &mut o.defuzzifier {
+                *s = sampling;
+            }
+        }
+    }
+}
+
 impl Default for Input {
     /// fuzzylite's defaults: range `[-inf, inf]`, enabled, no lock-range, no terms, empty name.
     fn default() -> Self {
@@ -463,7 +487,7 @@ impl Default for RuleBlock {
 /// map's default (or the midpoint of the output range, which is what a FAAC map returns when
 /// nothing fires) becomes the output's `default`.
 pub fn from_map(program: &crate::ir::Program, map: &crate::ir::Map) -> System {
-    use crate::ir::{Defuzz, OutOfRange};
+    use crate::ir::OutOfRange;
     let tri = |t: &crate::ir::Triangle| Shape::Triangle { a: t.a, b: t.b, c: t.c };
     let terms = |v: &crate::ir::Variable| -> Vec<Term> {
         program
@@ -489,11 +513,7 @@ pub fn from_map(program: &crate::ir::Program, map: &crate::ir::Map) -> System {
         })
         .collect();
     let out = &program.variables[map.output];
-    let sampling = match map.defuzz {
-        Defuzz::Exact => Sampling::Exact,
-        Defuzz::Samples(n) => Sampling::Endpoints(n),
-        Defuzz::Midpoint(n) => Sampling::Midpoint(n),
-    };
+    let sampling = Sampling::from(map.defuzz);
     let output = Output {
         name: out.name.clone(),
         lo: out.lo,

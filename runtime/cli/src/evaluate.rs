@@ -12,7 +12,7 @@
 //!   output's worst error, relative to its range, is reported, and exceeding the tolerance is a
 //!   failure ([`Check::passed`]).
 
-use faac_dsl::fuzzy::{Defuzzifier, Sampling, System};
+use faac_dsl::fuzzy::System;
 
 use crate::table::Table;
 
@@ -81,16 +81,6 @@ pub enum EvalError {
         /// Its outputs.
         outputs: String,
     },
-}
-
-/// Replaces the sampling of every integral defuzzifier of `system` (the `--defuzz` override).
-/// Weighted defuzzifiers are left as they are.
-pub fn override_sampling(system: &mut System, sampling: Sampling) {
-    for o in &mut system.outputs {
-        if let Some(Defuzzifier::Integral { sampling: s, .. }) = &mut o.defuzzifier {
-            *s = sampling;
-        }
-    }
 }
 
 /// Evaluates every row of `table` with `process` (inputs in the system's declaration order in,

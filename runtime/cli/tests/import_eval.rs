@@ -168,3 +168,23 @@ fn import_export_import_is_identical() {
         assert_eq!(text(&first.stdout), text(&second.stdout), "{engine}");
     }
 }
+
+/// What `faac import` writes is pinned: the `.fz` files in `tests/fixtures/import/fz/`, which
+/// `tests/tests/include_general.rs` compiles with `include_fz!`.
+#[test]
+fn import_output_is_pinned() {
+    for engine in ["tipper.fll", "tipper.fis", "sugeno_linear.fll", "hybrid_blocks.fll", "tsukamoto_mix.fll"]
+    {
+        let out = faac(&["import", &format!("{FIXTURES}/{engine}")], b"");
+        assert_eq!(out.status.code(), Some(0), "{engine}: {}", text(&out.stderr));
+        let pinned = std::fs::read_to_string(
+            root().join(FIXTURES).join("fz").join(format!("{}.fz", engine.replace('.', "_"))),
+        )
+        .unwrap();
+        assert_eq!(
+            text(&out.stdout),
+            pinned,
+            "{engine}: regenerate with `faac import {engine} -o ...` if the change is intended"
+        );
+    }
+}

@@ -74,7 +74,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let mut system = loaded.system(args.map.as_deref()).map_err(anyhow::Error::msg)?.clone();
     if let Some(sampling) = args.defuzz {
-        faac_cli::evaluate::override_sampling(&mut system, sampling);
+        system.set_sampling(sampling);
     }
     faac_cli::import::check_evaluable(&system)?;
     let mut text = String::new();

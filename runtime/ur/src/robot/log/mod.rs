@@ -226,7 +226,7 @@ struct Status {
 
 impl Status {
     fn show(&self, r: &Record) {
-        if self.every == 0 || r.cycle % self.every != 0 {
+        if self.every == 0 || !r.cycle.is_multiple_of(self.every) {
             return;
         }
         let phase = self.phase_names.get(r.phase).map_or("?", String::as_str);

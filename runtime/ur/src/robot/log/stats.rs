@@ -221,7 +221,7 @@ impl<const N: usize> Envelope<N> {
     pub fn push(&mut self, t: f64, v: &[f64; N]) {
         let k = self.count;
         self.count += 1;
-        if k % self.width != 0 {
+        if !k.is_multiple_of(self.width) {
             if let Some(b) = self.buckets.last_mut() {
                 b.add(k, t, v);
                 return;

@@ -198,7 +198,7 @@ impl Session {
     /// Whether this connection gets a data package at `tick`: it streams, it has not been cut
     /// off, and `tick` is a multiple of `rate / frequency`.
     pub(super) fn due(&self, tick: u64) -> bool {
-        self.started && !self.closed && tick % self.decimation == 0
+        self.started && !self.closed && tick.is_multiple_of(self.decimation)
     }
 
     /// No more data packages: the client stopped taking them.
