@@ -65,82 +65,10 @@ pub fn evaluator_supports(system: &System, o: usize) -> bool {
     range && terms && aggregation && implications
 }
 
-/// The value at `x` of the linear piece of `term` containing `m` (the evaluator's ideal shape).
+/// The value at `x` of the linear piece of `term` containing `m`: the evaluator's ideal shape
+/// ([`crate::fuzzy::eval::exact::piece`]; the exact path compiles shaped terms only).
 fn piece(term: &Term, m: f64, x: f64) -> f64 {
-    let h = term.height;
-    match term.shape {
-        Shape::Triangle { a, b, c } => {
-            if m < a || m > c {
-                0.0
-            } else if m < b {
-                if a == f64::NEG_INFINITY {
-                    h
-                } else {
-                    h * (x - a) / (b - a)
-                }
-            } else if c == f64::INFINITY {
-                h
-            } else {
-                h * (c - x) / (c - b)
-            }
-        }
-        Shape::Trapezoid { a, b, c, d } => {
-            if m < a || m > d {
-                0.0
-            } else if m < b {
-                if a == f64::NEG_INFINITY {
-                    h
-                } else {
-                    h * (x - a) / (b - a)
-                }
-            } else if m <= c || d == f64::INFINITY {
-                h
-            } else {
-                h * (d - x) / (d - c)
-            }
-        }
-        Shape::Rectangle { start, end } => {
-            if start <= m && m <= end {
-                h
-            } else {
-                0.0
-            }
-        }
-        Shape::Ramp { start, end } => {
-            if crate::fuzzy::formula::is_eq(start, end) {
-                f64::NAN
-            } else if start < end {
-                if m <= start {
-                    0.0
-                } else if m >= end {
-                    h
-                } else {
-                    h * (x - start) / (end - start)
-                }
-            } else if m >= start {
-                0.0
-            } else if m <= end {
-                h
-            } else {
-                h * (start - x) / (start - end)
-            }
-        }
-        Shape::Discrete { ref points } => {
-            let (Some(&(x1, y1)), Some(&(xn, yn))) = (points.first(), points.last()) else {
-                return f64::NAN;
-            };
-            if m <= x1 {
-                h * y1
-            } else if m >= xn {
-                h * yn
-            } else {
-                let k = points.partition_point(|p| p.0 <= m).clamp(1, points.len() - 1);
-                let ((xa, ya), (xb, yb)) = (points[k - 1], points[k]);
-                h * ((yb - ya) / (xb - xa) * (x - xa) + ya)
-            }
-        }
-        _ => f64::NAN,
-    }
+    crate::fuzzy::eval::exact::piece(term, term.height, f64::NAN, m, x)
 }
 
 fn knots(term: &Term) -> Vec<f64> {

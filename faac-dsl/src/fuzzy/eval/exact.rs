@@ -204,8 +204,10 @@ pub fn term_pl(term: &Term, lo: f64, hi: f64, v: f64) -> Pl {
     Pl { knots, ends }
 }
 
-/// The value at `x` of the linear piece of `term` that contains `m` (exact comparisons).
-fn piece(term: &Term, h: f64, v: f64, m: f64, x: f64) -> f64 {
+/// The value at `x` of the linear piece of `term` that contains `m` (exact comparisons); `h`
+/// is the height, `v` the value of a term that is not shaped (Constant, Linear). The code
+/// generator's exact path uses it too, so that both integrate the same pieces.
+pub fn piece(term: &Term, h: f64, v: f64, m: f64, x: f64) -> f64 {
     match term.shape {
         Shape::Triangle { a, b, c } => {
             if m < a || m > c {
