@@ -20,7 +20,9 @@
 # these starts to match (then the list is out of date).
 #
 # Environment: FAAC_EXAMPLES=DIR uses DIR instead of downloading (a folder of .fll + .fld);
-# FAAC_BIN=PATH uses that faac binary (default: target/release/faac, built here).
+# FAAC_BIN=PATH uses that faac binary (default: target/debug/faac, which `cargo test --workspace`
+# has already built; the dev profile is optimised, and a second, release build would cost CI
+# minutes and gigabytes).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 tmp="$(mktemp -d)"
@@ -28,8 +30,8 @@ trap 'rm -rf "$tmp"' EXIT
 
 faac="${FAAC_BIN:-}"
 if [ -z "$faac" ]; then
-    (cd "$root" && cargo build --release -q -p faac-cli)
-    faac="$root/target/release/faac"
+    (cd "$root" && cargo build -q -p faac-cli)
+    faac="$root/target/debug/faac"
 fi
 
 examples="${FAAC_EXAMPLES:-}"
