@@ -322,116 +322,125 @@ fn map_decl(pair: Pair<'_, Rule>) -> Option<MapDecl> {
 fn map_item(item: Pair<'_, Rule>) -> Option<Option<MapItem>> {
     let ispan = span_of(&item);
     let parsed = match item.as_rule() {
-        Rule::op_setting => {
-            let mut i = item.into_inner();
-            let kind = match i.next()?.as_str() {
-                "and" => OpKind::And,
-                "or" => OpKind::Or,
-                "implication" => OpKind::Implication,
-                _ => OpKind::Aggregation,
-            };
-            MapItem::Op { kind, value: ident(i.next()?), span: ispan }
-        }
-        Rule::defuzz_setting => {
-            let d = item.into_inner().next()?;
-            let defuzz = match d.as_rule() {
-                Rule::defuzz_none => DefuzzAst::None(span_of(&d)),
-                Rule::defuzz_weighted => {
-                    let mut w = d.into_inner().skip(1);
-                    let kind = ident(w.next()?);
-                    DefuzzAst::Weighted { kind, mode: w.next().map(ident) }
-                }
-                _ => {
-                    let mut w = d.into_inner();
-                    let kind = ident(w.next()?);
-                    let sampling = match w.next() {
-                        None => None,
-                        Some(s) => Some(match s.as_rule() {
-                            Rule::defuzz_exact => SamplingAst::Exact(span_of(&s)),
-                            Rule::defuzz_samples => SamplingAst::Samples(number(s.into_inner().next()?)),
-                            _ => SamplingAst::Midpoint(number(s.into_inner().next()?)),
-                        }),
-                    };
-                    DefuzzAst::Integral { kind, sampling }
-                }
-            };
-            MapItem::Defuzz(defuzz, ispan)
-        }
+        Rule::op_setting => op_setting(item, ispan)?,
+        Rule::defuzz_setting => MapItem::Defuzz(defuzz_setting(item.into_inner().next()?)?, ispan),
         Rule::outside_setting => MapItem::Outside(ident(item.into_inner().next()?), ispan),
         Rule::default_setting => MapItem::Default(quantity(item.into_inner().next()?)?, ispan),
         Rule::lock_setting => MapItem::Lock(ident(item.into_inner().next()?), ispan),
-        Rule::activation_setting => {
-            let mut i = item.into_inner();
-            let kind = ident(i.next()?);
-            let mut op = None;
-            let mut args = Vec::new();
-            for p in i {
-                match p.as_rule() {
-                    Rule::cmp_op => op = Some((p.as_str().to_string(), span_of(&p))),
-                    _ => args.push(number(p)),
-                }
-            }
-            MapItem::Activation(ActivationAst { kind, op, args, span: ispan })
-        }
+        Rule::activation_setting => activation_setting(item, ispan)?,
         Rule::var_settings => {
             let mut i = item.into_inner();
             let role = if i.next()?.as_str() == "input" { RoleAst::Input } else { RoleAst::Output };
             let name = ident(i.next()?);
-            let mut items = Vec::new();
-            for p in i {
-                if let Some(x) = map_item(p)? {
-                    items.push(x);
-                }
-            }
-            MapItem::VarSettings(VarSettings { role, name, items, span: ispan })
+            MapItem::VarSettings(VarSettings { role, name, items: nested_items(i)?, span: ispan })
         }
         Rule::block_decl => {
             let mut i = item.into_inner();
             let name = ident(i.next()?);
-            let mut items = Vec::new();
-            for p in i {
-                if let Some(x) = map_item(p)? {
-                    items.push(x);
-                }
-            }
-            MapItem::Block(BlockAst { name, items, span: ispan })
+            MapItem::Block(BlockAst { name, items: nested_items(i)?, span: ispan })
         }
         Rule::rule_line => MapItem::RuleLine(rule_line(item)?),
-        Rule::rules_table => {
-            let mut t = item.into_inner();
-            let _kw = t.next()?;
-            let rows_var = ident(t.next()?);
-            let cols_var = ident(t.next()?);
-            let header_pair = t.next()?;
-            let header_span = span_of(&header_pair);
-            let header = header_pair
-                .into_inner()
-                .map(|h| h.into_inner().next().map(ident))
-                .collect::<Option<Vec<_>>>()?;
-            let mut rows = Vec::new();
-            for row in t {
-                let rspan = span_of(&row);
-                let mut r = row.into_inner();
-                let label = ident(r.next()?);
-                let cells = r.map(cell).collect::<Option<Vec<_>>>()?;
-                rows.push(TableRow { label, cells, span: rspan });
-            }
-            MapItem::Rules(RuleTable { rows_var, cols_var, header, header_span, rows, span: ispan })
-        }
-        Rule::rule_override => {
-            let mut r = item
-                .into_inner()
-                .filter(|p| !matches!(p.as_rule(), Rule::kw_rule | Rule::kw_is | Rule::kw_and));
-            let v0 = ident(r.next()?);
-            let t0 = ident(r.next()?);
-            let v1 = ident(r.next()?);
-            let t1 = ident(r.next()?);
-            let out = cell(r.next()?)?;
-            MapItem::Rule(RuleOverride { ante: [(v0, t0), (v1, t1)], out, span: ispan })
-        }
+        Rule::rules_table => MapItem::Rules(rules_table(item, ispan)?),
+        Rule::rule_override => rule_override(item, ispan)?,
         _ => return Some(None),
     };
     Some(Some(parsed))
+}
+
+/// `and min`, `or max`, `implication min`, `aggregation max`.
+fn op_setting(item: Pair<'_, Rule>, span: std::ops::Range<usize>) -> Option<MapItem> {
+    let mut i = item.into_inner();
+    let kind = match i.next()?.as_str() {
+        "and" => OpKind::And,
+        "or" => OpKind::Or,
+        "implication" => OpKind::Implication,
+        _ => OpKind::Aggregation,
+    };
+    Some(MapItem::Op { kind, value: ident(i.next()?), span })
+}
+
+/// The body of `defuzzify ...`: `none`, `weighted KIND [MODE]`, or `KIND [SAMPLING]`.
+fn defuzz_setting(d: Pair<'_, Rule>) -> Option<DefuzzAst> {
+    Some(match d.as_rule() {
+        Rule::defuzz_none => DefuzzAst::None(span_of(&d)),
+        Rule::defuzz_weighted => {
+            let mut w = d.into_inner().skip(1);
+            let kind = ident(w.next()?);
+            DefuzzAst::Weighted { kind, mode: w.next().map(ident) }
+        }
+        _ => {
+            let mut w = d.into_inner();
+            let kind = ident(w.next()?);
+            let sampling = match w.next() {
+                None => None,
+                Some(s) => Some(match s.as_rule() {
+                    Rule::defuzz_exact => SamplingAst::Exact(span_of(&s)),
+                    Rule::defuzz_samples => SamplingAst::Samples(number(s.into_inner().next()?)),
+                    _ => SamplingAst::Midpoint(number(s.into_inner().next()?)),
+                }),
+            };
+            DefuzzAst::Integral { kind, sampling }
+        }
+    })
+}
+
+/// `activation KIND [OP] [ARGS...]`.
+fn activation_setting(item: Pair<'_, Rule>, span: std::ops::Range<usize>) -> Option<MapItem> {
+    let mut i = item.into_inner();
+    let kind = ident(i.next()?);
+    let mut op = None;
+    let mut args = Vec::new();
+    for p in i {
+        match p.as_rule() {
+            Rule::cmp_op => op = Some((p.as_str().to_string(), span_of(&p))),
+            _ => args.push(number(p)),
+        }
+    }
+    Some(MapItem::Activation(ActivationAst { kind, op, args, span }))
+}
+
+/// The map items nested in an `input X { ... }` / `output Y { ... }` or `block NAME { ... }`.
+fn nested_items(pairs: pest::iterators::Pairs<'_, Rule>) -> Option<Vec<MapItem>> {
+    let mut items = Vec::new();
+    for p in pairs {
+        if let Some(x) = map_item(p)? {
+            items.push(x);
+        }
+    }
+    Some(items)
+}
+
+/// `rules ROWS \ COLUMNS { header; rows }`.
+fn rules_table(item: Pair<'_, Rule>, span: std::ops::Range<usize>) -> Option<RuleTable> {
+    let mut t = item.into_inner();
+    let _kw = t.next()?;
+    let rows_var = ident(t.next()?);
+    let cols_var = ident(t.next()?);
+    let header_pair = t.next()?;
+    let header_span = span_of(&header_pair);
+    let header =
+        header_pair.into_inner().map(|h| h.into_inner().next().map(ident)).collect::<Option<Vec<_>>>()?;
+    let mut rows = Vec::new();
+    for row in t {
+        let rspan = span_of(&row);
+        let mut r = row.into_inner();
+        let label = ident(r.next()?);
+        let cells = r.map(cell).collect::<Option<Vec<_>>>()?;
+        rows.push(TableRow { label, cells, span: rspan });
+    }
+    Some(RuleTable { rows_var, cols_var, header, header_span, rows, span })
+}
+
+/// `rule A is X and B is Y -> Z`.
+fn rule_override(item: Pair<'_, Rule>, span: std::ops::Range<usize>) -> Option<MapItem> {
+    let mut r =
+        item.into_inner().filter(|p| !matches!(p.as_rule(), Rule::kw_rule | Rule::kw_is | Rule::kw_and));
+    let v0 = ident(r.next()?);
+    let t0 = ident(r.next()?);
+    let v1 = ident(r.next()?);
+    let t1 = ident(r.next()?);
+    let out = cell(r.next()?)?;
+    Some(MapItem::Rule(RuleOverride { ante: [(v0, t0), (v1, t1)], out, span }))
 }
 
 fn rule_line(pair: Pair<'_, Rule>) -> Option<RuleLine> {

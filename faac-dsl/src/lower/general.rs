@@ -257,6 +257,52 @@ impl Lowerer {
     fn general_map(&mut self, decl: &ast::MapDecl) -> Option<System> {
         let MapHead::Sig { inputs, outputs, .. } = &decl.head else { return None };
         let map = decl.name.name.clone();
+        let (ins, outs) = self.signature(&map, inputs, outputs)?;
+        let system = self.default_system(&map, &ins, &outs);
+        let mut cx = Ctx { map, ins, outs, system, ok: true };
+        cx.ok &= self.resolve_formulas(&mut cx);
+        // Where each output's defuzzifier is set (the output's name in the signature if not).
+        let mut defuzz_spans: Vec<Span> = outputs.iter().map(|o| o.span.clone()).collect();
+        let mut ops = BlockOps {
+            conjunction: Some(TNorm::Minimum),
+            disjunction: Some(SNorm::Maximum),
+            implication: Some(TNorm::Minimum),
+            activation: Activation::General,
+        };
+        self.map_settings(&mut cx, decl, &mut ops, &mut defuzz_spans);
+        // Per-variable settings.
+        for item in &decl.items {
+            let MapItem::VarSettings(vs) = item else { continue };
+            cx.ok &= self.var_settings(&mut cx, vs, &mut defuzz_spans);
+        }
+        // Rule blocks: the map-level rules first, then each `block`.
+        let top: Vec<&MapItem> =
+            decl.items.iter().filter(|i| matches!(i, MapItem::RuleLine(_) | MapItem::Rules(_))).collect();
+        if !top.is_empty() {
+            let b = self.block(&mut cx, String::new(), ops, &top);
+            cx.system.blocks.push(b);
+        }
+        self.named_blocks(&mut cx, decl, ops);
+        if cx.system.blocks.iter().all(|b| b.rules.is_empty()) && cx.ok {
+            self.report(FuzzyError::NoRules { map: cx.map.clone(), span: decl.name.span.clone() });
+            cx.ok = false;
+        }
+        if cx.ok {
+            for (k, span) in defuzz_spans.iter().enumerate() {
+                cx.ok &= self.check_defuzzifier(&cx, k, span.clone());
+            }
+        }
+        cx.ok.then_some(cx.system)
+    }
+
+    /// The signature's variables, inputs then outputs; `None` (reported) if one is unknown,
+    /// named twice, or itself faulty.
+    fn signature(
+        &mut self,
+        map: &str,
+        inputs: &[Ident],
+        outputs: &[Ident],
+    ) -> Option<(Vec<VarId>, Vec<VarId>)> {
         let mut ok = true;
         let mut ins = Vec::new();
         let mut outs = Vec::new();
@@ -264,7 +310,7 @@ impl Lowerer {
             for id in ids {
                 match self.var_lookup(id, role) {
                     Some(v) if list.contains(&v) => {
-                        let (map, input, span) = (map.clone(), id.name.clone(), id.span.clone());
+                        let (map, input, span) = (map.to_string(), id.name.clone(), id.span.clone());
                         self.report(MapError::SignatureInputTwice { map, input, span });
                         ok = false;
                     }
@@ -276,8 +322,14 @@ impl Lowerer {
         if !ok || ins.iter().chain(&outs).any(|&v| !self.vars[v].ok) {
             return None;
         }
-        let system = System {
-            name: map.clone(),
+        Some((ins, outs))
+    }
+
+    /// The map's system before its settings: inputs clamped, outputs with the defaults (max
+    /// aggregation, exact centroid, NaN default), no blocks.
+    fn default_system(&self, map: &str, ins: &[VarId], outs: &[VarId]) -> System {
+        System {
+            name: map.to_string(),
             inputs: ins
                 .iter()
                 .map(|&v| {
@@ -314,17 +366,18 @@ impl Lowerer {
                 })
                 .collect(),
             blocks: Vec::new(),
-        };
-        let mut cx = Ctx { map, ins, outs, system, ok: true };
-        cx.ok &= self.resolve_formulas(&mut cx);
-        // Where each output's defuzzifier is set (the output's name in the signature if not).
-        let mut defuzz_spans: Vec<Span> = outputs.iter().map(|o| o.span.clone()).collect();
-        let mut ops = BlockOps {
-            conjunction: Some(TNorm::Minimum),
-            disjunction: Some(SNorm::Maximum),
-            implication: Some(TNorm::Minimum),
-            activation: Activation::General,
-        };
+        }
+    }
+
+    /// The map-level settings: operators and activation into `ops`, output settings into the
+    /// system (their spans into `defuzz_spans`), `outside` into the inputs.
+    fn map_settings(
+        &mut self,
+        cx: &mut Ctx,
+        decl: &ast::MapDecl,
+        ops: &mut BlockOps,
+        defuzz_spans: &mut [Span],
+    ) {
         // Map-level settings.
         let mut seen: Vec<(&'static str, Span)> = Vec::new();
         for item in &decl.items {
@@ -342,14 +395,14 @@ impl Lowerer {
                         cx.ok &= self.tnorm(value).map(|t| ops.implication = t).is_some()
                     }
                     ast::OpKind::Aggregation => {
-                        cx.ok &= self.output_setting(&mut cx, &all_out, item, &mut defuzz_spans)
+                        cx.ok &= self.output_setting(cx, &all_out, item, defuzz_spans)
                     }
                 },
                 MapItem::Activation(a) => cx.ok &= self.activation(a).map(|a| ops.activation = a).is_some(),
                 MapItem::Defuzz(..) | MapItem::Default(..) | MapItem::Lock(..) => {
-                    cx.ok &= self.output_setting(&mut cx, &all_out, item, &mut defuzz_spans);
+                    cx.ok &= self.output_setting(cx, &all_out, item, defuzz_spans);
                 }
-                MapItem::Outside(p, _) => cx.ok &= self.outside(&mut cx, &all_in, p),
+                MapItem::Outside(p, _) => cx.ok &= self.outside(cx, &all_in, p),
                 MapItem::Rule(r) => {
                     self.report(MapError::RuleInBaseMap { span: r.span.clone() });
                     cx.ok = false;
@@ -357,18 +410,10 @@ impl Lowerer {
                 _ => {}
             }
         }
-        // Per-variable settings.
-        for item in &decl.items {
-            let MapItem::VarSettings(vs) = item else { continue };
-            cx.ok &= self.var_settings(&mut cx, vs, &mut defuzz_spans);
-        }
-        // Rule blocks: the map-level rules first, then each `block`.
-        let top: Vec<&MapItem> =
-            decl.items.iter().filter(|i| matches!(i, MapItem::RuleLine(_) | MapItem::Rules(_))).collect();
-        if !top.is_empty() {
-            let b = self.block(&mut cx, String::new(), ops, &top);
-            cx.system.blocks.push(b);
-        }
+    }
+
+    /// Each `block NAME { ... }`: its operators over the map's `ops`, its rules.
+    fn named_blocks(&mut self, cx: &mut Ctx, decl: &ast::MapDecl, ops: BlockOps) {
         let mut names: Vec<&Ident> = Vec::new();
         for item in &decl.items {
             let MapItem::Block(b) = item else { continue };
@@ -413,19 +458,9 @@ impl Lowerer {
             }
             let rules: Vec<&MapItem> =
                 b.items.iter().filter(|i| matches!(i, MapItem::RuleLine(_) | MapItem::Rules(_))).collect();
-            let block = self.block(&mut cx, b.name.name.clone(), bops, &rules);
+            let block = self.block(cx, b.name.name.clone(), bops, &rules);
             cx.system.blocks.push(block);
         }
-        if cx.system.blocks.iter().all(|b| b.rules.is_empty()) && cx.ok {
-            self.report(FuzzyError::NoRules { map: cx.map.clone(), span: decl.name.span.clone() });
-            cx.ok = false;
-        }
-        if cx.ok {
-            for (k, span) in defuzz_spans.iter().enumerate() {
-                cx.ok &= self.check_defuzzifier(&cx, k, span.clone());
-            }
-        }
-        cx.ok.then_some(cx.system)
     }
 
     /// Parses the formulas of the map's `function` terms again, their names now resolved

@@ -32,37 +32,11 @@ use super::expr::*;
 use super::{fired_b, Entry, Gen};
 use crate::fuzzy::{IntegralKind, SNorm, Sampling, Shape, System, TNorm, Term};
 
-/// The evaluator's fallback resolution where `Exact` is not supported.
-pub const EXACT_FALLBACK: u32 = 10_000;
+pub use crate::fuzzy::eval::EXACT_FALLBACK;
 
-/// Whether the evaluator integrates output `o` exactly (its `exact_supported`).
+/// Whether the evaluator integrates output `o` exactly: [`crate::fuzzy::eval::exact_supported`].
 pub fn evaluator_supports(system: &System, o: usize) -> bool {
-    let out = &system.outputs[o];
-    let range = out.lo.is_finite() && out.hi.is_finite();
-    let terms = out.terms.iter().all(|t| {
-        matches!(
-            t.shape,
-            Shape::Triangle { .. }
-                | Shape::Trapezoid { .. }
-                | Shape::Rectangle { .. }
-                | Shape::Ramp { .. }
-                | Shape::Discrete { .. }
-                | Shape::Constant { .. }
-                | Shape::Linear { .. }
-        )
-    });
-    let aggregation = matches!(
-        out.aggregation,
-        Some(SNorm::Maximum | SNorm::UnboundedSum | SNorm::BoundedSum | SNorm::NormalizedSum)
-    );
-    let implications = system
-        .blocks
-        .iter()
-        .filter(|b| b.rules.iter().any(|r| r.conclusions.iter().any(|c| c.output == o)))
-        .all(|b| {
-            matches!(b.implication, Some(TNorm::Minimum | TNorm::AlgebraicProduct | TNorm::BoundedDifference))
-        });
-    range && terms && aggregation && implications
+    crate::fuzzy::eval::exact_supported(system, o)
 }
 
 /// The value at `x` of the linear piece of `term` containing `m`: the evaluator's ideal shape
