@@ -79,8 +79,11 @@ fn scaled_rotated_into_the_base_frame_and_zeroed() {
     // The wrong sensor rotation gives the wrong base frame: the test can fail.
     let mut wrong = NetFt::open(NetFtConfig { sensor_rotation: [0.0; 3], ..config }).unwrap();
     wrong.set_bias(faac_ur::robot::netft::Bias { wrench: bias, spread: 0.0, samples: 0 });
+    // Without the sensor's 90° turn the reading comes back turned by it: (fx, fy) = (2, −1)
+    // reads as (1, 2), far beyond the noise (0.05 N) in y.
     let w = wrong.wrench(&state()).unwrap();
-    assert!((w[0] - WRENCH[0]).abs() > 1.0, "{w:?}");
+    assert!((w[1] - WRENCH[1]).abs() > 2.5, "{w:?}");
+    assert_close(&w, &[1.0, 2.0, 10.0, -0.2, 0.1, -0.3], 0.06);
 }
 
 #[test]
