@@ -4,7 +4,8 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use faac_cli::study::engine::{compile_program, Engine};
+use faac_cli::study::engine::{Engine, Rules};
+use faac_cli::study::provenance::sha256_hex;
 use faac_cli::study::run::{run, Options, FIG_CONTROLLERS};
 use faac_cli::study::{SHIPPED_RULES, SHIPPED_RULES_NAME};
 use faac_control::plant::SensingCase;
@@ -47,9 +48,12 @@ fn quick_study_writes_every_file_and_labels_table_9() {
     for f in ["metrics.csv", "metrics.json", "polishing.csv", "sweep.csv", "sweep_summary.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    assert_eq!(o.figs.len(), 3 * 3 * 3 * 2, "cases × controllers × stiffnesses × segments");
-    assert_eq!(o.polish.len(), 4);
-    assert_eq!(o.sweep.len(), 8);
+    let variants = faac_control::variants::names();
+    assert_eq!(variants.len(), 9, "{variants:?}");
+    assert_eq!(o.figs.len(), 3 * 9 * 3 * 2, "cases × variants × stiffnesses × segments");
+    assert_eq!(o.polish.len(), 9, "every variant polishes");
+    assert_eq!(o.sweep.len(), 9, "every variant in the sweep");
+    assert!(o.sweep.iter().zip(&variants).all(|(s, v)| s.controller == *v), "file order");
     let md = std::fs::read_to_string(&o.report_md).unwrap();
     let html = std::fs::read_to_string(&o.report_html).unwrap();
     for text in [&md, &html] {
@@ -61,14 +65,62 @@ fn quick_study_writes_every_file_and_labels_table_9() {
     assert!(!html.contains("src=\"plots/"), "self-contained");
     let metrics: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
-    assert_eq!(metrics.as_array().map(Vec::len), Some(o.figs.len()));
+    assert_eq!(metrics["rows"].as_array().map(Vec::len), Some(o.figs.len()));
+    let sha = sha256_hex(SHIPPED_RULES);
+    assert_eq!(metrics["provenance"]["rules_sha256"], sha.as_str());
+    assert_eq!(metrics["provenance"]["engine"], "compiled");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// README's ablation workflow: a variant added to a copy of the rules runs in every experiment,
+/// and every output names the file and its SHA-256.
+#[test]
+fn a_new_variant_runs_everywhere_and_outputs_name_its_rules() {
+    let text = format!("{SHIPPED_RULES}\nvariant mine : faac {{\n    tank off\n}}\n");
+    let rules = Arc::new(Rules::compile("my.fz", &text).expect("the edited rules compile"));
+    let out = temp_dir("mine");
+    let mut opts = options(out.clone(), vec![SensingCase::Filtered], Engine::Reference(rules));
+    opts.controllers = vec!["mine".into(), "faac".into()];
+    let o = run(&opts).expect("the study runs with a new variant");
+    assert!(o.figs.iter().any(|r| r.controller == "mine"));
+    assert!(o.polish.iter().any(|r| r.controller == "mine"));
+    assert!(o.sweep.iter().any(|s| s.controller == "mine" && s.runs > 0));
+    let sha = sha256_hex(&text);
+    assert_ne!(sha, sha256_hex(SHIPPED_RULES));
+    for f in [
+        "metrics.csv",
+        "polishing.csv",
+        "sweep.csv",
+        "metrics.json",
+        "polishing.json",
+        "sweep_summary.json",
+        "setup.json",
+        "report.md",
+        "traces/polish_mine.csv",
+    ] {
+        let body = std::fs::read_to_string(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(body.contains(&sha), "{f} lacks the rules' SHA-256");
+        assert!(body.contains("my.fz"), "{f} lacks the rules' path");
+    }
+    let setup: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("setup.json")).unwrap()).unwrap();
+    assert_eq!(setup["provenance"]["engine"], "reference");
+    assert!(setup["provenance"]["variants"].as_array().unwrap().iter().any(|v| v == "mine"));
+    assert!(setup["fig_duration"].is_number(), "the setup's own fields stay at the top level");
     let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
+fn an_undeclared_controller_is_refused_with_the_declared_ones() {
+    let mut opts = options(temp_dir("unknown"), vec![SensingCase::Ideal], Engine::Compiled);
+    opts.controllers = vec!["nope".into()];
+    let err = run(&opts).expect_err("refused").to_string();
+    assert!(err.contains("unknown controller `nope`") && err.contains("faac_cb3"), "{err}");
+}
+
+#[test]
 fn compiled_and_reference_engines_give_the_same_metrics() {
-    let program =
-        Arc::new(compile_program(SHIPPED_RULES_NAME, SHIPPED_RULES).expect("shipped rules compile"));
+    let program = Arc::new(Rules::compile(SHIPPED_RULES_NAME, SHIPPED_RULES).expect("shipped rules compile"));
     let cases = vec![SensingCase::Filtered];
     let a = run(&options(temp_dir("compiled"), cases.clone(), Engine::Compiled)).unwrap();
     let b = run(&options(temp_dir("reference"), cases, Engine::Reference(program))).unwrap();
@@ -111,7 +163,7 @@ fn a_non_finite_simulation_is_diverged_in_the_metrics_and_the_report() {
         .replace("tank_max     = 10 J", "tank_max     = 1e308 J")
         .replace("tank_init       = 5 J", "tank_init       = 1e308 J");
     assert_ne!(rules, SHIPPED_RULES, "the tank values were replaced");
-    let program = Arc::new(compile_program("huge_tank.fz", &rules).expect("1e308 J is accepted"));
+    let program = Arc::new(Rules::compile("huge_tank.fz", &rules).expect("1e308 J is accepted"));
     let out = temp_dir("huge-tank");
     let o = run(&options(out.clone(), vec![SensingCase::Ideal], Engine::Reference(program))).unwrap();
     let faac: Vec<_> = o.figs.iter().filter(|r| r.controller == "faac").collect();

@@ -5,8 +5,8 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use anyhow::Context as _;
-use faac_cli::study::engine::{compile_program, program_of, Engine};
-use faac_cli::study::run::{self, parse_case, Options, ALL_VARIANTS, FIG_CONTROLLERS};
+use faac_cli::study::engine::{program_of, Engine, Rules};
+use faac_cli::study::run::{self, parse_case, Options, FIG_CONTROLLERS};
 use faac_control::plant::SensingCase;
 
 /// Which evaluator provides the maps.
@@ -27,18 +27,19 @@ pub struct Args {
     /// Sensing cases, comma-separated (A, B, C).
     #[arg(long, value_delimiter = ',', value_parser = parse_case_arg, default_value = "A,B,C")]
     pub cases: Vec<SensingCase>,
-    /// Controllers of Figs. 4–6, comma-separated variant names.
+    /// Controllers drawn in Figs. 4–6, comma-separated: any variant the rules declare (every
+    /// variant runs in every experiment and the sweep).
     #[arg(long, value_delimiter = ',', value_parser = parse_controller, default_value = "aac1,faac_m,faac")]
     pub controllers: Vec<String>,
     /// Short runs and a thin sweep (for a quick look and the tests).
     #[arg(long)]
     pub quick: bool,
-    /// Rules file for `--engine reference`.
-    #[arg(long, requires = "engine")]
+    /// Rules file, interpreted by the reference evaluator (implies `--engine reference`).
+    #[arg(long)]
     pub rules: Option<PathBuf>,
-    /// Map evaluator.
-    #[arg(long, value_enum, default_value_t = EngineArg::Compiled)]
-    pub engine: EngineArg,
+    /// Map evaluator [default: compiled, or reference with `--rules`].
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineArg>,
 }
 
 fn parse_case_arg(s: &str) -> Result<SensingCase, String> {
@@ -47,38 +48,38 @@ fn parse_case_arg(s: &str) -> Result<SensingCase, String> {
 
 fn parse_controller(s: &str) -> Result<String, String> {
     let s = s.trim();
-    if ALL_VARIANTS.contains(&s) {
+    let mut chars = s.chars();
+    let first_ok = chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_');
+    if first_ok && chars.all(|c| c.is_ascii_alphanumeric() || c == '_') {
         Ok(s.to_string())
     } else {
-        Err(format!("unknown controller `{s}` (expected one of {})", ALL_VARIANTS.join(", ")))
+        Err(format!("`{s}` is not a variant name (letters, digits and `_`, not starting with a digit)"))
     }
 }
 
 /// The reference engine over the rules file `rules` (the shipped rules when `None`): the
 /// study's `--engine reference` and `faac run --rules`.
 pub fn reference_engine(rules: Option<&std::path::Path>) -> anyhow::Result<Engine> {
-    let program = match rules {
+    let rules = match rules {
         Some(p) => {
             let s = faac_cli::rules::read(p).with_context(|| format!("cannot read {}", p.display()))?;
-            program_of(&s.name, &s.text, s.compiled)?
+            let program = Arc::new(program_of(&s.name, &s.text, s.compiled)?);
+            Rules { name: s.name, text: s.text, program }
         }
-        None => compile_program(super::SHIPPED_RULES_NAME, super::SHIPPED_RULES)?,
+        None => Rules::shipped()?,
     };
-    Ok(Engine::Reference(Arc::new(program)))
+    Ok(Engine::Reference(Arc::new(rules)))
 }
 
 /// Runs `faac study`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let engine = match args.engine {
-        EngineArg::Compiled => {
-            if args.rules.is_some() {
-                anyhow::bail!(
-                    "--rules needs --engine reference (the compiled engine uses the shipped rules)"
-                );
-            }
-            Engine::Compiled
-        }
-        EngineArg::Reference => reference_engine(args.rules.as_deref())?,
+    let engine = match (args.engine, &args.rules) {
+        (Some(EngineArg::Compiled), Some(_)) => anyhow::bail!(
+            "--rules is interpreted by the reference evaluator: drop --engine compiled (the compiled \
+             engine runs the rules built into this binary, rules/faac.fz)"
+        ),
+        (Some(EngineArg::Compiled), None) | (None, None) => Engine::Compiled,
+        (Some(EngineArg::Reference), _) | (None, Some(_)) => reference_engine(args.rules.as_deref())?,
     };
     let mut cases = args.cases;
     cases.dedup();
@@ -114,6 +115,6 @@ pub fn run_default() -> anyhow::Result<ExitCode> {
         controllers: FIG_CONTROLLERS.iter().map(|s| (*s).to_string()).collect(),
         quick: false,
         rules: None,
-        engine: EngineArg::Compiled,
+        engine: None,
     })
 }

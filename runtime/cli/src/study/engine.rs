@@ -27,8 +27,35 @@ pub struct CompileError {
 pub enum Engine {
     /// The maps compiled into the binary by `include_fz!` (`faac_control::maps`).
     Compiled,
-    /// The reference evaluator `faac_dsl::eval::eval` over a compiled program.
-    Reference(Arc<Program>),
+    /// The reference evaluator `faac_dsl::eval::eval` over a compiled rules file.
+    Reference(Arc<Rules>),
+}
+
+/// A rules file as read and compiled: its display name, its text and its program.
+#[derive(Debug)]
+pub struct Rules {
+    /// The file's path as given (display name).
+    pub name: String,
+    /// Its text, exactly as read (the SHA-256 of the outputs is taken of it).
+    pub text: String,
+    /// The compiled program.
+    pub program: Arc<Program>,
+}
+
+impl Rules {
+    /// Compiles `text` (from the file `name`).
+    pub fn compile(name: &str, text: &str) -> Result<Self, CompileError> {
+        Ok(Rules {
+            name: name.to_string(),
+            text: text.to_string(),
+            program: Arc::new(compile_program(name, text)?),
+        })
+    }
+
+    /// The shipped rules file, `rules/faac.fz`, as compiled into this binary.
+    pub fn shipped() -> Result<Self, CompileError> {
+        Self::compile(crate::study::SHIPPED_RULES_NAME, crate::study::SHIPPED_RULES)
+    }
 }
 
 impl std::fmt::Debug for Engine {
@@ -64,7 +91,16 @@ impl Engine {
     pub fn config(&self, name: &str) -> Result<ControllerConfig, VariantError> {
         match self {
             Engine::Compiled => faac_control::variants::config(name),
-            Engine::Reference(program) => crate::reference::config_from_program(program, name),
+            Engine::Reference(rules) => crate::reference::config_from_program(&rules.program, name),
+        }
+    }
+
+    /// The rules in use: the shipped file for [`Engine::Compiled`] (the text `include_fz!`
+    /// compiled), else the file the reference evaluator interprets.
+    pub fn rules(&self) -> Result<Arc<Rules>, CompileError> {
+        match self {
+            Engine::Compiled => Rules::shipped().map(Arc::new),
+            Engine::Reference(rules) => Ok(Arc::clone(rules)),
         }
     }
 }

@@ -4,17 +4,17 @@
 //! [`Results`] that the plotting, writing and report stages read.
 
 use std::io::IsTerminal as _;
+use std::sync::Arc;
 
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::study::engine::compile_program;
 use crate::study::metrics::{segment, SegmentMetrics};
-use crate::study::run::{Options, StudyError, ALL_VARIANTS, POLISH_CONTROLLERS};
+use crate::study::provenance::Provenance;
+use crate::study::run::{Options, StudyError, POLISH_CONTROLLERS};
 use crate::study::setup::{
     case_letter, fig_scenario, polish_scenario, spec, steps, sweep_scenario, sweep_stiffnesses, Setup,
 };
-use crate::study::{SHIPPED_RULES, SHIPPED_RULES_NAME};
 use faac_control::config::ControllerConfig;
 use faac_control::plant::SensingCase;
 use faac_control::sim::{simulate, Trace};
@@ -87,44 +87,74 @@ pub struct SweepSummary {
     pub no_contact: usize,
 }
 
-/// What every experiment runs on: the setup, the shipped rules and each controller, built once.
+/// What every experiment runs on: the setup, the rules in use and each of their variants'
+/// controllers, built once.
 pub(super) struct Bench {
     /// The plant and scenario parameters.
     pub setup: Setup,
-    /// The shipped rules (map universes for the map surfaces, variants for the report).
-    pub program: Program,
-    /// Controllers by variant name.
+    /// The rules in use (map universes for the map surfaces, variants for the report).
+    pub program: Arc<Program>,
+    /// The rules file, engine and variants, as every output records them.
+    pub provenance: Provenance,
+    /// Controllers by variant name, every variant of the rules in file order.
     configs: Vec<(String, ControllerConfig)>,
-    /// Sample time (s), of the first controller.
-    pub ts: f64,
-    /// Contact threshold F_contact (N), of the first controller.
-    pub f_contact: f64,
 }
 
 impl Bench {
-    /// Compiles the shipped rules and builds the controllers of Figs. 4–6, then those of the
-    /// polishing pass and every other variant.
+    /// Builds the controller of every variant the rules in use declare; refuses a selected
+    /// controller they do not declare.
     pub fn new(opts: &Options) -> Result<Self, StudyError> {
         let setup = Setup::new(opts.quick);
-        let program = compile_program(SHIPPED_RULES_NAME, SHIPPED_RULES)?;
-        let mut names: Vec<String> = opts.controllers.clone();
-        for n in POLISH_CONTROLLERS.iter().chain(ALL_VARIANTS) {
-            if !names.iter().any(|m| m == n) {
-                names.push((*n).to_string());
-            }
+        let rules = opts.engine.rules()?;
+        let provenance = Provenance::new(&rules, &opts.engine);
+        if let Some(c) = opts.controllers.iter().find(|c| !provenance.variants.contains(c)) {
+            return Err(StudyError::Options(format!(
+                "unknown controller `{c}`: {} declares {}",
+                rules.name,
+                provenance.variants.join(", ")
+            )));
         }
-        let configs: Vec<(String, ControllerConfig)> = names
+        let configs: Vec<(String, ControllerConfig)> = provenance
+            .variants
             .iter()
             .map(|n| Ok((n.clone(), opts.engine.config(n)?)))
             .collect::<Result<_, VariantError>>()?;
-        let ts = configs[0].1.params.sample_time;
-        let f_contact = configs[0].1.params.f_contact;
-        Ok(Bench { setup, program, configs, ts, f_contact })
+        if configs.is_empty() {
+            return Err(StudyError::Options(format!("{} declares no variant", rules.name)));
+        }
+        Ok(Bench { setup, program: Arc::clone(&rules.program), provenance, configs })
     }
 
-    /// The controller of variant `name` (the first controller for a name not built).
+    /// The controller of variant `name` (the first controller for a name not declared).
     pub fn config(&self, name: &str) -> &ControllerConfig {
         self.configs.iter().find(|(m, _)| m == name).map_or(&self.configs[0].1, |(_, c)| c)
+    }
+
+    /// Every variant, in file order.
+    pub fn variants(&self) -> &[String] {
+        &self.provenance.variants
+    }
+
+    /// Sample time of variant `name` (s): each variant runs at its own rate.
+    pub fn ts(&self, name: &str) -> f64 {
+        self.config(name).params.sample_time
+    }
+
+    /// Contact threshold F_contact of variant `name` (N).
+    pub fn f_contact(&self, name: &str) -> f64 {
+        self.config(name).params.f_contact
+    }
+
+    /// The polishing pass's controllers: the paper's four of Table 9 that the rules declare,
+    /// then every other variant.
+    pub fn polish_controllers(&self) -> Vec<String> {
+        let mut names: Vec<String> = POLISH_CONTROLLERS
+            .iter()
+            .filter(|n| self.variants().iter().any(|v| v == *n))
+            .map(|s| (*s).to_string())
+            .collect();
+        names.extend(self.variants().iter().filter(|v| !POLISH_CONTROLLERS.contains(&v.as_str())).cloned());
+        names
     }
 }
 
@@ -160,11 +190,12 @@ impl FigCases {
     }
 }
 
-/// Figs. 4–6: every selected case × controller × stiffness, in parallel.
+/// Figs. 4–6: every selected case × variant × stiffness, in parallel (the figures draw the
+/// selected controllers).
 pub(super) fn fig_cases(bench: &Bench, opts: &Options) -> FigCases {
     let mut runs = Vec::new();
     for &case in &opts.cases {
-        for c in &opts.controllers {
+        for c in bench.variants() {
             for &k_e in &bench.setup.fig_stiffness {
                 runs.push(FigRun { case, controller: c.clone(), k_e });
             }
@@ -172,7 +203,10 @@ pub(super) fn fig_cases(bench: &Bench, opts: &Options) -> FigCases {
     }
     let traces: Vec<Trace> = runs
         .par_iter()
-        .map(|r| simulate(bench.config(&r.controller), &fig_scenario(&bench.setup, bench.ts, r.k_e, r.case)))
+        .map(|r| {
+            let ts = bench.ts(&r.controller);
+            simulate(bench.config(&r.controller), &fig_scenario(&bench.setup, ts, r.k_e, r.case))
+        })
         .collect();
     let rows = runs.iter().zip(&traces).flat_map(|(r, tr)| fig_segments(bench, r, tr)).collect();
     FigCases { runs, traces, rows }
@@ -181,7 +215,8 @@ pub(super) fn fig_cases(bench: &Bench, opts: &Options) -> FigCases {
 /// The metrics of a Figs. 4–6 run before and after the change of F_d at half time.
 fn fig_segments(bench: &Bench, run: &FigRun, tr: &Trace) -> [FigRow; 2] {
     let setup = &bench.setup;
-    let half = steps(setup.fig_duration / 2.0, bench.ts);
+    let (ts, f_contact) = (bench.ts(&run.controller), bench.f_contact(&run.controller));
+    let half = steps(setup.fig_duration / 2.0, ts);
     let (f1, f2) = setup.fig_forces;
     [(1u8, f1, 0..half), (2, f2, half..tr.f_true.len())].map(|(seg, f_d, range)| FigRow {
         case: case_letter(run.case),
@@ -189,13 +224,15 @@ fn fig_segments(bench: &Bench, run: &FigRun, tr: &Trace) -> [FigRow; 2] {
         k_e: run.k_e,
         segment: seg,
         f_d,
-        m: segment(&tr.f_true[range.clone()], bench.ts, &spec(setup, f_d, bench.f_contact))
+        m: segment(&tr.f_true[range.clone()], ts, &spec(setup, f_d, f_contact))
             .with_state(tr.finite_over(range)),
     })
 }
 
-/// Results of the polishing pass, in [`POLISH_CONTROLLERS`] order.
+/// Results of the polishing pass, in [`Bench::polish_controllers`] order.
 pub(super) struct Polishing {
+    /// The controllers.
+    pub controllers: Vec<String>,
     /// One trace per controller.
     pub traces: Vec<Trace>,
     /// Metrics over the common contact window, from the end of the dwell.
@@ -204,75 +241,92 @@ pub(super) struct Polishing {
     pub first_contacts: Vec<Option<f64>>,
 }
 
-/// The polishing pass of Table 9 / Fig. 8: one scenario, every polishing controller in parallel.
+impl Polishing {
+    /// The trace of `controller`, if it ran.
+    pub fn trace(&self, controller: &str) -> Option<&Trace> {
+        self.controllers.iter().position(|c| c == controller).map(|i| &self.traces[i])
+    }
+}
+
+/// The polishing pass of Table 9 / Fig. 8: one scenario (at each controller's own rate), every
+/// polishing controller in parallel.
 pub(super) fn polishing(bench: &Bench) -> Polishing {
     let setup = &bench.setup;
-    let (ts, f_contact) = (bench.ts, bench.f_contact);
-    let sc = polish_scenario(setup, ts);
-    let traces: Vec<Trace> = POLISH_CONTROLLERS.par_iter().map(|c| simulate(bench.config(c), &sc)).collect();
-    let window = steps(setup.polish_dwell, ts);
-    let rows = POLISH_CONTROLLERS
+    let controllers = bench.polish_controllers();
+    let traces: Vec<Trace> = controllers
+        .par_iter()
+        .map(|c| simulate(bench.config(c), &polish_scenario(setup, bench.ts(c))))
+        .collect();
+    let rows = controllers
         .iter()
         .zip(&traces)
-        .map(|(c, tr)| PolishRow {
-            controller: (*c).to_string(),
-            m: {
-                let range = window.min(tr.f_true.len())..tr.f_true.len();
-                segment(&tr.f_true[range.clone()], ts, &spec(setup, setup.polish_force, f_contact))
-                    .with_state(tr.finite_over(range))
-            },
+        .map(|(c, tr)| {
+            let (ts, f_contact) = (bench.ts(c), bench.f_contact(c));
+            let range = steps(setup.polish_dwell, ts).min(tr.f_true.len())..tr.f_true.len();
+            PolishRow {
+                controller: c.clone(),
+                m: segment(&tr.f_true[range.clone()], ts, &spec(setup, setup.polish_force, f_contact))
+                    .with_state(tr.finite_over(range)),
+            }
         })
         .collect();
-    let first_contacts =
-        traces.iter().map(|tr| tr.f_true.iter().position(|&f| f >= f_contact).map(|i| tr.t[i])).collect();
-    Polishing { traces, rows, first_contacts }
+    let first_contacts = controllers
+        .iter()
+        .zip(&traces)
+        .map(|(c, tr)| tr.f_true.iter().position(|&f| f >= bench.f_contact(c)).map(|i| tr.t[i]))
+        .collect();
+    Polishing { controllers, traces, rows, first_contacts }
 }
 
 /// Results of the ablation sweep.
 pub(super) struct Sweep {
     /// Every run, by variant, case, stiffness, seed.
     pub rows: Vec<SweepRow>,
-    /// One summary per variant, in [`ALL_VARIANTS`] order.
+    /// One summary per variant, in file order.
     pub summary: Vec<SweepSummary>,
 }
 
 /// The ablation sweep: every variant × case × log-spaced stiffness × seed, in parallel.
 pub(super) fn ablation_sweep(bench: &Bench, opts: &Options) -> Sweep {
     let setup = &bench.setup;
-    let jobs = sweep_jobs(setup, &opts.cases);
+    let jobs = sweep_jobs(setup, bench.variants(), &opts.cases);
     let bar = progress_bar(jobs.len() as u64, opts.progress);
     bar.set_message("ablation sweep");
     let rows: Vec<SweepRow> = jobs
         .par_iter()
         .map(|&(v, case, k, seed)| {
-            let tr = simulate(bench.config(v), &sweep_scenario(setup, bench.ts, k, case, seed));
+            let (ts, f_contact) = (bench.ts(v), bench.f_contact(v));
+            let tr = simulate(bench.config(v), &sweep_scenario(setup, ts, k, case, seed));
             bar.inc(1);
             SweepRow {
                 controller: v.to_string(),
                 case: case_letter(case),
                 k_e: k,
                 seed,
-                m: segment(&tr.f_true, bench.ts, &spec(setup, setup.sweep_force, bench.f_contact))
+                m: segment(&tr.f_true, ts, &spec(setup, setup.sweep_force, f_contact))
                     .with_state(tr.finite_over(0..tr.f_true.len())),
             }
         })
         .collect();
     bar.finish_and_clear();
-    let variants: Vec<String> = ALL_VARIANTS.iter().map(|s| (*s).to_string()).collect();
-    let summary = summarise(&rows, &variants);
+    let summary = summarise(&rows, bench.variants());
     Sweep { rows, summary }
 }
 
 /// The sweep's runs: (variant, case, stiffness, seed); Case A is noise-free, so one seed.
-fn sweep_jobs(setup: &Setup, cases: &[SensingCase]) -> Vec<(&'static str, SensingCase, f64, u64)> {
+fn sweep_jobs<'a>(
+    setup: &Setup,
+    variants: &'a [String],
+    cases: &[SensingCase],
+) -> Vec<(&'a str, SensingCase, f64, u64)> {
     let ks = sweep_stiffnesses(setup);
     let mut jobs = Vec::new();
-    for v in ALL_VARIANTS {
+    for v in variants {
         for &case in cases {
             let seeds = if case == SensingCase::Ideal { 1 } else { setup.sweep_seeds };
             for &k in &ks {
                 for seed in 0..seeds {
-                    jobs.push((*v, case, k, seed));
+                    jobs.push((v.as_str(), case, k, seed));
                 }
             }
         }

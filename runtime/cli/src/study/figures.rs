@@ -81,8 +81,9 @@ fn case_grid(res: &Results, opts: &Options, case: SensingCase) -> ForceGrid {
 fn polishing_profiles(res: &Results) -> Vec<(PathBuf, PlotJob)> {
     POLISH_CONTROLLERS
         .iter()
-        .zip(&res.polish.traces)
-        .map(|(c, tr)| job(format!("plots/fig8_{c}"), polishing_profile(c, tr)))
+        .filter_map(|c| {
+            res.polish.trace(c).map(|tr| job(format!("plots/fig8_{c}"), polishing_profile(c, tr)))
+        })
         .collect()
 }
 

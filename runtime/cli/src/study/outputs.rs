@@ -7,9 +7,10 @@ use serde::Serialize;
 
 use crate::study::experiments::{FigRow, PolishRow, Results, SweepRow};
 use crate::study::metrics::SegmentMetrics;
+use crate::study::provenance::Provenance;
 use crate::study::report::Report;
-use crate::study::run::{StudyError, POLISH_CONTROLLERS};
-use crate::study::setup::case_letter;
+use crate::study::run::StudyError;
+use crate::study::setup::{case_letter, Setup};
 use faac_control::sim::Trace;
 
 /// The output folder and every file written into it, relative to it, in order.
@@ -43,19 +44,26 @@ impl<'a> OutDir<'a> {
     }
 
     /// Writes a trace as CSV, one line per sample.
-    fn trace(&mut self, rel: String, tr: &Trace) -> Result<(), StudyError> {
-        self.write(rel, |p| write_trace_csv(p, tr)).map(drop)
+    fn trace(&mut self, rel: String, tr: &Trace, prov: &Provenance) -> Result<(), StudyError> {
+        self.write(rel, |p| write_trace_csv(p, tr, prov)).map(drop)
     }
 
-    /// Writes metric rows as CSV: the rows' own columns, then [`METRIC_HEADER`].
-    fn metrics_csv<R: MetricRow>(&mut self, rel: &str, rows: &[R]) -> Result<(), StudyError> {
+    /// Writes metric rows as CSV: the rows' own columns, [`METRIC_HEADER`], then the provenance.
+    fn metrics_csv<R: MetricRow>(
+        &mut self,
+        rel: &str,
+        rows: &[R],
+        prov: &Provenance,
+    ) -> Result<(), StudyError> {
         let mut header = R::KEYS.to_vec();
         header.extend_from_slice(METRIC_HEADER);
+        header.extend_from_slice(&Provenance::CSV_HEADER);
         let rows = rows
             .iter()
             .map(|r| {
                 let mut v = r.keys();
                 v.extend(metric_cells(r.metrics()));
+                v.extend(prov.csv_cells());
                 v
             })
             .collect();
@@ -73,22 +81,44 @@ impl<'a> OutDir<'a> {
     }
 }
 
-/// Writes the traces of Figs. 4–6 and of the polishing pass, the metric tables of both (CSV and
-/// JSON), the sweep's runs and summary, and the setup.
-pub(super) fn write_data(res: &Results, dir: &mut OutDir) -> Result<(), StudyError> {
+/// Writes the traces of Figs. 4–6 (of the `selected` controllers) and of the polishing pass,
+/// the metric tables of both (CSV and JSON), the sweep's runs and summary, and the setup; each
+/// file records the rules, their SHA-256 and the engine ([`Provenance`]).
+pub(super) fn write_data(res: &Results, selected: &[String], dir: &mut OutDir) -> Result<(), StudyError> {
+    let prov = &res.bench.provenance;
     for (run, tr) in res.figs.runs.iter().zip(&res.figs.traces) {
-        dir.trace(format!("traces/fig_{}_{}_{:.0}.csv", case_letter(run.case), run.controller, run.k_e), tr)?;
+        if selected.iter().any(|c| c == &run.controller) {
+            let rel = format!("traces/fig_{}_{}_{:.0}.csv", case_letter(run.case), run.controller, run.k_e);
+            dir.trace(rel, tr, prov)?;
+        }
     }
-    for (c, tr) in POLISH_CONTROLLERS.iter().zip(&res.polish.traces) {
-        dir.trace(format!("traces/polish_{c}.csv"), tr)?;
+    for (c, tr) in res.polish.controllers.iter().zip(&res.polish.traces) {
+        dir.trace(format!("traces/polish_{c}.csv"), tr, prov)?;
     }
-    dir.metrics_csv("metrics.csv", &res.figs.rows)?;
-    dir.json("metrics.json", &res.figs.rows)?;
-    dir.metrics_csv("polishing.csv", &res.polish.rows)?;
-    dir.json("polishing.json", &res.polish.rows)?;
-    dir.metrics_csv("sweep.csv", &res.sweep.rows)?;
-    dir.json("sweep_summary.json", &res.sweep.summary)?;
-    dir.json("setup.json", &res.bench.setup)
+    dir.metrics_csv("metrics.csv", &res.figs.rows, prov)?;
+    dir.json("metrics.json", &Recorded { provenance: prov, rows: &res.figs.rows })?;
+    dir.metrics_csv("polishing.csv", &res.polish.rows, prov)?;
+    dir.json("polishing.json", &Recorded { provenance: prov, rows: &res.polish.rows })?;
+    dir.metrics_csv("sweep.csv", &res.sweep.rows, prov)?;
+    dir.json("sweep_summary.json", &Recorded { provenance: prov, rows: &res.sweep.summary })?;
+    dir.json("setup.json", &SetupFile { provenance: prov, setup: &res.bench.setup })
+}
+
+/// A JSON output: what it ran on, then its rows.
+#[derive(Serialize)]
+pub(super) struct Recorded<'a, T: Serialize> {
+    /// Rules, SHA-256, engine, variants.
+    pub provenance: &'a Provenance,
+    /// The rows.
+    pub rows: &'a T,
+}
+
+/// `setup.json`: what the study ran on, then the setup's fields.
+#[derive(Serialize)]
+struct SetupFile<'a> {
+    provenance: &'a Provenance,
+    #[serde(flatten)]
+    setup: &'a Setup,
 }
 
 /// Writes `report.md` and the self-contained `report.html`; returns their paths.
@@ -108,15 +138,18 @@ fn write_file(path: &Path, text: &str) -> Result<(), StudyError> {
     std::fs::write(path, text).map_err(io_err(path))
 }
 
-fn write_trace_csv(path: &Path, tr: &Trace) -> Result<(), StudyError> {
+fn write_trace_csv(path: &Path, tr: &Trace, prov: &Provenance) -> Result<(), StudyError> {
     use std::fmt::Write as _;
-    let mut s = String::with_capacity(tr.t.len() * 120);
-    s.push_str("t,f_d,f_true,f_meas,x,x_c,lambda_m3,lambda_d3,lambda_k3,r_md,lambda_s,tank\n");
+    let [rules, sha, engine] = prov.csv_cells().map(|c| csv_field(&c));
+    let mut s = String::with_capacity(tr.t.len() * (120 + rules.len() + sha.len() + engine.len()));
+    s.push_str("t,f_d,f_true,f_meas,x,x_c,lambda_m3,lambda_d3,lambda_k3,r_md,lambda_s,tank,");
+    s.push_str(&Provenance::CSV_HEADER.join(","));
+    s.push('\n');
     for i in 0..tr.t.len() {
         let o = &tr.out[i];
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{rules},{sha},{engine}",
             tr.t[i],
             tr.f_d[i],
             tr.f_true[i],
@@ -132,6 +165,15 @@ fn write_trace_csv(path: &Path, tr: &Trace) -> Result<(), StudyError> {
         );
     }
     write_file(path, &s)
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break (RFC 4180).
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
 }
 
 const METRIC_HEADER: &[&str] = &[

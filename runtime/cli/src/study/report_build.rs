@@ -3,6 +3,7 @@
 
 use crate::study::experiments::{FigRow, PolishRow, Polishing, Results, Sweep};
 use crate::study::metrics::SegmentMetrics;
+use crate::study::provenance::Provenance;
 use crate::study::report::Report;
 use crate::study::run::{Options, Timing, POLISH_CONTROLLERS};
 use crate::study::setup::{case_description, case_letter, controller_label, Setup};
@@ -21,9 +22,9 @@ const PAPER_TABLE9: [[f64; 4]; 4] =
 pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Report {
     let setup = &res.bench.setup;
     let mut r = Report::default();
-    intro(&mut r, opts);
+    intro(&mut r, opts, &res.bench.provenance);
     parameters(&mut r, setup);
-    controllers(&mut r, &res.bench.program);
+    controllers(&mut r, &res.bench.program, &res.bench.provenance.rules);
     sensing_cases(&mut r, opts, setup, &res.figs.rows);
     table9(&mut r, &res.polish, setup);
     sweep_summary(&mut r, &res.sweep, timing);
@@ -65,14 +66,24 @@ fn measured(m: &SegmentMetrics, cell: String) -> String {
     }
 }
 
-fn intro(r: &mut Report, opts: &Options) {
+fn intro(r: &mut Report, opts: &Options, prov: &Provenance) {
     r.heading(1, "FAAC comparative study — simulation");
     r.para(format!(
         "Every number in this report except the column labelled **paper, hardware** comes from running this \
          project's code (`faac study`, engine `{}`{}). All controllers run on the same plant and scenarios \
-         listed below; they differ only by their variant in `rules/faac.fz`.",
+         listed below; they differ only by their variant in `{}`.",
         opts.engine.name(),
-        if opts.quick { ", `--quick`: shortened runs, not the full study" } else { "" }
+        if opts.quick { ", `--quick`: shortened runs, not the full study" } else { "" },
+        prov.rules
+    ));
+    r.para(format!(
+        "Rules `{}`, SHA-256 `{}`; engine `{}`; faac {}; variants (each runs in every experiment and the \
+         sweep): {}. Every CSV and JSON file of this run records the same rules, SHA-256 and engine.",
+        prov.rules,
+        prov.rules_sha256,
+        prov.engine,
+        prov.faac_version,
+        prov.variants.iter().map(|v| format!("`{v}`")).collect::<Vec<_>>().join(", ")
     ));
 }
 
@@ -104,7 +115,7 @@ fn parameters(r: &mut Report, setup: &Setup) {
 }
 
 /// The variants of the rules file: maps, mechanisms, fixed values.
-fn controllers(r: &mut Report, program: &Program) {
+fn controllers(r: &mut Report, program: &Program, rules: &str) {
     let listed = |items: &[(&str, bool)]| {
         items.iter().filter(|(_, on)| *on).map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
     };
@@ -127,7 +138,7 @@ fn controllers(r: &mut Report, program: &Program) {
         })
         .collect();
     r.table(
-        "Controllers (variants of rules/faac.fz)",
+        format!("Controllers (variants of {rules})"),
         strings(&["variant", "maps", "mechanisms", "fixed"]),
         rows,
     );
@@ -137,16 +148,16 @@ fn controllers(r: &mut Report, program: &Program) {
 fn sensing_cases(r: &mut Report, opts: &Options, setup: &Setup, figs: &[FigRow]) {
     r.heading(2, "Figs. 4–6: sensing cases A–C");
     for &case in &opts.cases {
-        sensing_case(r, case, setup, figs);
+        sensing_case(r, case, opts, setup, figs);
     }
 }
 
-fn sensing_case(r: &mut Report, case: SensingCase, setup: &Setup, figs: &[FigRow]) {
+fn sensing_case(r: &mut Report, case: SensingCase, opts: &Options, setup: &Setup, figs: &[FigRow]) {
     let l = case_letter(case);
     r.heading(3, format!("Case {l}: {}", case_description(case)));
     let rows = figs
         .iter()
-        .filter(|f| f.case == l)
+        .filter(|f| f.case == l && opts.controllers.contains(&f.controller))
         .map(|f| {
             vec![
                 controller_label(&f.controller).to_string(),
@@ -163,7 +174,7 @@ fn sensing_case(r: &mut Report, case: SensingCase, setup: &Setup, figs: &[FigRow
         })
         .collect();
     r.table(
-        format!("Case {l} metrics (this project, simulation)"),
+        format!("Case {l} metrics of the selected controllers (this project, simulation; every variant in metrics.csv)"),
         strings(&[
             "controller",
             "k_e (N/m)",
@@ -197,15 +208,44 @@ fn table9(r: &mut Report, polish: &Polishing, setup: &Setup) {
     );
     r.para(format!(
         "First contact (s): {}. The window starts at t = {} s for every controller.",
-        POLISH_CONTROLLERS
+        polish
+            .controllers
             .iter()
             .zip(&polish.first_contacts)
+            .filter(|(c, _)| POLISH_CONTROLLERS.contains(&c.as_str()))
             .map(|(c, t)| format!("{} {}", controller_label(c), opt(*t)))
             .collect::<Vec<_>>()
             .join(", "),
         setup.polish_dwell
     ));
-    for c in POLISH_CONTROLLERS {
+    r.table(
+        "Polishing pass, every variant of the rules (simulation, same window)",
+        strings(&[
+            "variant",
+            "min. force (N)",
+            "max. force (N)",
+            "force STD (N)",
+            "# of jumping",
+            "first contact (s)",
+        ]),
+        polish
+            .rows
+            .iter()
+            .zip(&polish.first_contacts)
+            .map(|(p, t)| {
+                let m = &p.m;
+                vec![
+                    format!("`{}`", p.controller),
+                    measured(m, num(m.min_force, 1)),
+                    measured(m, num(m.max_force, 1)),
+                    measured(m, num(m.force_std, 2)),
+                    m.contact_losses.to_string(),
+                    opt(*t),
+                ]
+            })
+            .collect(),
+    );
+    for c in POLISH_CONTROLLERS.iter().filter(|c| polish.trace(c).is_some()) {
         r.figure(
             format!(
                 "Fig. 8-style profile, {}: force, λ_K3, λ_M3, λ_D3 over time (simulation).",

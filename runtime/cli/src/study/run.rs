@@ -26,10 +26,6 @@ pub use crate::study::setup::{
     case_letter, fig_scenario, parse_case, polish_scenario, sweep_scenario, sweep_stiffnesses, Setup,
 };
 
-/// Every variant of the shipped rules, in the order of the file.
-pub const ALL_VARIANTS: &[&str] =
-    &["faac", "faac_m", "aac1", "aac2", "faac_no_dmrfm", "faac_no_rqsfm", "faac_no_tank", "faac_no_recovery"];
-
 /// Controllers of Figs. 4–6 (rows): AAC as `aac1`, FAAC-M, FAAC.
 pub const FIG_CONTROLLERS: &[&str] = &["aac1", "faac_m", "faac"];
 
@@ -142,7 +138,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let plotting = t_plot.elapsed();
 
     let t_write = Instant::now();
-    write_data(&res, &mut dir)?;
+    write_data(&res, &opts.controllers, &mut dir)?;
     let mut timing = Timing {
         simulation: simulation.as_secs_f64(),
         sweep: sweep_time.as_secs_f64(),
