@@ -3,13 +3,13 @@
 //! and the ablation sweep ([`ablation_sweep`]). They run on one [`Bench`] and together make the
 //! [`Results`] that the plotting, writing and report stages read.
 
-use std::io::IsTerminal as _;
 use std::sync::Arc;
 
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::study::metrics::{segment, SegmentMetrics};
+use crate::study::progress::Progress;
 use crate::study::provenance::Provenance;
 use crate::study::run::{Options, StudyError, POLISH_CONTROLLERS};
 use crate::study::setup::{
@@ -290,14 +290,13 @@ pub(super) struct Sweep {
 pub(super) fn ablation_sweep(bench: &Bench, opts: &Options) -> Sweep {
     let setup = &bench.setup;
     let jobs = sweep_jobs(setup, bench.variants(), &opts.cases);
-    let bar = progress_bar(jobs.len() as u64, opts.progress);
-    bar.set_message("ablation sweep");
+    let bar = Progress::new("ablation sweep", jobs.len() as u64, opts.progress);
     let rows: Vec<SweepRow> = jobs
         .par_iter()
         .map(|&(v, case, k, seed)| {
             let (ts, f_contact) = (bench.ts(v), bench.f_contact(v));
             let tr = simulate(bench.config(v), &sweep_scenario(setup, ts, k, case, seed));
-            bar.inc(1);
+            bar.inc();
             SweepRow {
                 controller: v.to_string(),
                 case: case_letter(case),
@@ -308,7 +307,7 @@ pub(super) fn ablation_sweep(bench: &Bench, opts: &Options) -> Sweep {
             }
         })
         .collect();
-    bar.finish_and_clear();
+    bar.finish();
     let summary = summarise(&rows, bench.variants());
     Sweep { rows, summary }
 }
@@ -332,18 +331,6 @@ fn sweep_jobs<'a>(
         }
     }
     jobs
-}
-
-/// A progress bar over `len` runs, drawn only when asked for and stdout is a terminal.
-fn progress_bar(len: u64, show: bool) -> indicatif::ProgressBar {
-    indicatif::ProgressBar::with_draw_target(
-        Some(len),
-        if show && std::io::stdout().is_terminal() {
-            indicatif::ProgressDrawTarget::stdout()
-        } else {
-            indicatif::ProgressDrawTarget::hidden()
-        },
-    )
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -13,6 +13,7 @@ mod figures;
 pub mod metrics;
 mod outputs;
 pub mod plot;
+pub mod progress;
 pub mod provenance;
 pub mod report;
 mod report_build;
