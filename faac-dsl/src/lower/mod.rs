@@ -113,6 +113,7 @@ impl Lowerer {
                     m
                 })
                 .collect(),
+            choices: Vec::new(),
             param_blocks: self.blocks.into_iter().map(|b| b.block).collect(),
             variants: self
                 .variants

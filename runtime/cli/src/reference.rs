@@ -7,11 +7,20 @@ use std::sync::Arc;
 
 use faac_dsl::ir::{MapId, Program};
 
-use faac_control::config::{ControllerConfig, MapFn, Mechanisms};
+use faac_control::config::{overridden, ControllerConfig, MapFn, Mechanisms};
 use faac_control::variants::{by_name, VariantError};
 
 /// The configuration of variant `name` of `program`, its maps evaluated by `faac_dsl::eval::eval`.
 pub fn config_from_program(program: &Arc<Program>, name: &str) -> Result<ControllerConfig, VariantError> {
+    config_from_program_with(program, name, &[])
+}
+
+/// [`config_from_program`] with some flattened schema values replaced (`(name, SI value)`).
+pub fn config_from_program_with(
+    program: &Arc<Program>,
+    name: &str,
+    overrides: &[(String, f64)],
+) -> Result<ControllerConfig, VariantError> {
     by_name(
         &program.variants,
         |v| &v.name,
@@ -36,7 +45,7 @@ pub fn config_from_program(program: &Arc<Program>, name: &str) -> Result<Control
                     stiffness_adaptation: m.stiffness_adaptation,
                 },
                 &|n| find(&v.fixed, n),
-                &|n| find(&v.values, n),
+                &|n| find(&v.values, n).map(|x| overridden(overrides, n, x)),
             )
         },
     )

@@ -56,6 +56,14 @@ fn an_undeclared_controller_or_compiled_rules_are_usage_errors() {
     let o = faac(&dir, &["study", "--controllers", "9x"]);
     assert_eq!(o.status.code(), Some(2), "a clap usage error");
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a variant name"));
+    let o = faac(&dir, &["study", "--shard", "3/2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shard takes K/N"));
+    let o = faac(&dir, &["study", "merge", "no-such-dir"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no-such-dir/shard.json"));
+    let o = faac(&dir, &["study", "merge"]);
+    assert_eq!(o.status.code(), Some(2), "merge needs folders");
     let o = faac(&dir, &["study", "--rules", "x.fz", "--engine", "compiled"]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("drop --engine compiled"));

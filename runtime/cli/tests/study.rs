@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use faac_cli::study::engine::{Engine, Rules};
 use faac_cli::study::provenance::sha256_hex;
-use faac_cli::study::run::{run, Options, FIG_CONTROLLERS};
+use faac_cli::study::run::{run, Options, SensitivityRun, FIG_CONTROLLERS};
 use faac_cli::study::{SHIPPED_RULES, SHIPPED_RULES_NAME};
 use faac_control::plant::SensingCase;
 
@@ -24,6 +24,7 @@ fn options(out: PathBuf, cases: Vec<SensingCase>, engine: Engine) -> Options {
         quick: true,
         engine,
         progress: false,
+        sensitivity: SensitivityRun::Off,
     }
 }
 
@@ -175,4 +176,88 @@ fn a_non_finite_simulation_is_diverged_in_the_metrics_and_the_report() {
     let faac_row = md.lines().find(|l| l.starts_with("| FAAC |")).expect("a FAAC row");
     assert!(faac_row.contains("| diverged |") && faac_row.ends_with("| yes |"), "{faac_row}");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A study split into two shards and merged writes the same sweep, sensitivity points,
+/// scenario map and summaries as one run, byte for byte.
+#[test]
+fn two_shards_merged_equal_one_run() {
+    use faac_cli::study::merge::{merge, run_shard};
+    use faac_cli::study::shard::Shard;
+    let cases = vec![SensingCase::Ideal, SensingCase::Noisy];
+    let mut one = options(temp_dir("one"), cases.clone(), Engine::Compiled);
+    one.sensitivity = SensitivityRun::Default;
+    run(&one).expect("the unsharded run");
+    let mut parts = Vec::new();
+    for k in 1..=2 {
+        let mut o = one.clone();
+        o.out = temp_dir(&format!("shard{k}"));
+        run_shard(&o, Shard { k, n: 2 }).expect("a shard runs");
+        parts.push(o.out);
+    }
+    let merged = temp_dir("merged");
+    // Given in the wrong order: merge sorts the parts.
+    merge(&[parts[1].clone(), parts[0].clone()], merged.clone(), false).expect("the parts merge");
+    for f in [
+        "sweep.csv",
+        "sweep_summary.json",
+        "sensitivity.csv",
+        "sensitivity_summary.json",
+        "scenario_map.csv",
+        "metrics.csv",
+        "polishing.csv",
+    ] {
+        let a = std::fs::read_to_string(one.out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let b = std::fs::read_to_string(merged.join(f)).unwrap_or_else(|e| panic!("merged {f}: {e}"));
+        assert!(a == b, "{f} differs after the merge");
+    }
+    // Each shard ran part of the sweep, not all of it.
+    let rows = |d: &PathBuf| std::fs::read_to_string(d.join("sweep.csv")).unwrap().lines().count() - 1;
+    assert_eq!(rows(&parts[0]) + rows(&parts[1]), rows(&one.out));
+    assert!(rows(&parts[0]) > 0 && rows(&parts[1]) > 0);
+    // A part missing, or a part of another run, is refused.
+    let err = merge(&parts[..1], temp_dir("merged-missing"), false).expect_err("part 2 missing").to_string();
+    assert!(err.contains("every part 1..=2"), "{err}");
+    let mut other = one.clone();
+    other.quick = false;
+    other.out = temp_dir("other");
+    std::fs::create_dir_all(&other.out).unwrap();
+    let manifest = std::fs::read_to_string(parts[1].join("shard.json"))
+        .unwrap()
+        .replace("\"quick\": true", "\"quick\": false");
+    std::fs::write(other.out.join("shard.json"), manifest).unwrap();
+    let err = merge(&[parts[0].clone(), other.out.clone()], temp_dir("merged-other"), false)
+        .expect_err("another run")
+        .to_string();
+    assert!(err.contains("part of another run"), "{err}");
+    for d in parts.iter().chain([&one.out, &merged, &other.out]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// The sensitivity baseline re-runs the claim controllers on the declared values: its verdicts
+/// are those of the report's claims section.
+#[test]
+fn the_sensitivity_baseline_reproduces_the_claims_section() {
+    let mut o = options(
+        temp_dir("baseline"),
+        vec![SensingCase::Ideal, SensingCase::Noisy, SensingCase::Filtered],
+        Engine::Compiled,
+    );
+    o.sensitivity = SensitivityRun::Default;
+    let out = run(&o).unwrap();
+    let claims = faac_cli::study::claims::evaluate(&out.figs, &out.polish);
+    let csv = std::fs::read_to_string(o.out.join("sensitivity.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let baseline: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(baseline[0], "baseline");
+    for v in &claims {
+        let col = header.iter().position(|h| *h == v.claim.id).unwrap();
+        let want = v.holds.map_or(String::new(), |b| b.to_string());
+        assert_eq!(baseline[col], want, "{}", v.claim.id);
+    }
+    let md = std::fs::read_to_string(&out.report_md).unwrap();
+    assert!(md.contains("## Open choices and how far each claim survives them"));
+    assert!(md.contains("polish_speed") && md.contains("## Scenario map"));
+    let _ = std::fs::remove_dir_all(&o.out);
 }

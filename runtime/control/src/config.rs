@@ -330,15 +330,32 @@ impl ControllerConfig {
     /// The configuration of a variant compiled from `rules/faac.fz` by `include_fz!`
     /// ([`crate::maps`]), with the compiled, branch-free maps.
     pub fn from_generated(v: &crate::maps::faac::Variant) -> Result<Self, ConfigError> {
+        Self::from_generated_with(v, &[])
+    }
+
+    /// [`ControllerConfig::from_generated`] with some flattened schema values replaced
+    /// (`(name, SI value)`, as a sensitivity study sets an open choice); every value is
+    /// checked as the variant's own would be.
+    pub fn from_generated_with(
+        v: &crate::maps::faac::Variant,
+        overrides: &[(String, f64)],
+    ) -> Result<Self, ConfigError> {
         let mechanisms =
             Mechanisms { tank: v.tank, recovery: v.recovery, stiffness_adaptation: v.stiffness_adaptation };
-        Self::from_tables(v.name, v.mafm, v.dmrfm, v.rqsfm, mechanisms, v.fixed, v.values)
+        let values: Vec<(&str, f64)> =
+            v.values.iter().map(|&(n, x)| (n, overridden(overrides, n, x))).collect();
+        Self::from_tables(v.name, v.mafm, v.dmrfm, v.rqsfm, mechanisms, v.fixed, &values)
     }
 
     /// `r_IMD = λ_D,3(0)/λ_M,3(0)`, the initial damping-to-mass ratio. Paper Eq. (27).
     pub fn r_imd(&self) -> f64 {
         self.params.lambda_d3_init / self.params.lambda_m3_init
     }
+}
+
+/// `value` of schema entry `name`, or its replacement in `overrides`.
+pub fn overridden(overrides: &[(String, f64)], name: &str, value: f64) -> f64 {
+    overrides.iter().find(|(n, _)| n == name).map_or(value, |&(_, x)| x)
 }
 
 #[cfg(test)]
@@ -488,5 +505,22 @@ mod generated_tests {
         assert!(crate::variants::config("no_such_variant").is_err());
         let faac = crate::variants::config("faac").unwrap();
         assert_eq!(faac.params.lambda_m3, Range { min: 2.0, max: 10.0 });
+    }
+
+    #[test]
+    fn overrides_replace_a_value_and_are_checked_like_it() {
+        let o = |n: &str, x: f64| vec![(n.to_string(), x)];
+        let c = crate::variants::config_with("faac", &o("lambda_d3_init", 600.0)).unwrap();
+        assert_eq!(c.params.lambda_d3_init, 600.0);
+        assert_eq!(
+            crate::variants::config("faac").unwrap().params.lambda_d3_init,
+            6000.0,
+            "the shipped value"
+        );
+        // Outside the λ_M,3 range [2, 10] kg: refused as the variant's own value would be.
+        assert!(crate::variants::config_with("faac", &o("lambda_m3_init", 50.0)).is_err());
+        // A fixed value is not a schema value: aac1 keeps its fixed λ_D,3.
+        let a = crate::variants::config_with("aac1", &o("lambda_d3_init", 600.0)).unwrap();
+        assert_eq!(a.fixed.lambda_d3, Some(1000.0));
     }
 }

@@ -49,7 +49,13 @@ pub fn names() -> Vec<&'static str> {
 
 /// The controller configuration of variant `name` of the shipped rules, with the compiled maps.
 pub fn config(name: &str) -> Result<ControllerConfig, VariantError> {
-    by_name(faac::VARIANTS, |v| v.name, name, ControllerConfig::from_generated)
+    config_with(name, &[])
+}
+
+/// [`config`] with some flattened schema values replaced
+/// ([`ControllerConfig::from_generated_with`]).
+pub fn config_with(name: &str, overrides: &[(String, f64)]) -> Result<ControllerConfig, VariantError> {
+    by_name(faac::VARIANTS, |v| v.name, name, |v| ControllerConfig::from_generated_with(v, overrides))
 }
 
 #[cfg(test)]

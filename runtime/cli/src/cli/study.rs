@@ -6,7 +6,8 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 use faac_cli::study::engine::{program_of, Engine, Rules};
-use faac_cli::study::run::{self, parse_case, Options, FIG_CONTROLLERS};
+use faac_cli::study::run::{self, parse_case, Options, SensitivityRun, FIG_CONTROLLERS};
+use faac_cli::study::shard::Shard;
 use faac_control::plant::SensingCase;
 
 /// Which evaluator provides the maps.
@@ -20,7 +21,11 @@ pub enum EngineArg {
 
 /// Arguments of `faac study`.
 #[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct Args {
+    /// `merge`: join the folders of `--shard` runs.
+    #[command(subcommand)]
+    pub merge: Option<MergeCommand>,
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
@@ -40,6 +45,30 @@ pub struct Args {
     /// Map evaluator [default: compiled, or reference with `--rules`].
     #[arg(long, value_enum)]
     pub engine: Option<EngineArg>,
+    /// The full sensitivity study (every open choice over its range, the two most influential
+    /// jointly, a Latin hypercube over all) and the 5 × 4 scenario map; without it the study
+    /// runs a small part (each choice at both ends, a 3 × 2 map).
+    #[arg(long)]
+    pub sensitivity: bool,
+    /// Run only part K of N of the large experiments (sweep, sensitivity points, scenario
+    /// map) into `--out`, for a batch-scheduler array; join the parts with `faac study merge`.
+    #[arg(long, value_parser = Shard::parse, value_name = "K/N")]
+    pub shard: Option<Shard>,
+}
+
+/// `faac study merge DIR... [--out DIR]`.
+#[derive(Debug, clap::Subcommand)]
+pub enum MergeCommand {
+    /// Joins the output folders of `faac study --shard K/N` (every K of one N, same rules and
+    /// options) into the outputs of one run.
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
 }
 
 fn parse_case_arg(s: &str) -> Result<SensingCase, String> {
@@ -73,6 +102,11 @@ pub fn reference_engine(rules: Option<&std::path::Path>) -> anyhow::Result<Engin
 
 /// Runs `faac study`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if let Some(MergeCommand::Merge { dirs, out }) = args.merge {
+        let o = faac_cli::study::merge::merge(&dirs, out, true)?;
+        print_outcome(&o);
+        return Ok(ExitCode::SUCCESS);
+    }
     let engine = match (args.engine, &args.rules) {
         (Some(EngineArg::Compiled), Some(_)) => anyhow::bail!(
             "--rules is interpreted by the reference evaluator: drop --engine compiled (the compiled \
@@ -90,21 +124,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         quick: args.quick,
         engine,
         progress: true,
+        sensitivity: if args.sensitivity { SensitivityRun::Full } else { SensitivityRun::Default },
     };
-    let o = run::run(&opts)?;
+    if let Some(shard) = args.shard {
+        let files = faac_cli::study::merge::run_shard(&opts, shard)?;
+        println!(
+            "shard {}/{}: {} files in {}; join with `faac study merge`",
+            shard.k,
+            shard.n,
+            files.len(),
+            opts.out.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    print_outcome(&run::run(&opts)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_outcome(o: &run::Outcome) {
     println!("report: {}", o.report_md.display());
     println!("        {}", o.report_html.display());
     println!(
-        "{} files; simulation {:.2} s, sweep {:.2} s, plotting {:.2} s, writing {:.2} s, total {:.2} s ({} threads)",
+        "{} files; simulation {:.2} s, sweep {:.2} s, sensitivity {:.2} s, plotting {:.2} s, writing {:.2} s, total {:.2} s ({} threads)",
         o.files.len(),
         o.timing.simulation,
         o.timing.sweep,
+        o.timing.sensitivity,
         o.timing.plotting,
         o.timing.writing,
         o.timing.total,
         o.timing.threads
     );
-    Ok(ExitCode::SUCCESS)
 }
 
 /// The main job (`faac` with no subcommand): the full study into `out/`.
@@ -116,5 +166,8 @@ pub fn run_default() -> anyhow::Result<ExitCode> {
         quick: false,
         rules: None,
         engine: None,
+        sensitivity: false,
+        shard: None,
+        merge: None,
     })
 }

@@ -89,9 +89,21 @@ impl Engine {
 
     /// The controller configuration of variant `name`.
     pub fn config(&self, name: &str) -> Result<ControllerConfig, VariantError> {
+        self.config_with(name, &[])
+    }
+
+    /// The controller configuration of variant `name` with some flattened schema values
+    /// replaced (`(name, SI value)`): an open choice set to another value of its range.
+    pub fn config_with(
+        &self,
+        name: &str,
+        overrides: &[(String, f64)],
+    ) -> Result<ControllerConfig, VariantError> {
         match self {
-            Engine::Compiled => faac_control::variants::config(name),
-            Engine::Reference(rules) => crate::reference::config_from_program(&rules.program, name),
+            Engine::Compiled => faac_control::variants::config_with(name, overrides),
+            Engine::Reference(rules) => {
+                crate::reference::config_from_program_with(&rules.program, name, overrides)
+            }
         }
     }
 

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::study::engine::Engine;
 use crate::study::metrics::{segment, SegmentMetrics};
 use crate::study::progress::Progress;
 use crate::study::provenance::Provenance;
@@ -15,6 +16,7 @@ use crate::study::run::{Options, StudyError, POLISH_CONTROLLERS};
 use crate::study::setup::{
     case_letter, fig_scenario, polish_scenario, spec, steps, sweep_scenario, sweep_stiffnesses, Setup,
 };
+use crate::study::shard::Shard;
 use faac_control::config::ControllerConfig;
 use faac_control::plant::SensingCase;
 use faac_control::sim::{simulate, Trace};
@@ -39,7 +41,7 @@ pub struct FigRow {
 }
 
 /// One row of the polishing table.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PolishRow {
     /// Variant.
     pub controller: String,
@@ -96,7 +98,10 @@ pub(super) struct Bench {
     pub program: Arc<Program>,
     /// The rules file, engine and variants, as every output records them.
     pub provenance: Provenance,
-    /// Controllers by variant name, every variant of the rules in file order.
+    /// The variants that run: every variant of the rules in file order (a sensitivity point
+    /// runs fewer).
+    variants: Vec<String>,
+    /// Controllers by variant name, in `variants` order.
     configs: Vec<(String, ControllerConfig)>,
 }
 
@@ -122,7 +127,43 @@ impl Bench {
         if configs.is_empty() {
             return Err(StudyError::Options(format!("{} declares no variant", rules.name)));
         }
-        Ok(Bench { setup, program: Arc::clone(&rules.program), provenance, configs })
+        let variants = provenance.variants.clone();
+        Ok(Bench { setup, program: Arc::clone(&rules.program), provenance, variants, configs })
+    }
+
+    /// A bench for one point of a sensitivity study: the controllers `names` built with the
+    /// schema values `overrides` replaced, on `setup`.
+    pub fn for_point(
+        &self,
+        engine: &Engine,
+        overrides: &[(String, f64)],
+        setup: Setup,
+        names: &[&str],
+    ) -> Result<Self, VariantError> {
+        let configs: Vec<(String, ControllerConfig)> = names
+            .iter()
+            .map(|n| Ok(((*n).to_string(), engine.config_with(n, overrides)?)))
+            .collect::<Result<_, VariantError>>()?;
+        Ok(Bench {
+            setup,
+            program: Arc::clone(&self.program),
+            provenance: self.provenance.clone(),
+            variants: names.iter().map(|n| (*n).to_string()).collect(),
+            configs,
+        })
+    }
+
+    /// A bench on `setup` with the controllers `names` as built (names not built are left out).
+    pub fn with_setup(&self, setup: Setup, names: &[&str]) -> Self {
+        let configs: Vec<(String, ControllerConfig)> =
+            self.configs.iter().filter(|(n, _)| names.contains(&n.as_str())).cloned().collect();
+        Bench {
+            setup,
+            program: Arc::clone(&self.program),
+            provenance: self.provenance.clone(),
+            variants: configs.iter().map(|(n, _)| n.clone()).collect(),
+            configs,
+        }
     }
 
     /// The controller of variant `name` (the first controller for a name not declared).
@@ -130,9 +171,9 @@ impl Bench {
         self.configs.iter().find(|(m, _)| m == name).map_or(&self.configs[0].1, |(_, c)| c)
     }
 
-    /// Every variant, in file order.
+    /// The variants that run, in file order.
     pub fn variants(&self) -> &[String] {
-        &self.provenance.variants
+        &self.variants
     }
 
     /// Sample time of variant `name` (s): each variant runs at its own rate.
@@ -288,8 +329,24 @@ pub(super) struct Sweep {
 
 /// The ablation sweep: every variant × case × log-spaced stiffness × seed, in parallel.
 pub(super) fn ablation_sweep(bench: &Bench, opts: &Options) -> Sweep {
+    Sweep::from_rows(sweep_rows(bench, opts, None), bench.variants())
+}
+
+impl Sweep {
+    /// The sweep of `rows` (in job order), summarised per variant in `variants` order.
+    pub fn from_rows(rows: Vec<SweepRow>, variants: &[String]) -> Self {
+        let summary = summarise(&rows, variants);
+        Sweep { rows, summary }
+    }
+}
+
+/// The sweep's runs, all or `shard`'s part, in job order.
+pub(super) fn sweep_rows(bench: &Bench, opts: &Options, shard: Option<Shard>) -> Vec<SweepRow> {
     let setup = &bench.setup;
-    let jobs = sweep_jobs(setup, bench.variants(), &opts.cases);
+    let mut jobs = sweep_jobs(setup, bench.variants(), &opts.cases);
+    if let Some(s) = shard {
+        jobs = s.select(jobs);
+    }
     let bar = Progress::new("ablation sweep", jobs.len() as u64, opts.progress);
     let rows: Vec<SweepRow> = jobs
         .par_iter()
@@ -308,8 +365,7 @@ pub(super) fn ablation_sweep(bench: &Bench, opts: &Options) -> Sweep {
         })
         .collect();
     bar.finish();
-    let summary = summarise(&rows, bench.variants());
-    Sweep { rows, summary }
+    rows
 }
 
 /// The sweep's runs: (variant, case, stiffness, seed); Case A is noise-free, so one seed.
@@ -382,4 +438,8 @@ pub(super) struct Results {
     pub polish: Polishing,
     /// The ablation sweep.
     pub sweep: Sweep,
+    /// The sensitivity study, if it ran.
+    pub sensitivity: Option<crate::study::sensitivity::Sensitivity>,
+    /// The scenario map, if it ran.
+    pub scenario_map: Option<Vec<crate::study::scenario_map::Cell>>,
 }

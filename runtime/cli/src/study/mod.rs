@@ -7,9 +7,13 @@
 //! (`experiments`, on the parameters of `setup`), the figures (`figures`, drawn by [`plot`]),
 //! the data files (`outputs`) and the report (`report_build`, rendered by [`report`]).
 
+pub mod cells;
+pub mod claims;
+pub mod demands;
 pub mod engine;
 mod experiments;
 mod figures;
+pub mod merge;
 pub mod metrics;
 mod outputs;
 pub mod plot;
@@ -17,8 +21,12 @@ pub mod progress;
 pub mod provenance;
 pub mod report;
 mod report_build;
+mod report_sensitivity;
 pub mod run;
+pub mod scenario_map;
+pub mod sensitivity;
 mod setup;
+pub mod shard;
 
 /// The shipped rules file, as compiled into the library.
 pub const SHIPPED_RULES: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../rules/faac.fz"));

@@ -5,12 +5,17 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::study::claims::CLAIMS;
 use crate::study::experiments::{FigRow, PolishRow, Results, SweepRow};
 use crate::study::metrics::SegmentMetrics;
 use crate::study::provenance::Provenance;
 use crate::study::report::Report;
 use crate::study::run::StudyError;
-use crate::study::setup::{case_letter, Setup};
+use crate::study::scenario_map::Cell as MapCell;
+use crate::study::sensitivity::{
+    summarise, ClaimSummary, Design, Factor, Kind, PointResult, Sensitivity, Target,
+};
+use crate::study::setup::{case_letter, parse_case, Setup};
 use faac_control::sim::Trace;
 
 /// The output folder and every file written into it, relative to it, in order.
@@ -49,7 +54,7 @@ impl<'a> OutDir<'a> {
     }
 
     /// Writes metric rows as CSV: the rows' own columns, [`METRIC_HEADER`], then the provenance.
-    fn metrics_csv<R: MetricRow>(
+    pub fn metrics_csv<R: MetricRow>(
         &mut self,
         rel: &str,
         rows: &[R],
@@ -70,13 +75,33 @@ impl<'a> OutDir<'a> {
         self.write(rel, |p| write_csv(p, &header, rows)).map(drop)
     }
 
+    /// Writes a CSV file of `rows` under `header`, each row ending with the provenance.
+    pub fn csv(
+        &mut self,
+        rel: &str,
+        header: &[&str],
+        rows: Vec<Vec<String>>,
+        prov: &Provenance,
+    ) -> Result<(), StudyError> {
+        let mut header = header.to_vec();
+        header.extend_from_slice(&Provenance::CSV_HEADER);
+        let rows = rows
+            .into_iter()
+            .map(|mut r| {
+                r.extend(prov.csv_cells());
+                r
+            })
+            .collect();
+        self.write(rel, |p| write_csv(p, &header, rows)).map(drop)
+    }
+
     /// Writes `value` as pretty-printed JSON.
     pub fn json<T: Serialize>(&mut self, rel: &str, value: &T) -> Result<(), StudyError> {
         self.write(rel, |p| write_json(p, value)).map(drop)
     }
 
     /// Writes a text file; returns its full path.
-    fn text(&mut self, rel: &str, text: &str) -> Result<PathBuf, StudyError> {
+    pub fn text(&mut self, rel: &str, text: &str) -> Result<PathBuf, StudyError> {
         self.write(rel, |p| write_file(p, text))
     }
 }
@@ -101,7 +126,170 @@ pub(super) fn write_data(res: &Results, selected: &[String], dir: &mut OutDir) -
     dir.json("polishing.json", &Recorded { provenance: prov, rows: &res.polish.rows })?;
     dir.metrics_csv("sweep.csv", &res.sweep.rows, prov)?;
     dir.json("sweep_summary.json", &Recorded { provenance: prov, rows: &res.sweep.summary })?;
-    dir.json("setup.json", &SetupFile { provenance: prov, setup: &res.bench.setup })
+    dir.json("setup.json", &SetupFile { provenance: prov, setup: &res.bench.setup })?;
+    if let Some(sens) = &res.sensitivity {
+        write_sensitivity(sens, prov, dir)?;
+    }
+    if let Some(cells) = &res.scenario_map {
+        write_scenario_map(cells, prov, dir)?;
+    }
+    Ok(())
+}
+
+/// `sensitivity.csv` (one row per point: design, the factor moved, every factor's value, every
+/// claim's verdict, the refusal) and `sensitivity_summary.json` (factors and per-claim summary).
+fn write_sensitivity(s: &Sensitivity, prov: &Provenance, dir: &mut OutDir) -> Result<(), StudyError> {
+    dir.points_csv("sensitivity.csv", &s.factors, &s.points, prov)?;
+    write_sensitivity_summary(s, prov, dir)
+}
+
+impl OutDir<'_> {
+    /// Writes sensitivity points as CSV: design, the factor moved, every factor's value, every
+    /// claim's verdict (`true`, `false` or empty), the refusal; then the provenance.
+    pub fn points_csv(
+        &mut self,
+        rel: &str,
+        factors: &[Factor],
+        points: &[PointResult],
+        prov: &Provenance,
+    ) -> Result<(), StudyError> {
+        let mut header: Vec<&str> = vec!["design", "factor_moved"];
+        header.extend(factors.iter().map(|f| f.choice.name.as_str()));
+        header.extend(CLAIMS.iter().map(|c| c.id));
+        header.push("refused");
+        let rows = points.iter().map(|p| point_cells(factors, p)).collect();
+        self.csv(rel, &header, rows, prov)
+    }
+}
+
+fn point_cells(factors: &[Factor], p: &PointResult) -> Vec<String> {
+    let (design, moved) = match p.kind {
+        Kind::Baseline => ("baseline", String::new()),
+        Kind::OneAtATime(i) => ("one_at_a_time", factors[i].choice.name.clone()),
+        Kind::Grid => ("grid", String::new()),
+        Kind::Box => ("box", String::new()),
+    };
+    let mut row = vec![design.to_string(), moved];
+    row.extend(p.values.iter().map(f64::to_string));
+    row.extend((0..CLAIMS.len()).map(|c| match p.verdicts.get(c).copied().flatten() {
+        Some(b) => b.to_string(),
+        None => String::new(),
+    }));
+    row.push(p.refused.clone().unwrap_or_default());
+    row
+}
+
+/// Parses a row of [`OutDir::points_csv`] back (the provenance columns are ignored).
+pub(super) fn parse_point(factors: &[Factor], row: &[String]) -> Result<PointResult, String> {
+    let nf = factors.len();
+    if row.len() < 2 + nf + CLAIMS.len() + 1 {
+        return Err(format!(
+            "a sensitivity row has {} cells, expected at least {}",
+            row.len(),
+            3 + nf + CLAIMS.len()
+        ));
+    }
+    let kind = match row[0].as_str() {
+        "baseline" => Kind::Baseline,
+        "grid" => Kind::Grid,
+        "box" => Kind::Box,
+        "one_at_a_time" => Kind::OneAtATime(
+            factors
+                .iter()
+                .position(|f| f.choice.name == row[1])
+                .ok_or_else(|| format!("unknown factor `{}`", row[1]))?,
+        ),
+        other => return Err(format!("unknown design `{other}`")),
+    };
+    let values = row[2..2 + nf].iter().map(|c| parse_f64(c)).collect::<Result<_, _>>()?;
+    let refused = Some(row[2 + nf + CLAIMS.len()].clone()).filter(|r| !r.is_empty());
+    let verdicts = if refused.is_some() {
+        Vec::new()
+    } else {
+        row[2 + nf..2 + nf + CLAIMS.len()]
+            .iter()
+            .map(|c| match c.as_str() {
+                "true" => Ok(Some(true)),
+                "false" => Ok(Some(false)),
+                "" => Ok(None),
+                other => Err(format!("verdict `{other}`")),
+            })
+            .collect::<Result<_, String>>()?
+    };
+    Ok(PointResult { kind, values, verdicts, refused })
+}
+
+fn write_sensitivity_summary(s: &Sensitivity, prov: &Provenance, dir: &mut OutDir) -> Result<(), StudyError> {
+    #[derive(Serialize)]
+    struct FactorRow<'a> {
+        name: &'a str,
+        target: Target,
+        block: &'a str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        log: bool,
+        unit: &'a str,
+        reason: &'a str,
+        claims_flipped: usize,
+    }
+    #[derive(Serialize)]
+    struct Summary<'a> {
+        provenance: &'a Provenance,
+        design: Design,
+        factors: Vec<FactorRow<'a>>,
+        grid: Option<(&'a str, &'a str)>,
+        claims: Vec<ClaimSummary>,
+    }
+    let factors = s
+        .factors
+        .iter()
+        .zip(&s.influence)
+        .map(|(f, &n)| FactorRow {
+            name: &f.choice.name,
+            target: f.target,
+            block: &f.choice.block,
+            value: f.choice.value,
+            lo: f.choice.lo,
+            hi: f.choice.hi,
+            log: f.choice.log,
+            unit: &f.choice.unit,
+            reason: &f.choice.reason,
+            claims_flipped: n,
+        })
+        .collect();
+    let grid = s.grid.map(|(a, b)| (s.factors[a].choice.name.as_str(), s.factors[b].choice.name.as_str()));
+    dir.json(
+        "sensitivity_summary.json",
+        &Summary { provenance: prov, design: s.design, factors, grid, claims: summarise(s) },
+    )
+}
+
+/// `scenario_map.csv`: one row per cell and controller.
+pub(super) fn write_scenario_map(
+    cells: &[MapCell],
+    prov: &Provenance,
+    dir: &mut OutDir,
+) -> Result<(), StudyError> {
+    let mut header = vec!["lip", "feed_m_s", "crown_m", "first", "controller"];
+    header.extend_from_slice(METRIC_HEADER);
+    let rows = cells
+        .iter()
+        .flat_map(|c| {
+            c.rows.iter().map(move |r| {
+                let mut row = vec![
+                    c.lip.to_string(),
+                    c.feed.to_string(),
+                    c.crown.to_string(),
+                    c.first.clone().unwrap_or_default(),
+                    r.controller.clone(),
+                ];
+                row.extend(metric_cells(&r.m));
+                row
+            })
+        })
+        .collect();
+    dir.csv("scenario_map.csv", &header, rows, prov)
 }
 
 /// A JSON output: what it ran on, then its rows.
@@ -210,7 +398,7 @@ fn metric_cells(m: &SegmentMetrics) -> Vec<String> {
 }
 
 /// A row of a metrics CSV file: its own columns, then the metrics.
-trait MetricRow {
+pub(super) trait MetricRow {
     /// Names of the row's own columns.
     const KEYS: &'static [&'static str];
     /// The row's own cells.
@@ -269,4 +457,73 @@ fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), StudyError> {
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| StudyError::Serialise { path: path.to_path_buf(), message: e.to_string() })?;
     write_file(path, &text)
+}
+
+/// A number as the study writes it (Rust's shortest round-trip form, `NaN`, `inf`).
+fn parse_f64(cell: &str) -> Result<f64, String> {
+    cell.parse().map_err(|_| format!("`{cell}` is not a number"))
+}
+
+/// Parses the [`METRIC_HEADER`] cells of a row back into metrics (the inverse of
+/// `metric_cells`, bit for bit).
+pub(super) fn parse_metrics(cells: &[String]) -> Result<SegmentMetrics, String> {
+    if cells.len() < METRIC_HEADER.len() {
+        return Err(format!("{} metric cells, expected {}", cells.len(), METRIC_HEADER.len()));
+    }
+    let opt = |c: &str| if c.is_empty() { Ok(None) } else { parse_f64(c).map(Some) };
+    let bool_cell = |c: &str| c.parse::<bool>().map_err(|_| format!("`{c}` is not true or false"));
+    Ok(SegmentMetrics {
+        first_contact: opt(&cells[0])?,
+        overshoot_pct: parse_f64(&cells[1])?,
+        settling_time: opt(&cells[2])?,
+        ss_mean_error: parse_f64(&cells[3])?,
+        ss_std: parse_f64(&cells[4])?,
+        max_abs_error: parse_f64(&cells[5])?,
+        min_force: parse_f64(&cells[6])?,
+        max_force: parse_f64(&cells[7])?,
+        force_std: parse_f64(&cells[8])?,
+        contact_losses: cells[9].parse().map_err(|_| format!("`{}` is not a count", cells[9]))?,
+        time_detached: parse_f64(&cells[10])?,
+        diverged: bool_cell(&cells[11])?,
+    })
+}
+
+/// Parses a row of `sweep.csv` back.
+pub(super) fn parse_sweep_row(row: &[String]) -> Result<SweepRow, String> {
+    if row.len() < 4 + METRIC_HEADER.len() {
+        return Err(format!("a sweep row has {} cells", row.len()));
+    }
+    let case = parse_case(&row[1]).map(case_letter).ok_or_else(|| format!("unknown case `{}`", row[1]))?;
+    Ok(SweepRow {
+        controller: row[0].clone(),
+        case,
+        k_e: parse_f64(&row[2])?,
+        seed: row[3].parse().map_err(|_| format!("`{}` is not a seed", row[3]))?,
+        m: parse_metrics(&row[4..])?,
+    })
+}
+
+/// Parses the rows of `scenario_map.csv` back into cells (consecutive rows of one cell).
+pub(super) fn parse_map_cells(rows: &[Vec<String>]) -> Result<Vec<MapCell>, String> {
+    let mut cells: Vec<MapCell> = Vec::new();
+    for row in rows {
+        if row.len() < 5 + METRIC_HEADER.len() {
+            return Err(format!("a scenario map row has {} cells", row.len()));
+        }
+        let lip = row[0].parse::<bool>().map_err(|_| format!("lip `{}`", row[0]))?;
+        let (feed, crown) = (parse_f64(&row[1])?, parse_f64(&row[2])?);
+        let first = Some(row[3].clone()).filter(|f| !f.is_empty());
+        let polish = PolishRow { controller: row[4].clone(), m: parse_metrics(&row[5..])? };
+        match cells.last_mut() {
+            Some(c)
+                if c.lip == lip
+                    && c.feed.to_bits() == feed.to_bits()
+                    && c.crown.to_bits() == crown.to_bits() =>
+            {
+                c.rows.push(polish);
+            }
+            _ => cells.push(MapCell { feed, crown, lip, first, rows: vec![polish] }),
+        }
+    }
+    Ok(cells)
 }

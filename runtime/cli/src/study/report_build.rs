@@ -1,11 +1,13 @@
 //! The report's content, one function per section, in reading order; drawn from the
 //! [`Results`] of one study run (rendered by [`crate::study::report`]).
 
+use crate::study::claims;
 use crate::study::experiments::{FigRow, PolishRow, Polishing, Results, Sweep};
 use crate::study::metrics::SegmentMetrics;
 use crate::study::provenance::Provenance;
 use crate::study::report::Report;
-use crate::study::run::{Options, Timing, POLISH_CONTROLLERS};
+use crate::study::report_sensitivity;
+use crate::study::run::{Options, SensitivityRun, Timing, POLISH_CONTROLLERS};
 use crate::study::setup::{case_description, case_letter, controller_label, Setup};
 use faac_control::plant::SensingCase;
 use faac_dsl::ir::Program;
@@ -27,16 +29,23 @@ pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Re
     controllers(&mut r, &res.bench.program, &res.bench.provenance.rules);
     sensing_cases(&mut r, opts, setup, &res.figs.rows);
     table9(&mut r, &res.polish, setup);
+    crate::study::demands::demands_section(&mut r, &res.bench);
     sweep_summary(&mut r, &res.sweep, timing);
     map_surfaces(&mut r);
+    if let Some(s) = &res.sensitivity {
+        report_sensitivity::sensitivity_section(&mut r, s, opts.sensitivity == SensitivityRun::Full);
+    }
+    if let Some(cells) = &res.scenario_map {
+        report_sensitivity::scenario_section(&mut r, cells);
+    }
     r.heading(2, "What the simulation shows against the paper's claims");
-    for line in findings(&res.figs.rows, &res.polish.rows, setup) {
+    for line in findings(&res.figs.rows, &res.polish.rows) {
         r.para(line);
     }
     r.heading(2, "Timing");
     r.para(format!(
-        "Simulation (Figs. 4–6 + polishing) {:.2} s, sweep {:.2} s, plotting {:.2} s, on {} threads.",
-        timing.simulation, timing.sweep, timing.plotting, timing.threads
+        "Simulation (Figs. 4–6 + polishing) {:.2} s, sweep {:.2} s, sensitivity and scenario map {:.2} s, plotting {:.2} s, on {} threads.",
+        timing.simulation, timing.sweep, timing.sensitivity, timing.plotting, timing.threads
     ));
     r
 }
@@ -344,91 +353,14 @@ fn map_surfaces(r: &mut Report) {
 }
 
 /// Plain statements comparing our results with the paper's claims, computed from the results.
-fn findings(figs: &[FigRow], polish: &[PolishRow], setup: &Setup) -> Vec<String> {
-    let mut out = polishing_claims(polish);
-    out.extend(case_c_claim(figs));
-    out.extend(case_b_claim(figs, setup));
+fn findings(figs: &[FigRow], polish: &[PolishRow]) -> Vec<String> {
+    let mut out: Vec<String> = claims::evaluate(figs, polish)
+        .into_iter()
+        .map(|v| format!("**{}:** {} — {}.", v.claim.statement, claims::verdict_word(v.holds), v.detail))
+        .collect();
     out.push(POLISHING_RANKING.to_string());
     out.push(NOT_REPRODUCED.to_string());
     out
-}
-
-fn verdict(reproduced: bool) -> &'static str {
-    if reproduced {
-        "reproduced"
-    } else {
-        "NOT reproduced"
-    }
-}
-
-/// Table 9's claims for FAAC: the lowest force STD and no contact loss.
-fn polishing_claims(polish: &[PolishRow]) -> Vec<String> {
-    let Some(f) = polish.iter().find(|p| p.controller == "faac").map(|p| p.m) else { return Vec::new() };
-    let others = |cell: fn(&SegmentMetrics) -> String| {
-        polish
-            .iter()
-            .filter(|p| p.controller != "faac")
-            .map(|p| format!("{} {}", controller_label(&p.controller), cell(&p.m)))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let lowest = polish.iter().all(|p| p.controller == "faac" || p.m.force_std >= f.force_std);
-    vec![
-        format!(
-            "**Polishing, lowest force STD for FAAC (paper: yes, 2.76 N):** {} — FAAC {:.2} N; {}.",
-            verdict(lowest),
-            f.force_std,
-            others(|m| format!("{:.2} N", m.force_std))
-        ),
-        format!(
-            "**Polishing, no contact loss for FAAC (paper: 0):** {} — FAAC {} loss(es); {}.",
-            verdict(f.contact_losses == 0),
-            f.contact_losses,
-            others(|m| m.contact_losses.to_string())
-        ),
-    ]
-}
-
-/// Figs. 4–6, Case C: FAAC-M overshoots or diverges where FAAC does not.
-fn case_c_claim(figs: &[FigRow]) -> Option<String> {
-    let case_c: Vec<&FigRow> = figs.iter().filter(|f| f.case == "C").collect();
-    if case_c.is_empty() {
-        return None;
-    }
-    let worst = |c: &str| {
-        case_c.iter().filter(|f| f.controller == c).map(|f| f.m.overshoot_pct).fold(f64::NAN, f64::max)
-    };
-    let div = |c: &str| case_c.iter().filter(|f| f.controller == c && f.m.diverged).count();
-    let (m, f) = (worst("faac_m"), worst("faac"));
-    let claim = (m > f) || div("faac_m") > div("faac");
-    Some(format!(
-            "**Case C, FAAC-M overshoots or goes unstable where FAAC does not (paper: yes):** {} — worst overshoot FAAC-M {:.1} %, FAAC {:.1} %; diverged runs FAAC-M {}, FAAC {}.",
-        verdict(claim),
-        m,
-        f,
-        div("faac_m"),
-        div("faac")
-    ))
-}
-
-/// Figs. 4–6, Case B: AAC is more sensitive to noise than FAAC after the change of F_d.
-fn case_b_claim(figs: &[FigRow], setup: &Setup) -> Option<String> {
-    let worst_ss_std = |c: &str| {
-        figs.iter()
-            .filter(|f| f.case == "B" && f.controller == c && f.segment == 2)
-            .map(|f| f.m.ss_std)
-            .fold(f64::NAN, f64::max)
-    };
-    let (aac, faac) = (worst_ss_std("aac1"), worst_ss_std("faac"));
-    (aac.is_finite() && faac.is_finite()).then(|| {
-        format!(
-            "**Case B, AAC more sensitive to noise than FAAC (paper: yes):** {} — worst steady-state STD at {} N: AAC {:.2} N, FAAC {:.2} N.",
-            verdict(aac > faac),
-            setup.fig_forces.1,
-            aac,
-            faac
-        )
-    })
 }
 
 const POLISHING_RANKING: &str =

@@ -18,6 +18,9 @@ use crate::study::experiments::{ablation_sweep, fig_cases, polishing, Bench, Res
 use crate::study::outputs::{write_data, write_report, OutDir};
 use crate::study::plot::PlotError;
 use crate::study::report_build::build_report;
+use crate::study::report_sensitivity::{grid_figure, scenario_figure};
+use crate::study::scenario_map::{scenario_map, Axes};
+use crate::study::sensitivity::{sensitivity, Design};
 use faac_control::plant::SensingCase;
 use faac_control::variants::VariantError;
 
@@ -78,8 +81,42 @@ pub struct Options {
     pub quick: bool,
     /// Where the maps come from.
     pub engine: Engine,
-    /// Show a progress bar (only drawn on a terminal).
+    /// Show progress (a bar on a terminal, else lines on stderr).
     pub progress: bool,
+    /// How much of the sensitivity study and the scenario map to run.
+    pub sensitivity: SensitivityRun,
+}
+
+/// How much of the sensitivity study ([`crate::study::sensitivity`]) and the scenario map
+/// ([`crate::study::scenario_map`]) a study run includes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SensitivityRun {
+    /// Neither.
+    Off,
+    /// The main job's small part: each choice at both ends, a 3 × 2 scenario map.
+    Default,
+    /// `--sensitivity`: the full designs and the 5 × 4 scenario map.
+    Full,
+}
+
+impl SensitivityRun {
+    /// The sensitivity design, if any.
+    pub fn design(self) -> Option<Design> {
+        match self {
+            SensitivityRun::Off => None,
+            SensitivityRun::Default => Some(Design::DEFAULT),
+            SensitivityRun::Full => Some(Design::FULL),
+        }
+    }
+
+    /// The scenario map's axes, if any.
+    pub fn map_axes(self) -> Option<Axes> {
+        match self {
+            SensitivityRun::Off => None,
+            SensitivityRun::Default => Some(Axes::small()),
+            SensitivityRun::Full => Some(Axes::full()),
+        }
+    }
 }
 
 /// Wall-clock split of a study run.
@@ -89,6 +126,8 @@ pub struct Timing {
     pub simulation: f64,
     /// The ablation sweep (s).
     pub sweep: f64,
+    /// The sensitivity study and the scenario map (s).
+    pub sensitivity: f64,
     /// Figures (s).
     pub plotting: f64,
     /// CSV/JSON/report writing (s).
@@ -121,32 +160,54 @@ pub struct Outcome {
 /// Runs the whole study and writes every output into `opts.out`.
 pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let t_all = Instant::now();
-    let mut dir = OutDir::create(&opts.out)?;
+    let dir = OutDir::create(&opts.out)?;
     let bench = Bench::new(opts)?;
 
     let t_sim = Instant::now();
     let figs = fig_cases(&bench, opts);
     let polish = polishing(&bench);
-    let simulation = t_sim.elapsed();
+    let simulation = t_sim.elapsed().as_secs_f64();
     let t_sweep = Instant::now();
     let sweep = ablation_sweep(&bench, opts);
-    let sweep_time = t_sweep.elapsed();
-    let res = Results { bench, figs, polish, sweep };
-
-    let t_plot = Instant::now();
-    dir.files.extend(crate::study::figures::draw(&res, opts)?);
-    let plotting = t_plot.elapsed();
-
-    let t_write = Instant::now();
-    write_data(&res, &opts.controllers, &mut dir)?;
-    let mut timing = Timing {
-        simulation: simulation.as_secs_f64(),
-        sweep: sweep_time.as_secs_f64(),
-        plotting: plotting.as_secs_f64(),
+    let sweep_time = t_sweep.elapsed().as_secs_f64();
+    let t_sens = Instant::now();
+    let sensitivity = opts.sensitivity.design().map(|d| sensitivity(&bench, opts, d));
+    let scenario_map = opts.sensitivity.map_axes().map(|a| scenario_map(&bench, opts, &a, None));
+    let sensitivity_time = t_sens.elapsed().as_secs_f64();
+    let res = Results { bench, figs, polish, sweep, sensitivity, scenario_map };
+    let timing = Timing {
+        simulation,
+        sweep: sweep_time,
+        sensitivity: sensitivity_time,
+        plotting: 0.0,
         writing: 0.0,
         total: 0.0,
         threads: rayon::current_num_threads(),
     };
+    write_outputs(res, opts, dir, timing, t_all)
+}
+
+/// The figures, the data files and the report of `res`; `timing` gets the plotting, writing
+/// and total times (from `t_all`).
+pub(super) fn write_outputs(
+    res: Results,
+    opts: &Options,
+    mut dir: OutDir,
+    mut timing: Timing,
+    t_all: Instant,
+) -> Result<Outcome, StudyError> {
+    let t_plot = Instant::now();
+    dir.files.extend(crate::study::figures::draw(&res, opts)?);
+    if let Some(s) = &res.sensitivity {
+        dir.files.extend(grid_figure(s, dir.root)?.unwrap_or_default());
+    }
+    if let Some(cells) = &res.scenario_map {
+        dir.files.extend(scenario_figure(cells, dir.root)?);
+    }
+    timing.plotting = t_plot.elapsed().as_secs_f64();
+
+    let t_write = Instant::now();
+    write_data(&res, &opts.controllers, &mut dir)?;
     let (report_md, report_html) = write_report(&build_report(&res, opts, &timing), &mut dir)?;
     timing.writing = t_write.elapsed().as_secs_f64();
     timing.total = t_all.elapsed().as_secs_f64();

@@ -1,0 +1,99 @@
+//! The scenario map: which controller ranks first on the polishing pass over a grid of feed
+//! speed × crown height, with the wheel-arch lip on and off.
+//!
+//! Ranking: a run that diverged ranks last; then fewer contact losses ("jumping", Table 9);
+//! then the lower force STD. Every cell runs the claim controllers on the same scenario.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::study::claims::CLAIM_CONTROLLERS;
+use crate::study::experiments::{polishing, Bench, PolishRow};
+use crate::study::progress::Progress;
+use crate::study::run::Options;
+use crate::study::shard::Shard;
+
+/// One cell of the map.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Cell {
+    /// Feed speed (m/s).
+    pub feed: f64,
+    /// Crown height (m).
+    pub crown: f64,
+    /// Whether the wheel-arch lip is on the path.
+    pub lip: bool,
+    /// The controller that ranks first, if any ran.
+    pub first: Option<String>,
+    /// Each controller's polishing row, in [`CLAIM_CONTROLLERS`] order.
+    pub rows: Vec<PolishRow>,
+}
+
+/// Sizes of the map.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Axes {
+    /// Feed speeds (m/s).
+    pub feeds: Vec<f64>,
+    /// Crown heights (m).
+    pub crowns: Vec<f64>,
+}
+
+impl Axes {
+    /// The full map: 5 feeds in 10–50 mm/s × 4 crowns in 0–15 mm (issue #11's grid).
+    pub fn full() -> Self {
+        Axes { feeds: vec![0.01, 0.02, 0.03, 0.04, 0.05], crowns: vec![0.0, 0.005, 0.01, 0.015] }
+    }
+
+    /// The main job's map: 3 feeds × 2 crowns.
+    pub fn small() -> Self {
+        Axes { feeds: vec![0.01, 0.03, 0.05], crowns: vec![0.0, 0.015] }
+    }
+}
+
+/// The rank key of a polishing row: diverged last, then contact losses, then force STD.
+fn rank_key(r: &PolishRow) -> (bool, u32, f64) {
+    let std = if r.m.force_std.is_finite() { r.m.force_std } else { f64::INFINITY };
+    (r.m.diverged, r.m.contact_losses, std)
+}
+
+/// The first-ranked controller of `rows`.
+pub fn first(rows: &[PolishRow]) -> Option<String> {
+    rows.iter()
+        .min_by(|a, b| {
+            let (ka, kb) = (rank_key(a), rank_key(b));
+            ka.0.cmp(&kb.0).then(ka.1.cmp(&kb.1)).then(ka.2.total_cmp(&kb.2))
+        })
+        .map(|r| r.controller.clone())
+}
+
+/// Runs the map over `axes` (every cell, or `shard`'s part) on the base bench's setup.
+pub(super) fn scenario_map(base: &Bench, opts: &Options, axes: &Axes, shard: Option<Shard>) -> Vec<Cell> {
+    let mut jobs = Vec::new();
+    for lip in [true, false] {
+        for &crown in &axes.crowns {
+            for &feed in &axes.feeds {
+                jobs.push((feed, crown, lip));
+            }
+        }
+    }
+    if let Some(s) = shard {
+        jobs = s.select(jobs);
+    }
+    let bar = Progress::new("scenario map", jobs.len() as u64, opts.progress);
+    let cells = jobs
+        .into_par_iter()
+        .map(|(feed, crown, lip)| {
+            let names = CLAIM_CONTROLLERS;
+            let mut setup = base.setup.clone();
+            setup.polish_speed = feed;
+            setup.polish_crown = crown;
+            if !lip {
+                setup.polish_lip.0 = 0.0;
+            }
+            let rows = polishing(&base.with_setup(setup, &names)).rows;
+            bar.inc();
+            Cell { feed, crown, lip, first: first(&rows), rows }
+        })
+        .collect();
+    bar.finish();
+    cells
+}
