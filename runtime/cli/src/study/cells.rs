@@ -135,11 +135,15 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
             chart
                 .draw_series([Rectangle::new([(x, y), (x + 1.0, y + 1.0)], WHITE.stroke_width(1))])
                 .map_err(e)?;
-            let style =
-                TextStyle::from(("sans-serif", 11).into_font()).pos(plotters::style::text_anchor::Pos::new(
+            let RGBColor(r, g, b) = c.colour;
+            let luminance = 0.299 * f64::from(r) + 0.587 * f64::from(g) + 0.114 * f64::from(b);
+            let ink = if luminance < 128.0 { WHITE } else { BLACK };
+            let style = TextStyle::from(("sans-serif", 11).into_font()).color(&ink).pos(
+                plotters::style::text_anchor::Pos::new(
                     plotters::style::text_anchor::HPos::Center,
                     plotters::style::text_anchor::VPos::Center,
-                ));
+                ),
+            );
             chart.draw_series([Text::new(c.text.clone(), (x + 0.5, y + 0.5), style)]).map_err(e)?;
         }
     }

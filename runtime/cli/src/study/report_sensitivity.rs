@@ -146,7 +146,14 @@ pub(super) fn sensitivity_section(r: &mut Report, s: &Sensitivity, full: bool) {
         .to_vec(),
         rows,
     );
-    if s.grid.is_some() {
+    if let Some((a, b)) = s.grid {
+        if s.influence[a] == 0 {
+            r.para(format!(
+                "No factor flips a claim when moved alone; the grid takes the first two factors ({}, {}) to show \
+                 whether moving two at once does.",
+                s.factors[a].choice.name, s.factors[b].choice.name
+            ));
+        }
         r.figure("Each claim over the two most influential choices (green holds, red fails, grey undecided or refused).", "plots/sensitivity_grid");
     }
 }
