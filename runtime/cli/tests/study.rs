@@ -39,6 +39,7 @@ fn quick_study_writes_every_file_and_labels_table_9() {
         ["fig_case_A", "fig_case_B", "fig_case_C", "fig8_aac1", "fig8_aac2", "fig8_faac_m", "fig8_faac"]
             .iter()
             .chain(&["map_mafm", "map_dmrfm", "map_rqsfm", "sweep_std", "sweep_overshoot", "sweep_losses"])
+            .chain(&["sweep_ke_std", "sweep_ke_overshoot"])
     {
         for ext in ["svg", "png"] {
             assert!(out.join(format!("plots/{stem}.{ext}")).is_file(), "{stem}.{ext} missing");

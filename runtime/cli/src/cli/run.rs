@@ -20,7 +20,7 @@ use faac_cli::force_sensor;
 use faac_cli::run_config::{controller_config, limits_error, RunConfig, TimingProfile};
 use faac_cli::study::engine::Engine;
 use faac_cli::study::metrics::{segment_stream, SegmentMetrics, SegmentSpec};
-use faac_cli::study::plot::{save, Profile, Series};
+use faac_cli::study::plot::{save, Marks, Profile, Series};
 use faac_control::config::ControllerConfig;
 use faac_ur::robot::log::stats::{Histogram, HISTOGRAM_RELATIVE_ERROR, PROFILE_CHANNELS};
 use faac_ur::robot::rtde_robot::{RtdeRobot, RtdeRobotConfig};
@@ -358,12 +358,13 @@ fn profile(config: &RunConfig, stats: &LogStats) -> Profile {
         title: format!("faac run: {}", config.controller),
         t,
         series: vec![
-            series(0, f, Some(f_d)),
+            series(0, f, Some(("F_d".into(), f_d))),
             series(2, m, None),
             series(3, d, None),
             series(4, tank, None),
-            Series { label: "z, z_c (m)".into(), values: z, reference: Some(z_c) },
+            Series { label: "z, z_c (m)".into(), values: z, reference: Some(("z_c".into(), z_c)) },
         ],
+        marks: Marks::default(),
     }
 }
 

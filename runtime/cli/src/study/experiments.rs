@@ -292,7 +292,8 @@ fn progress_bar(len: u64, show: bool) -> indicatif::ProgressBar {
     )
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median of the finite values of `v`; NaN when there are none.
+pub(super) fn median(mut v: Vec<f64>) -> f64 {
     v.retain(|x| x.is_finite());
     if v.is_empty() {
         return f64::NAN;

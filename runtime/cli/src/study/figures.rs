@@ -5,10 +5,16 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use crate::study::experiments::{Results, SweepSummary};
-use crate::study::plot::{self, Bars, Figure, ForceGrid, ForcePanel, Heatmap, PlotError, Profile, Series};
-use crate::study::run::{Options, StudyError, POLISH_CONTROLLERS};
-use crate::study::setup::{case_description, case_index, case_letter, controller_label};
+use crate::study::experiments::{median, Results, SweepRow, SweepSummary};
+use crate::study::plot::annotate::spans;
+use crate::study::plot::{
+    self, fmt_num, fmt_tick, Bars, Figure, ForceGrid, ForcePanel, Heatmap, Marks, PlotError, Profile, Scale,
+    Series, Shade, Spread, SpreadGrid, SpreadPanel, VLine,
+};
+use crate::study::run::{Options, StudyError, ALL_VARIANTS, POLISH_CONTROLLERS};
+use crate::study::setup::{
+    case_description, case_index, case_letter, controller_label, sweep_stiffnesses, Setup,
+};
 use faac_control::config::{ControllerConfig, MapFn};
 use faac_control::controller::StepOutput;
 use faac_control::plant::SensingCase;
@@ -29,6 +35,7 @@ pub(super) fn draw(res: &Results, opts: &Options) -> Result<Vec<PathBuf>, StudyE
     jobs.extend(polishing_profiles(res));
     jobs.extend(map_surfaces(&res.bench.program, res.bench.config("faac"), opts.engine.name()));
     jobs.extend(sweep_bars(&res.sweep.summary, &opts.cases));
+    jobs.extend(sweep_against_stiffness(&res.sweep.rows, &res.bench.setup, &opts.cases));
     let saved: Vec<Result<[PathBuf; 2], PlotError>> =
         jobs.par_iter().map(|(stem, f)| f(&opts.out.join(stem))).collect();
     let mut files = Vec::new();
@@ -40,10 +47,18 @@ pub(super) fn draw(res: &Results, opts: &Options) -> Result<Vec<PathBuf>, StudyE
     Ok(files)
 }
 
-fn k_label(k: f64) -> String {
-    let e = k.log10().floor();
-    let m = k / 10f64.powf(e);
-    format!("k_e = {m:.0}e{e:.0} N/m")
+/// A stiffness column label, in the style of the largest stiffness so that columns read alike.
+fn k_label(k: f64, largest: f64) -> String {
+    format!("k_e = {} N/m", fmt_tick(k, largest))
+}
+
+/// The shaded spans where the true force is at or above F_contact (the contact test of the
+/// metrics), labelled for the legend.
+fn contact_shade(t: &[f64], f: &[f64], f_contact: f64) -> Shade {
+    Shade {
+        label: format!("in contact (F ≥ {} N)", fmt_num(f_contact)),
+        spans: spans(t, |i| f[i] >= f_contact),
+    }
 }
 
 /// Figs. 4–6: per sensing case, a grid of F and F_d, rows controllers, columns stiffnesses.
@@ -56,24 +71,33 @@ fn sensing_case_grids(res: &Results, opts: &Options) -> Vec<(PathBuf, PlotJob)> 
 
 fn case_grid(res: &Results, opts: &Options, case: SensingCase) -> ForceGrid {
     let setup = &res.bench.setup;
+    let (f1, f2) = setup.fig_forces;
+    let f_d_change =
+        VLine { label: format!("F_d: {} → {} N", fmt_num(f1), fmt_num(f2)), x: setup.fig_duration / 2.0 };
+    let largest = setup.fig_stiffness.iter().copied().fold(0.0, f64::max);
     let mut panels = Vec::new();
     for c in &opts.controllers {
         for &k in &setup.fig_stiffness {
             let tr = res.figs.trace(case, c, k);
+            let marks = Marks {
+                shades: vec![contact_shade(&tr.t, &tr.f_true, res.bench.f_contact)],
+                lines: vec![f_d_change.clone()],
+            };
             panels.push(ForcePanel {
-                caption: String::new(),
                 t: tr.t.clone(),
                 force: tr.f_true.clone(),
                 force_d: tr.f_d.clone(),
+                marks,
             });
         }
     }
     ForceGrid {
         title: format!("Case {} ({}): contact force F and F_d", case_letter(case), case_description(case)),
         rows: opts.controllers.iter().map(|c| controller_label(c).to_string()).collect(),
-        cols: setup.fig_stiffness.iter().map(|k| k_label(*k)).collect(),
+        cols: setup.fig_stiffness.iter().map(|k| k_label(*k, largest)).collect(),
         panels,
-        y_range: Some((0.0, 2.0 * setup.fig_forces.1)),
+        // One range for every panel, so that they compare; peaks above it are annotated.
+        y_range: Some((-0.05 * 2.0 * f2, 2.0 * f2)),
     }
 }
 
@@ -82,11 +106,27 @@ fn polishing_profiles(res: &Results) -> Vec<(PathBuf, PlotJob)> {
     POLISH_CONTROLLERS
         .iter()
         .zip(&res.polish.traces)
-        .map(|(c, tr)| job(format!("plots/fig8_{c}"), polishing_profile(c, tr)))
+        .map(|(c, tr)| {
+            job(format!("plots/fig8_{c}"), polishing_profile(c, tr, &res.bench.setup, res.bench.f_contact))
+        })
         .collect()
 }
 
-fn polishing_profile(c: &str, tr: &Trace) -> Profile {
+/// The polishing marks: contact spans, the end of the dwell (where the metric window starts) and
+/// the time the path passes the wheel-arch lip, if it does within the run.
+fn polishing_marks(tr: &Trace, setup: &Setup, f_contact: f64) -> Marks {
+    let (_, lip_s, _) = setup.polish_lip;
+    let mut lines = vec![VLine { label: "end of dwell (metrics from here)".into(), x: setup.polish_dwell }];
+    if lip_s <= setup.polish_length {
+        lines.push(VLine {
+            label: format!("lip (s = {} m)", fmt_num(lip_s)),
+            x: setup.polish_dwell + lip_s / setup.polish_speed,
+        });
+    }
+    Marks { shades: vec![contact_shade(&tr.t, &tr.f_true, f_contact)], lines }
+}
+
+fn polishing_profile(c: &str, tr: &Trace, setup: &Setup, f_contact: f64) -> Profile {
     let adapted = |label: &str, value: fn(&StepOutput) -> f64| Series {
         label: label.into(),
         values: tr.out.iter().map(value).collect(),
@@ -99,25 +139,28 @@ fn polishing_profile(c: &str, tr: &Trace) -> Profile {
             Series {
                 label: "force F (N)".into(),
                 values: tr.f_true.clone(),
-                reference: Some(tr.f_d.clone()),
+                reference: Some(("F_d".into(), tr.f_d.clone())),
             },
             adapted("stiffness λ_K3 (N/m)", |o| o.lambda_k3),
             adapted("mass λ_M3 (kg)", |o| o.lambda_m3),
             adapted("damping λ_D3 (N·s/m)", |o| o.lambda_d3),
         ],
+        marks: polishing_marks(tr, setup, f_contact),
     }
 }
 
 /// The map surfaces of FAAC's MAFM, DMRFM and RQ-SFM as evaluated by the study's engine.
 fn map_surfaces(program: &Program, faac: &ControllerConfig, engine: &str) -> Vec<(PathBuf, PlotJob)> {
     let mut jobs = Vec::new();
-    for (name, f) in [("mafm", &faac.mafm), ("dmrfm", &faac.dmrfm), ("rqsfm", &faac.rqsfm)] {
+    for (name, title, f) in
+        [("mafm", "MAFM", &faac.mafm), ("dmrfm", "DMRFM", &faac.dmrfm), ("rqsfm", "RQ-SFM", &faac.rqsfm)]
+    {
         let (Some(f), Some(id)) = (f.clone(), program.map(name)) else { continue };
         let m = &program.maps[id];
         let (vx, vy, vz) =
             (&program.variables[m.inputs[0]], &program.variables[m.inputs[1]], &program.variables[m.output]);
         let hm = Heatmap {
-            title: format!("{} surface ({} engine)", name.to_uppercase(), engine),
+            title: format!("{title} surface ({engine} engine)"),
             x_label: axis_label(vx),
             y_label: axis_label(vy),
             x_range: (vx.lo, vx.hi),
@@ -151,23 +194,34 @@ fn grid(f: &MapFn, vx: &Variable, vy: &Variable) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The sweep's bar charts, one group per variant: steady-state STD per case, overshoot, runs
-/// with losses, diverged or without contact.
+/// The sweep's bar charts, pooled over stiffnesses and seeds, one group per variant:
+/// steady-state STD per case, overshoot (log axis where it spans decades), runs with losses,
+/// diverged or without contact.
 fn sweep_bars(sweep: &[SweepSummary], cases: &[SensingCase]) -> Vec<(PathBuf, PlotJob)> {
     let per = |value: &dyn Fn(&SweepSummary) -> f64| sweep.iter().map(value).collect::<Vec<f64>>();
-    let bars = |title: &str, series: Vec<(String, Vec<f64>)>, y_label: &str| Bars {
-        title: title.into(),
-        groups: sweep.iter().map(|s| s.controller.clone()).collect(),
-        series,
-        y_label: y_label.into(),
+    let bars = |title: &str, series: Vec<(String, Vec<f64>)>, y_label: &str, unit: &str| {
+        let scale = if unit.is_empty() {
+            Scale::Linear
+        } else {
+            Scale::for_values(series.iter().flat_map(|(_, v)| v.iter().copied()))
+        };
+        Bars {
+            title: title.into(),
+            groups: sweep.iter().map(|s| controller_label(&s.controller).to_string()).collect(),
+            series,
+            y_label: y_label.into(),
+            unit: unit.into(),
+            scale,
+            integer: unit.is_empty(),
+        }
     };
     let by_case = cases
         .iter()
         .map(|&c| (format!("Case {}", case_letter(c)), per(&|s| s.median_ss_std_by_case[case_index(c)])))
         .collect();
     let overshoot = vec![
-        ("worst overshoot (%)".into(), per(&|s| s.worst_overshoot_pct)),
-        ("median overshoot (%)".into(), per(&|s| s.median_overshoot_pct)),
+        ("worst overshoot".into(), per(&|s| s.worst_overshoot_pct)),
+        ("median overshoot".into(), per(&|s| s.median_overshoot_pct)),
     ];
     #[allow(clippy::cast_precision_loss, reason = "small counts")]
     let losses = vec![
@@ -178,12 +232,85 @@ fn sweep_bars(sweep: &[SweepSummary], cases: &[SensingCase]) -> Vec<(PathBuf, Pl
     vec![
         job(
             "plots/sweep_std",
-            bars("Sweep: median steady-state force STD per sensing case", by_case, "median STD of F (N)"),
+            bars(
+                "Sweep: median steady-state force STD per sensing case",
+                by_case,
+                "median STD of F (N)",
+                "N",
+            ),
         ),
-        job("plots/sweep_overshoot", bars("Sweep: overshoot", overshoot, "overshoot (%)")),
+        job("plots/sweep_overshoot", bars("Sweep: overshoot", overshoot, "overshoot (%)", "%")),
         job(
             "plots/sweep_losses",
-            bars("Sweep: runs with contact losses, diverged, without contact", losses, "runs"),
+            bars("Sweep: runs with contact losses, diverged, without contact", losses, "runs", ""),
         ),
     ]
+}
+
+/// A sweep metric drawn against k_e: file stem, what it is, axis label, unit, its value in a run.
+type SweepMetric = (&'static str, &'static str, &'static str, &'static str, fn(&SweepRow) -> f64);
+
+/// The sweep against k_e: per metric, one panel per sensing case, one line per variant of the
+/// median over seeds at each stiffness, whiskers from the smallest to the largest value.
+fn sweep_against_stiffness(
+    rows: &[SweepRow],
+    setup: &Setup,
+    cases: &[SensingCase],
+) -> Vec<(PathBuf, PlotJob)> {
+    let metrics: [SweepMetric; 2] = [
+        ("plots/sweep_ke_std", "steady-state force STD", "STD of F (N)", "N", |r| r.m.ss_std),
+        ("plots/sweep_ke_overshoot", "overshoot", "overshoot (%)", "%", |r| r.m.overshoot_pct),
+    ];
+    metrics
+        .into_iter()
+        .map(|(stem, what, y_label, unit, value)| {
+            let panels: Vec<SpreadPanel> = cases
+                .iter()
+                .map(|&case| SpreadPanel {
+                    caption: format!("Case {} ({})", case_letter(case), case_description(case)),
+                    lines: ALL_VARIANTS.iter().map(|v| spread_line(rows, setup, v, case, value)).collect(),
+                })
+                .collect();
+            let all = panels.iter().flat_map(|p| p.lines.iter().flatten()).flat_map(|s| [s.lo, s.mid, s.hi]);
+            let fig = SpreadGrid {
+                title: format!(
+                    "Sweep: {what} against contact stiffness (median over seeds, whiskers min–max)"
+                ),
+                names: ALL_VARIANTS.iter().map(|v| controller_label(v).to_string()).collect(),
+                x_label: "contact stiffness k_e (N/m)".into(),
+                x_scale: Scale::for_values(sweep_stiffnesses(setup)),
+                y_label: y_label.into(),
+                y_scale: Scale::for_values(all.collect::<Vec<f64>>()),
+                unit: unit.into(),
+                panels,
+            };
+            job(stem, fig)
+        })
+        .collect()
+}
+
+/// The median and range of `value` over the seeds of `variant` and `case` at each sweep
+/// stiffness; stiffnesses without a finite value are left out.
+fn spread_line(
+    rows: &[SweepRow],
+    setup: &Setup,
+    variant: &str,
+    case: SensingCase,
+    value: fn(&SweepRow) -> f64,
+) -> Vec<Spread> {
+    let letter = case_letter(case);
+    sweep_stiffnesses(setup)
+        .into_iter()
+        .filter_map(|k| {
+            let vals: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.controller == variant && r.case == letter && r.k_e == k)
+                .map(value)
+                .filter(|v| v.is_finite())
+                .collect();
+            let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (!vals.is_empty()).then(|| Spread { x: k, lo, mid: median(vals), hi })
+        })
+        .collect()
 }

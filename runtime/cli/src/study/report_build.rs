@@ -179,7 +179,11 @@ fn sensing_case(r: &mut Report, case: SensingCase, setup: &Setup, figs: &[FigRow
         rows,
     );
     r.figure(
-        format!("Case {l}: rows controllers, columns contact stiffness; F (blue) and F_d (red)."),
+        format!(
+            "Case {l}: rows controllers, columns contact stiffness; F (blue) and F_d (red), shaded where \
+             F ≥ F_contact, dashed at the change of F_d. All panels share one force range; a peak above \
+             it is marked on the top edge with its value and time."
+        ),
         format!("plots/fig_case_{l}"),
     );
 }
@@ -208,7 +212,9 @@ fn table9(r: &mut Report, polish: &Polishing, setup: &Setup) {
     for c in POLISH_CONTROLLERS {
         r.figure(
             format!(
-                "Fig. 8-style profile, {}: force, λ_K3, λ_M3, λ_D3 over time (simulation).",
+                "Fig. 8-style profile, {}: force, λ_K3, λ_M3, λ_D3 over time (simulation); shaded where \
+                 F ≥ F_contact, dashed at the end of the dwell (start of the metric window) and where the \
+                 path passes the wheel-arch lip.",
                 controller_label(c)
             ),
             format!("plots/fig8_{c}"),
@@ -288,9 +294,25 @@ fn sweep_summary(r: &mut Report, sweep: &Sweep, timing: &Timing) {
         ]),
         rows,
     );
-    r.figure("Sweep: median steady-state STD per case.", "plots/sweep_std");
-    r.figure("Sweep: worst and median overshoot.", "plots/sweep_overshoot");
+    r.figure(
+        "Sweep: median steady-state STD per case, pooled over stiffnesses and seeds.",
+        "plots/sweep_std",
+    );
+    r.figure(
+        "Sweep: worst and median overshoot, pooled (log axis when the values span decades; 0 is drawn at the floor).",
+        "plots/sweep_overshoot",
+    );
     r.figure("Sweep: runs with contact losses, diverged, without contact.", "plots/sweep_losses");
+    r.figure(
+        "Sweep against k_e: steady-state force STD per variant and sensing case; dots are the median over \
+         the noise seeds at each stiffness, whiskers span the smallest to the largest run (Case A is \
+         noise-free: one run); runs with no finite value are left out.",
+        "plots/sweep_ke_std",
+    );
+    r.figure(
+        "Sweep against k_e: overshoot per variant and sensing case, as above (log axis; 0 is drawn at the floor).",
+        "plots/sweep_ke_overshoot",
+    );
 }
 
 fn map_surfaces(r: &mut Report) {
