@@ -394,8 +394,11 @@ mod tests {
         assert!(has("grid.svg", "F_d change") && has("grid.svg", "in contact"), "the marks have legend keys");
         assert!(has("heat.svg", "−4·10⁶") && has("heat.svg", "5·10⁻⁴"), "scientific ticks on a ±5·10⁶ axis");
         assert!(
-            has("bars.svg", "0.1") && has("bars.svg", "1000") && has("bars.svg", "n/a"),
-            "log ticks; NaN as n/a"
+            has("bars.svg", "0.1")
+                && has("bars.svg", "1000")
+                && has("bars.svg", "n/a")
+                && has("bars.svg", "0"),
+            "log ticks by decade; NaN as n/a, a zero as 0 (no 0 tick on a log axis)"
         );
         assert!(has("spread.svg", "10⁶") && has("spread.svg", "0 and values ≤ 0.01 N drawn at the floor"));
         std::fs::remove_dir_all(&dir).ok();

@@ -193,9 +193,11 @@ impl Figure for Bars {
             let col = colour(s);
             for (g, &v) in vals.iter().enumerate() {
                 let xa = g as f64 + 0.1 + s as f64 * w;
-                if !v.is_finite() {
+                // A missing value reads "n/a", a zero "0", so that neither looks like the other.
+                if !v.is_finite() || v == 0.0 {
+                    let note = if v.is_finite() { "0" } else { "n/a" };
                     let at = EmptyElement::at((xa + w * 0.45, y_range.0))
-                        + Text::new("n/a", (0, -4), centred(VPos::Bottom));
+                        + Text::new(note, (0, -4), centred(VPos::Bottom));
                     chart.draw_series(std::iter::once(at)).map_err(e)?;
                     continue;
                 }
