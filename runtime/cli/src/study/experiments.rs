@@ -389,7 +389,8 @@ fn sweep_jobs<'a>(
     jobs
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median of the finite values of `v`; NaN when there are none.
+pub(super) fn median(mut v: Vec<f64>) -> f64 {
     v.retain(|x| x.is_finite());
     if v.is_empty() {
         return f64::NAN;

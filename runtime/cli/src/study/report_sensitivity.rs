@@ -8,7 +8,7 @@ use plotters::style::RGBColor;
 
 use crate::study::cells::{Cell, CellGrid, Panel};
 use crate::study::claims::CLAIMS;
-use crate::study::plot::{save, PlotError};
+use crate::study::plot::{fmt_num, save, PlotError};
 use crate::study::report::Report;
 use crate::study::scenario_map::Cell as MapCell;
 use crate::study::sensitivity::{summarise, Kind, Sensitivity, Target};
@@ -18,21 +18,9 @@ const HOLDS: RGBColor = RGBColor(120, 190, 120);
 const FAILS: RGBColor = RGBColor(220, 110, 100);
 const UNDECIDED: RGBColor = RGBColor(200, 200, 200);
 
-/// A value with its unit, in a readable form (3 significant digits, SI prefix-free).
+/// A value with its unit, as the figures print numbers ([`fmt_num`]).
 pub fn value(v: f64, unit: &str) -> String {
-    let s = if v == 0.0 {
-        "0".to_string()
-    } else if (1e-3..1e5).contains(&v.abs()) {
-        let d = usize::try_from(2 - v.abs().log10().floor() as i64).unwrap_or(0).min(6);
-        let t = format!("{v:.d$}");
-        if t.contains('.') {
-            t.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            t
-        }
-    } else {
-        format!("{v:.2e}")
-    };
+    let s = fmt_num(v);
     if unit.is_empty() {
         s
     } else {
@@ -314,11 +302,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn values_read_without_noise() {
+    fn values_carry_their_unit() {
         assert_eq!(value(6000.0, "N*s/m"), "6000 N*s/m");
         assert_eq!(value(0.05, "m"), "0.05 m");
-        assert_eq!(value(2.5e6, ""), "2.50e6");
-        assert_eq!(value(0.0, "J"), "0 J");
-        assert_eq!(value(12.34567, ""), "12.3");
+        assert_eq!(value(0.0, ""), "0");
     }
 }
