@@ -68,6 +68,25 @@ pub struct StepOutput {
     pub in_contact: bool,
     /// False when the input was not finite; the command is then held and nothing is updated.
     pub valid: bool,
+    /// MAFM's output Δλ*_M,3 this step (kg), Eq. (25): 0 when MAFM is off or did not run (out
+    /// of contact, no force command, recovery). Its inputs are `f_e` and `dfe`, unclamped.
+    pub d_lambda_m3: f64,
+    /// DMRFM's output Δr*_MD this step, Eq. (28); 0 when it did not run. Inputs `f_e`, `dfe`.
+    pub d_r_md: f64,
+    /// RQ-SFM's output Δλ*_s this step (kg), Eq. (29); 0 when it did not run. Inputs `eps`, `std`.
+    pub d_lambda_s: f64,
+    /// The maps were evaluated this step (force command and contact, no AAC).
+    pub maps_ran: bool,
+    /// Controller-side gate β'_r on the reference-spring power, as integrated (Eq. 46, after
+    /// the tank-floor re-integration); 1 with the tank off.
+    pub beta_r: f64,
+    /// Controller-side gate β'_f on the force-drive power, as integrated (Eq. 46); 1 with the
+    /// tank off.
+    pub beta_f: f64,
+    /// Tank-side gate β_m on the parametric energy (Eq. 45).
+    pub beta_m: f64,
+    /// Recovery (Algorithm 2, Eqs. 48–53) set this step's candidates.
+    pub recovering: bool,
 }
 
 impl StepOutput {
@@ -181,6 +200,14 @@ impl Controller {
             dfe: 0.0,
             in_contact: false,
             valid: true,
+            d_lambda_m3: 0.0,
+            d_r_md: 0.0,
+            d_lambda_s: 0.0,
+            maps_ran: false,
+            beta_r: 1.0,
+            beta_f: 1.0,
+            beta_m: 1.0,
+            recovering: false,
         };
         Controller {
             limits: TankLimits { min: p.tank_min, max: p.tank_max },
@@ -245,7 +272,7 @@ impl Controller {
     /// admissibility factor [`Self::admissibility`] (Eqs. 35–37), [`Self::apply`] (Eqs. 38–41,
     /// 27), the controller-side gates [`Self::gates`] (Eqs. 42, 45–46) and the gated
     /// integration of Eq. (47) with the tank update [`Self::integrate_gated`] (Eq. 43,
-    /// Algorithm 1).
+    /// Algorithm 1). The output carries each map's output and the gates as applied.
     pub fn step(&mut self, input: &StepInput) -> StepOutput {
         if !input_is_finite(input) {
             self.last.valid = false;
@@ -259,14 +286,14 @@ impl Controller {
         let de_param = self.apply(&c, eta, &s.q);
         let drive = self.drive(input, &s);
         let g = self.gates(&vb, &drive, de_param);
-        let (w, v_next) = self.integrate_gated(&s, &vb, &drive, g);
+        let (w, v_next, g) = self.integrate_gated(&s, &vb, &drive, g);
         self.x_c += s.q * (self.cfg.params.sample_time * w);
         self.v = s.q * v_next;
         self.a3_prev = (v_next[2] - vb[2]) * self.inv_ts;
         self.v3_prev = v_next[2];
         self.fe_prev = s.fe;
         self.started = true;
-        self.last = self.output(&s, eta);
+        self.last = self.output(&s, &c, eta, &g);
         self.last
     }
 
@@ -299,6 +326,7 @@ impl Controller {
             r_md: self.r_md,
             lambda_k3: p.lambda_k3_nom,
             recovering: false,
+            maps: None,
         };
         if mech.stiffness_adaptation {
             c.lambda_k3 = self.aac_stiffness(s);
@@ -337,10 +365,15 @@ impl Controller {
         let map = |m: &Option<crate::config::MapFn>, a: f64, b: f64| {
             m.as_ref().map_or(0.0, |f| finite_or_zero(f(a, b)))
         };
-        c.lambda_s = p.lambda_s.sat(self.lambda_s + map(&self.cfg.rqsfm, s.eps, s.std));
-        c.lambda_m3 = Range { min: c.lambda_s, max: p.lambda_m3.max }
-            .sat(self.lambda_m3 + map(&self.cfg.mafm, s.fe, s.dfe));
-        c.r_md = p.r_md.sat(self.r_md + map(&self.cfg.dmrfm, s.fe, s.dfe));
+        let d = MapOutputs {
+            d_lambda_m3: map(&self.cfg.mafm, s.fe, s.dfe),
+            d_r_md: map(&self.cfg.dmrfm, s.fe, s.dfe),
+            d_lambda_s: map(&self.cfg.rqsfm, s.eps, s.std),
+        };
+        c.lambda_s = p.lambda_s.sat(self.lambda_s + d.d_lambda_s);
+        c.lambda_m3 = Range { min: c.lambda_s, max: p.lambda_m3.max }.sat(self.lambda_m3 + d.d_lambda_m3);
+        c.r_md = p.r_md.sat(self.r_md + d.d_r_md);
+        c.maps = Some(d);
     }
 
     /// Recovery towards the nominal parameters: Eqs. (49)–(53), and Eq. (48) with the gain
@@ -423,14 +456,14 @@ impl Controller {
     /// Integrates Eq. (47) per eigen-axis and updates the tank (Eq. 43, Algorithm 1). If the
     /// tank-side bookkeeping would take the tank below T_min, the gate of every term that drew
     /// energy is closed and the step integrated again (at most twice more). Returns the mean
-    /// and end-of-step velocities in the eigenbasis.
+    /// and end-of-step velocities in the eigenbasis and the gates as integrated.
     fn integrate_gated(
         &mut self,
         s: &Signals,
         vb: &Vector3<f64>,
         d: &Drive,
         mut g: Gates,
-    ) -> (Vector3<f64>, Vector3<f64>) {
+    ) -> (Vector3<f64>, Vector3<f64>, Gates) {
         let p = &self.cfg.params;
         let (ts, tank_on, tank_before) = (p.sample_time, self.cfg.mechanisms.tank, self.tank);
         let mut w = Vector3::zeros();
@@ -465,11 +498,12 @@ impl Controller {
         if tank_on {
             self.tank = self.limits.update(tank_before, tank_energy);
         }
-        (w, v_next)
+        (w, v_next, g)
     }
 
-    /// The step's output from the applied state.
-    fn output(&self, s: &Signals, eta: f64) -> StepOutput {
+    /// The step's output from the applied state, the candidates and the gates.
+    fn output(&self, s: &Signals, c: &Candidates, eta: f64, g: &Gates) -> StepOutput {
+        let d = c.maps.unwrap_or(MapOutputs { d_lambda_m3: 0.0, d_r_md: 0.0, d_lambda_s: 0.0 });
         StepOutput {
             x_c: self.x_c,
             lambda_m3: self.lambda_m3,
@@ -485,6 +519,14 @@ impl Controller {
             dfe: s.dfe,
             in_contact: s.in_contact,
             valid: true,
+            d_lambda_m3: d.d_lambda_m3,
+            d_r_md: d.d_r_md,
+            d_lambda_s: d.d_lambda_s,
+            maps_ran: c.maps.is_some(),
+            beta_r: g.g_r,
+            beta_f: g.g_f,
+            beta_m: g.beta_m,
+            recovering: c.recovering,
         }
     }
 }
@@ -533,6 +575,16 @@ struct Candidates {
     lambda_k3: f64,
     /// The candidates are recovery targets (Algorithm 2), not map outputs.
     recovering: bool,
+    /// The maps' outputs, when they ran.
+    maps: Option<MapOutputs>,
+}
+
+/// The three maps' outputs of one step (Eqs. 25, 28, 29), non-finite values read as 0.
+#[derive(Debug, Clone, Copy)]
+struct MapOutputs {
+    d_lambda_m3: f64,
+    d_r_md: f64,
+    d_lambda_s: f64,
 }
 
 /// The reference error e = Qᵀ(x_r − x_c) and the force drive f_d Q_3 in the eigenbasis.
@@ -669,6 +721,48 @@ mod tests {
         assert!((c.last.lambda_m3 - 3.0).abs() < 1e-6);
         assert!((c.last.lambda_k3 - 5000.0).abs() < 1e-3);
         assert!((c.last.lambda_d3 - 6000.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn output_reports_map_outputs_gates_and_recovery() {
+        let mut cfg = config("faac");
+        cfg.mafm = Some(std::sync::Arc::new(|_, _| 0.25));
+        cfg.dmrfm = Some(std::sync::Arc::new(|_, _| -1.5));
+        cfg.rqsfm = None;
+        let mut c = Controller::new(cfg, Vector3::zeros(), Matrix3::identity());
+        // In contact under a force command: the maps run and their outputs are reported.
+        let o = c.step(&input(Vector3::new(0.0, 0.0, 10.0), 20.0));
+        assert!(o.maps_ran && !o.recovering);
+        assert_eq!((o.d_lambda_m3, o.d_r_md, o.d_lambda_s), (0.25, -1.5, 0.0));
+        // Force command, no contact: no map runs.
+        let o = c.step(&input(Vector3::zeros(), 20.0));
+        assert!(!o.maps_ran);
+        assert_eq!((o.d_lambda_m3, o.d_r_md), (0.0, 0.0));
+        // Released: recovery sets the candidates.
+        let o = c.step(&input(Vector3::zeros(), 0.0));
+        assert!(o.recovering && !o.maps_ran);
+        // No recovery variant: never recovering.
+        let mut n = Controller::new(config("faac_no_recovery"), Vector3::zeros(), Matrix3::identity());
+        assert!(!n.step(&input(Vector3::zeros(), 0.0)).recovering);
+    }
+
+    #[test]
+    fn an_empty_tank_closes_the_force_gate_eq_46() {
+        // Out of contact under a force command, the drive f_d accelerates the command into the
+        // surface, drawing P_f > 0 from the tank; with the tank at T_min that gate closes.
+        let mut c = Controller::new(config("faac"), Vector3::zeros(), Matrix3::identity());
+        c.tank = 0.2;
+        let mut closed = false;
+        for _ in 0..20 {
+            let o = c.step(&input(Vector3::zeros(), 20.0));
+            assert!(o.beta_r >= 0.0 && o.beta_r <= 1.0 && o.beta_f >= 0.0 && o.beta_f <= 1.0);
+            closed |= o.beta_f < 1.0;
+        }
+        assert!(closed, "the force gate never closed at T_min");
+        // With the tank off the gates stay open.
+        let mut c = Controller::new(config("faac_no_tank"), Vector3::zeros(), Matrix3::identity());
+        let o = c.step(&input(Vector3::zeros(), 20.0));
+        assert_eq!((o.beta_r, o.beta_f, o.beta_m), (1.0, 1.0, 1.0));
     }
 
     #[test]

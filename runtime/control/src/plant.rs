@@ -198,6 +198,11 @@ pub enum SensingCase {
     Noisy,
     /// Case C: Case B followed by a first-order low-pass.
     Filtered,
+    /// A measured sensor (not in the paper; docs/study.md): white Gaussian noise of σ
+    /// [`SensorParams::sigma`] per axis, plus optional band-limited noise
+    /// ([`SensorParams::band_sigma`], [`SensorParams::band_hz`]), then optionally the first-order
+    /// low-pass at [`SensorParams::cutoff_hz`] ([`SensorParams::lowpass`]).
+    Measured,
 }
 
 /// Sensor parameters (§4.8).
@@ -207,12 +212,43 @@ pub struct SensorParams {
     pub noise_amplitude: f64,
     /// Low-pass cut-off f_c (Hz).
     pub cutoff_hz: f64,
+    /// Measured case: white Gaussian noise σ per axis (N).
+    pub sigma: f64,
+    /// Measured case: standard deviation of the band-limited noise per axis (N); 0 for none.
+    pub band_sigma: f64,
+    /// Measured case: bandwidth of the band-limited noise (Hz): white Gaussian noise through a
+    /// first-order low-pass at this corner, scaled to `band_sigma` in steady state.
+    pub band_hz: f64,
+    /// Measured case: the first-order low-pass at `cutoff_hz` follows the noise.
+    pub lowpass: bool,
 }
 
 impl SensorParams {
     /// The paper's "2 N magnitude" (read as uniform on ±2 N per axis) and 50 Hz cut-off (§4.8).
+    /// The measured-case fields are zero (Cases A–C do not read them).
     pub fn paper() -> Self {
-        SensorParams { noise_amplitude: 2.0, cutoff_hz: 50.0 }
+        SensorParams {
+            noise_amplitude: 2.0,
+            cutoff_hz: 50.0,
+            sigma: 0.0,
+            band_sigma: 0.0,
+            band_hz: 0.0,
+            lowpass: false,
+        }
+    }
+
+    /// A measured sensor: Gaussian σ per axis (N), optional band-limited noise `(σ N, corner
+    /// Hz)`, optional low-pass cut-off (Hz). The uniform amplitude is zero.
+    pub fn measured(sigma: f64, band: Option<(f64, f64)>, lowpass_hz: Option<f64>) -> Self {
+        let (band_sigma, band_hz) = band.unwrap_or((0.0, 0.0));
+        SensorParams {
+            noise_amplitude: 0.0,
+            cutoff_hz: lowpass_hz.unwrap_or(0.0),
+            sigma,
+            band_sigma,
+            band_hz,
+            lowpass: lowpass_hz.is_some(),
+        }
     }
 }
 
@@ -227,6 +263,18 @@ pub struct Sensor {
     y: Vector3<f64>,
     primed: bool,
     rng: ChaCha8Rng,
+    measured: MeasuredNoise,
+}
+
+/// The measured case's noise state: σ, the band-limited AR(1) `b[k] = ρ b[k−1] + σ_b √(1−ρ²) n[k]`
+/// with `ρ = exp(−2π f_b T_s)` (stationary standard deviation σ_b), and whether to filter.
+#[derive(Debug, Clone, Copy)]
+struct MeasuredNoise {
+    sigma: f64,
+    band_sigma: f64,
+    rho: f64,
+    band: Vector3<f64>,
+    lowpass: bool,
 }
 
 impl Sensor {
@@ -240,7 +288,46 @@ impl Sensor {
             y: Vector3::zeros(),
             primed: false,
             rng: ChaCha8Rng::seed_from_u64(seed),
+            measured: MeasuredNoise {
+                sigma: p.sigma,
+                band_sigma: p.band_sigma,
+                rho: (-2.0 * std::f64::consts::PI * p.band_hz * ts).exp(),
+                band: Vector3::zeros(),
+                lowpass: p.lowpass,
+            },
         }
+    }
+
+    /// One standard normal sample (Box–Muller on two uniforms of the seeded generator).
+    fn normal(&mut self) -> f64 {
+        let u1: f64 = self.rng.gen();
+        let u2: f64 = self.rng.gen();
+        (-2.0 * (1.0 - u1).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+
+    /// The measured case: white plus band-limited Gaussian noise, then the optional low-pass.
+    fn measure_measured(&mut self, f: &Vector3<f64>) -> Vector3<f64> {
+        let m = self.measured;
+        let white = Vector3::from_fn(|_, _| m.sigma * self.normal());
+        let gain = m.band_sigma * (1.0 - m.rho * m.rho).sqrt();
+        let drive = Vector3::from_fn(|_, _| if m.band_sigma > 0.0 { gain * self.normal() } else { 0.0 });
+        self.measured.band = m.rho * m.band + drive;
+        let noisy = f + white + self.measured.band;
+        if !m.lowpass {
+            return noisy;
+        }
+        self.filter(noisy)
+    }
+
+    /// The first-order low-pass `y[k] = y[k−1] + a (u[k] − y[k−1])`, primed by its first input.
+    fn filter(&mut self, u: Vector3<f64>) -> Vector3<f64> {
+        if !self.primed {
+            self.y = u;
+            self.primed = true;
+        } else {
+            self.y += self.a * (u - self.y);
+        }
+        self.y
     }
 
     /// The filter coefficient a.
@@ -253,18 +340,15 @@ impl Sensor {
         if self.case == SensingCase::Ideal {
             return *f;
         }
+        if self.case == SensingCase::Measured {
+            return self.measure_measured(f);
+        }
         let amp = self.amplitude;
         let noisy = if amp > 0.0 { f + Vector3::from_fn(|_, _| self.rng.gen_range(-amp..=amp)) } else { *f };
         if self.case == SensingCase::Noisy {
             return noisy;
         }
-        if !self.primed {
-            self.y = noisy;
-            self.primed = true;
-        } else {
-            self.y += self.a * (noisy - self.y);
-        }
-        self.y
+        self.filter(noisy)
     }
 }
 
@@ -363,7 +447,7 @@ mod tests {
         assert!((sum / 20000.0).abs() < 0.05);
         let mut c = Sensor::new(
             SensingCase::Filtered,
-            SensorParams { noise_amplitude: 0.0, cutoff_hz: 50.0 },
+            SensorParams { noise_amplitude: 0.0, ..SensorParams::paper() },
             0.002,
             1,
         );
@@ -371,6 +455,32 @@ mod tests {
         c.measure(&Vector3::zeros());
         let y = c.measure(&f);
         assert!((y - c.filter_coefficient() * f).norm() < 1e-12);
+    }
+
+    #[test]
+    fn measured_sensor_statistics_and_seed() {
+        let f = Vector3::new(0.0, 0.0, 20.0);
+        let stats = |p: SensorParams, seed: u64| {
+            let mut s = Sensor::new(SensingCase::Measured, p, 0.002, seed);
+            let v: Vec<f64> = (0..40000).map(|_| s.measure(&f).z - 20.0).collect();
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
+            // Lag-1 autocorrelation: ~0 for white noise, ρ-like for band-limited noise.
+            let r1 =
+                v.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum::<f64>() / (var * v.len() as f64);
+            (mean, var.sqrt(), r1, v[..5].to_vec())
+        };
+        let (m, sd, r1, head) = stats(SensorParams::measured(0.2, None, None), 3);
+        assert!(m.abs() < 0.01 && (sd - 0.2).abs() < 0.01 && r1.abs() < 0.03, "{m} {sd} {r1}");
+        assert_eq!(head, stats(SensorParams::measured(0.2, None, None), 3).3, "same seed, same noise");
+        assert_ne!(head, stats(SensorParams::measured(0.2, None, None), 4).3);
+        // Band-limited only: σ_b in steady state, strongly correlated from sample to sample.
+        let (_, sd, r1, _) = stats(SensorParams::measured(0.0, Some((0.3, 10.0)), None), 5);
+        assert!((sd - 0.3).abs() < 0.05 && r1 > 0.8, "{sd} {r1}");
+        // The low-pass reduces white noise: σ·√(a/(2 − a)) for the first-order filter.
+        let (_, sd, _, _) = stats(SensorParams::measured(0.2, None, Some(20.0)), 6);
+        let a = 1.0 - (-2.0 * std::f64::consts::PI * 20.0 * 0.002).exp();
+        assert!((sd - 0.2 * (a / (2.0 - a)).sqrt()).abs() < 0.01, "{sd}");
     }
 
     /// §3.1 with the paper's own discretisation (Eq. 22): the steady-state force error of the

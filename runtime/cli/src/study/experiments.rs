@@ -341,4 +341,6 @@ pub(super) struct Results {
     pub polish: Polishing,
     /// The ablation sweep.
     pub sweep: Sweep,
+    /// Mechanism activity and universe coverage.
+    pub mechanisms: crate::study::mechanisms::Mechanisms,
 }

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::study::experiments::{Results, SweepSummary};
-use crate::study::plot::{self, Bars, Figure, ForceGrid, ForcePanel, Heatmap, PlotError, Profile, Series};
+use crate::study::plot::{
+    self, Bars, Figure, ForceGrid, ForcePanel, Heatmap, HistPanel, Histograms, PlotError, Profile, Series,
+};
 use crate::study::run::{Options, StudyError, POLISH_CONTROLLERS};
 use crate::study::setup::{case_description, case_index, case_letter, controller_label};
 use faac_control::config::{ControllerConfig, MapFn};
@@ -29,6 +31,7 @@ pub(super) fn draw(res: &Results, opts: &Options) -> Result<Vec<PathBuf>, StudyE
     jobs.extend(polishing_profiles(res));
     jobs.extend(map_surfaces(&res.bench.program, res.bench.config("faac"), opts.engine.name()));
     jobs.extend(sweep_bars(&res.sweep.summary, &opts.cases));
+    jobs.push(mechanism_histograms(&res.mechanisms));
     let saved: Vec<Result<[PathBuf; 2], PlotError>> =
         jobs.par_iter().map(|(stem, f)| f(&opts.out.join(stem))).collect();
     let mut files = Vec::new();
@@ -163,7 +166,12 @@ fn sweep_bars(sweep: &[SweepSummary], cases: &[SensingCase]) -> Vec<(PathBuf, Pl
     };
     let by_case = cases
         .iter()
-        .map(|&c| (format!("Case {}", case_letter(c)), per(&|s| s.median_ss_std_by_case[case_index(c)])))
+        .map(|&c| {
+            (
+                format!("Case {}", case_letter(c)),
+                per(&|s| case_index(c).map_or(f64::NAN, |i| s.median_ss_std_by_case[i])),
+            )
+        })
         .collect();
     let overshoot = vec![
         ("worst overshoot (%)".into(), per(&|s| s.worst_overshoot_pct)),
@@ -186,4 +194,29 @@ fn sweep_bars(sweep: &[SweepSummary], cases: &[SensingCase]) -> Vec<(PathBuf, Pl
             bars("Sweep: runs with contact losses, diverged, without contact", losses, "runs"),
         ),
     ]
+}
+
+/// The universe coverage of every map input, pooled over the mechanisms scenarios (`faac`).
+fn mechanism_histograms(m: &crate::study::mechanisms::Mechanisms) -> (PathBuf, PlotJob) {
+    let panels = m
+        .inputs
+        .iter()
+        .zip(&m.pooled)
+        .map(|(inp, c)| {
+            #[allow(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                clippy::cast_precision_loss,
+                reason = "sample counts"
+            )]
+            let count = |share: f64| (share * c.samples as f64).round() as u64;
+            HistPanel {
+                caption: format!("{} ({}) in [{}, {}]", inp.name, inp.maps.join(", "), inp.lo, inp.hi),
+                counts: c.hist.clone(),
+                clamped: (count(c.below), count(c.above)),
+            }
+        })
+        .collect();
+    let title = "Map inputs over their universes (faac, every mechanisms scenario; red: clamped)".to_string();
+    job("plots/mechanisms_coverage", Histograms { title, panels })
 }

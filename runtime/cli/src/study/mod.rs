@@ -10,6 +10,8 @@
 pub mod engine;
 mod experiments;
 mod figures;
+pub mod mechanisms;
+mod mechanisms_report;
 pub mod metrics;
 mod outputs;
 pub mod plot;

@@ -88,7 +88,19 @@ pub(super) fn write_data(res: &Results, dir: &mut OutDir) -> Result<(), StudyErr
     dir.json("polishing.json", &res.polish.rows)?;
     dir.metrics_csv("sweep.csv", &res.sweep.rows)?;
     dir.json("sweep_summary.json", &res.sweep.summary)?;
+    write_mechanisms(&res.mechanisms, dir)?;
     dir.json("setup.json", &res.bench.setup)
+}
+
+/// The mechanisms experiment: the activity and coverage tables as CSV (the report's cells) and
+/// the whole result as JSON.
+fn write_mechanisms(m: &crate::study::mechanisms::Mechanisms, dir: &mut OutDir) -> Result<(), StudyError> {
+    use crate::study::mechanisms_report::{activity_cells, coverage_cells, ACTIVITY_HEADER, COVERAGE_HEADER};
+    let rows = m.activity.iter().map(activity_cells).collect();
+    dir.write("mechanisms_activity.csv", |p| write_csv(p, ACTIVITY_HEADER, rows))?;
+    let rows = m.coverage.iter().map(coverage_cells).collect();
+    dir.write("mechanisms_coverage.csv", |p| write_csv(p, COVERAGE_HEADER, rows))?;
+    dir.json("mechanisms.json", m)
 }
 
 /// Writes `report.md` and the self-contained `report.html`; returns their paths.

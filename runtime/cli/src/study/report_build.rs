@@ -27,6 +27,7 @@ pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Re
     sensing_cases(&mut r, opts, setup, &res.figs.rows);
     table9(&mut r, &res.polish, setup);
     sweep_summary(&mut r, &res.sweep, timing);
+    crate::study::mechanisms_report::mechanisms(&mut r, &res.mechanisms);
     map_surfaces(&mut r);
     r.heading(2, "What the simulation shows against the paper's claims");
     for line in findings(&res.figs.rows, &res.polish.rows, setup) {
@@ -34,8 +35,8 @@ pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Re
     }
     r.heading(2, "Timing");
     r.para(format!(
-        "Simulation (Figs. 4–6 + polishing) {:.2} s, sweep {:.2} s, plotting {:.2} s, on {} threads.",
-        timing.simulation, timing.sweep, timing.plotting, timing.threads
+        "Simulation (Figs. 4–6 + polishing) {:.2} s, sweep {:.2} s, mechanisms {:.2} s, plotting {:.2} s, on {} threads.",
+        timing.simulation, timing.sweep, timing.mechanisms, timing.plotting, timing.threads
     ));
     r
 }

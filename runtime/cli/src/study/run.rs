@@ -93,6 +93,8 @@ pub struct Timing {
     pub simulation: f64,
     /// The ablation sweep (s).
     pub sweep: f64,
+    /// The mechanisms experiment (s).
+    pub mechanisms: f64,
     /// Figures (s).
     pub plotting: f64,
     /// CSV/JSON/report writing (s).
@@ -116,6 +118,8 @@ pub struct Outcome {
     pub polish: Vec<PolishRow>,
     /// Sweep summaries.
     pub sweep: Vec<SweepSummary>,
+    /// The mechanisms experiment.
+    pub mechanisms: crate::study::mechanisms::Mechanisms,
     /// Timing.
     pub timing: Timing,
     /// Every file written, relative to the output folder.
@@ -135,7 +139,10 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let t_sweep = Instant::now();
     let sweep = ablation_sweep(&bench, opts);
     let sweep_time = t_sweep.elapsed();
-    let res = Results { bench, figs, polish, sweep };
+    let t_mech = Instant::now();
+    let mechanisms = crate::study::mechanisms::mechanisms(&bench, opts.quick);
+    let mechanisms_time = t_mech.elapsed().as_secs_f64();
+    let res = Results { bench, figs, polish, sweep, mechanisms };
 
     let t_plot = Instant::now();
     dir.files.extend(crate::study::figures::draw(&res, opts)?);
@@ -146,6 +153,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let mut timing = Timing {
         simulation: simulation.as_secs_f64(),
         sweep: sweep_time.as_secs_f64(),
+        mechanisms: mechanisms_time,
         plotting: plotting.as_secs_f64(),
         writing: 0.0,
         total: 0.0,
@@ -162,6 +170,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
         figs: res.figs.rows,
         polish: res.polish.rows,
         sweep: res.sweep.summary,
+        mechanisms: res.mechanisms,
         timing,
         files,
     })

@@ -104,6 +104,7 @@ pub fn case_letter(c: SensingCase) -> &'static str {
         SensingCase::Ideal => "A",
         SensingCase::Noisy => "B",
         SensingCase::Filtered => "C",
+        SensingCase::Measured => "M",
     }
 }
 
@@ -122,15 +123,18 @@ pub(super) fn case_description(c: SensingCase) -> &'static str {
         SensingCase::Ideal => "ideal force feedback",
         SensingCase::Noisy => "uniform ±2 N noise per axis",
         SensingCase::Filtered => "±2 N noise, then a 50 Hz first-order low-pass",
+        SensingCase::Measured => "measured sensor: Gaussian noise, optional band-limited noise and low-pass",
     }
 }
 
-/// A case's position in the per-case arrays of the sweep summary (A, B, C).
-pub(super) fn case_index(c: SensingCase) -> usize {
+/// A case's position in the per-case arrays of the sweep summary (A, B, C); `None` for the
+/// measured case, which the sweep does not run.
+pub(super) fn case_index(c: SensingCase) -> Option<usize> {
     match c {
-        SensingCase::Ideal => 0,
-        SensingCase::Noisy => 1,
-        SensingCase::Filtered => 2,
+        SensingCase::Ideal => Some(0),
+        SensingCase::Noisy => Some(1),
+        SensingCase::Filtered => Some(2),
+        SensingCase::Measured => None,
     }
 }
 

@@ -1,0 +1,139 @@
+//! The report's "Mechanisms" section and the rows of its CSV files: the scenarios, the
+//! mechanism activity table, how each ablation differs from `faac`, the universe coverage
+//! table and its warnings (results of [`crate::study::mechanisms`]).
+
+use crate::study::mechanisms::{ActivityRow, CoverageRow, Mechanisms, EDGE_WARN, RANGE_WARN};
+use crate::study::report::Report;
+
+fn pct(v: f64) -> String {
+    format!("{:.1}", 100.0 * v)
+}
+
+fn strings(xs: &[&str]) -> Vec<String> {
+    xs.iter().map(|s| (*s).to_string()).collect()
+}
+
+/// Header of the activity table (report and CSV).
+pub(super) const ACTIVITY_HEADER: &[&str] = &[
+    "scenario",
+    "variant",
+    "in contact %",
+    "MAFM ≠ 0 %",
+    "DMRFM ≠ 0 %",
+    "RQ-SFM ≠ 0 %",
+    "gate closed %",
+    "η_T < 1 %",
+    "recovery % (in contact)",
+    "recovery % (all)",
+    "λ_s range (kg)",
+    "max force (N)",
+    "ss STD (N)",
+    "contact losses",
+];
+
+/// One activity row's cells; shares of in-contact samples unless marked "all".
+pub(super) fn activity_cells(r: &ActivityRow) -> Vec<String> {
+    let a = &r.activity;
+    vec![
+        r.scenario.clone(),
+        r.controller.clone(),
+        pct(crate::study::mechanisms::share_of(a.in_contact, a.samples)),
+        pct(a.mafm),
+        pct(a.dmrfm),
+        pct(a.rqsfm),
+        pct(a.gate_closed),
+        pct(a.eta_below_one),
+        pct(a.recovery_in_contact),
+        pct(a.recovery),
+        format!("{:.3}–{:.3}", a.lambda_s.0, a.lambda_s.1),
+        if r.m.diverged { "diverged".into() } else { format!("{:.2}", r.m.max_force) },
+        format!("{:.3}", r.m.ss_std),
+        r.m.contact_losses.to_string(),
+    ]
+}
+
+/// Header of the coverage table (report and CSV).
+pub(super) const COVERAGE_HEADER: &[&str] = &[
+    "scenario",
+    "input",
+    "universe",
+    "samples",
+    "below lo %",
+    "above hi %",
+    "observed min",
+    "observed max",
+    "range / universe %",
+];
+
+/// One coverage row's cells.
+pub(super) fn coverage_cells(r: &CoverageRow) -> Vec<String> {
+    vec![
+        r.scenario.clone(),
+        r.input.clone(),
+        format!("[{}, {}]", r.lo, r.hi),
+        r.c.samples.to_string(),
+        pct(r.c.below),
+        pct(r.c.above),
+        format!("{:.4e}", r.c.min),
+        format!("{:.4e}", r.c.max),
+        format!("{:.4}", 100.0 * r.c.range_share),
+    ]
+}
+
+/// The "Mechanisms" section.
+pub(super) fn mechanisms(r: &mut Report, m: &Mechanisms) {
+    r.heading(2, "Mechanisms");
+    r.para(
+        "Scenarios chosen to exercise every mechanism (values and sources in docs/study.md), run for `faac` and \
+         its ablations. Shares are of the samples in contact (‖F'_ext,3‖ > F_contact) unless marked \"all\"; \
+         a gate is closed when β'_r, β'_f (Eq. 46, as integrated) or β_m (Eq. 45) is below 1. Force metrics \
+         are over the whole run, or from the re-application of F_d in `release`.",
+    );
+    let rows = m.scenarios.iter().map(|(n, d)| vec![format!("`{n}`"), d.clone()]).collect();
+    r.table("Mechanisms scenarios", strings(&["scenario", "what"]), rows);
+    let rows = m.activity.iter().map(activity_cells).collect();
+    r.table(
+        "Mechanism activity per variant and scenario (this project, simulation)",
+        strings(ACTIVITY_HEADER),
+        rows,
+    );
+    r.heading(3, "Does each ablation differ from faac?");
+    for d in &m.diffs {
+        r.para(match (&d.largest, &d.why_not) {
+            (Some((sc, metric, a, b)), _) => format!(
+                "`{}` differs from `faac` in {} of {} scenarios; largest in `{sc}`: {metric} {a:.4} (faac) vs {b:.4}.",
+                d.controller,
+                d.scenarios_differing,
+                m.scenarios.len()
+            ),
+            (None, why) => format!(
+                "`{}` does NOT differ from `faac` in any scenario's metrics: {}.",
+                d.controller,
+                why.as_deref().unwrap_or("no reason computed")
+            ),
+        });
+    }
+    r.heading(3, "Universe coverage of the map inputs (faac)");
+    let rows = m.coverage.iter().map(coverage_cells).collect();
+    r.table(
+        "Map inputs against their universes, samples in which the maps ran",
+        strings(COVERAGE_HEADER),
+        rows,
+    );
+    if m.warnings.is_empty() {
+        r.para("No coverage warnings.");
+    } else {
+        r.para(format!(
+            "**Coverage warnings** (more than {:.0} % of samples at an edge, or an observed range under {:.0} % of the universe):",
+            100.0 * EDGE_WARN,
+            100.0 * RANGE_WARN
+        ));
+        for w in &m.warnings {
+            r.para(format!("- {w}"));
+        }
+    }
+    r.figure(
+        "Map inputs over their universes, pooled over the scenarios (faac).",
+        "plots/mechanisms_coverage",
+    );
+}
