@@ -44,6 +44,16 @@ fn quick_study_writes_every_file_and_labels_table_9() {
             assert!(out.join(format!("plots/{stem}.{ext}")).is_file(), "{stem}.{ext} missing");
         }
     }
+    for stem in ["mechanisms_coverage"] {
+        for ext in ["svg", "png"] {
+            assert!(out.join(format!("plots/{stem}.{ext}")).is_file(), "{stem}.{ext} missing");
+        }
+    }
+    for f in ["mechanisms_activity.csv", "mechanisms_coverage.csv", "mechanisms.json"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let activity = std::fs::read_to_string(out.join("mechanisms_activity.csv")).unwrap();
+    assert_eq!(activity.lines().count(), 1 + o.mechanisms.activity.len(), "header + one line per run");
     for f in ["metrics.csv", "metrics.json", "polishing.csv", "sweep.csv", "sweep_summary.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -56,6 +66,7 @@ fn quick_study_writes_every_file_and_labels_table_9() {
         assert!(text.contains("paper, hardware"), "paper column label");
         assert!(text.contains("this project, simulation"), "our column label");
         assert!(text.contains("11.28"), "the paper's AAC 2 STD is quoted");
+        assert!(text.contains("Mechanisms") && text.contains("Universe coverage"), "mechanisms section");
     }
     assert!(html.contains("data:image/png;base64,"), "figures embedded");
     assert!(!html.contains("src=\"plots/"), "self-contained");
