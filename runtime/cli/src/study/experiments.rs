@@ -443,4 +443,6 @@ pub(super) struct Results {
     pub sensitivity: Option<crate::study::sensitivity::Sensitivity>,
     /// The scenario map, if it ran.
     pub scenario_map: Option<Vec<crate::study::scenario_map::Cell>>,
+    /// Mechanism activity and universe coverage.
+    pub mechanisms: crate::study::mechanisms::Mechanisms,
 }

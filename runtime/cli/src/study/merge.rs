@@ -150,6 +150,9 @@ pub fn merge(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Outcome, 
     let simulation = t_sim.elapsed().as_secs_f64();
     let rows = merged(&dirs, "sweep.csv", |rows| rows.iter().map(|r| parse_sweep_row(r)).collect())?;
     let sweep = Sweep::from_rows(rows, bench.variants());
+    let t_mech = Instant::now();
+    let mechanisms = crate::study::mechanisms::mechanisms(&bench, opts.quick);
+    let mechanisms_time = t_mech.elapsed().as_secs_f64();
     let t_sens = Instant::now();
     let sensitivity = match opts.sensitivity.design() {
         Some(design) => {
@@ -165,10 +168,11 @@ pub fn merge(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Outcome, 
         Some(_) => Some(merged(&dirs, "scenario_map.csv", parse_map_cells)?),
         None => None,
     };
-    let res = Results { bench, figs, polish, sweep, sensitivity, scenario_map };
+    let res = Results { bench, figs, polish, sweep, mechanisms, sensitivity, scenario_map };
     let timing = Timing {
         simulation,
         sweep: 0.0,
+        mechanisms: mechanisms_time,
         sensitivity: t_sens.elapsed().as_secs_f64(),
         plotting: 0.0,
         writing: 0.0,

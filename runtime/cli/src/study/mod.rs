@@ -13,6 +13,8 @@ pub mod demands;
 pub mod engine;
 mod experiments;
 mod figures;
+pub mod mechanisms;
+mod mechanisms_report;
 pub mod merge;
 pub mod metrics;
 mod outputs;

@@ -126,6 +126,7 @@ pub(super) fn write_data(res: &Results, selected: &[String], dir: &mut OutDir) -
     dir.json("polishing.json", &Recorded { provenance: prov, rows: &res.polish.rows })?;
     dir.metrics_csv("sweep.csv", &res.sweep.rows, prov)?;
     dir.json("sweep_summary.json", &Recorded { provenance: prov, rows: &res.sweep.summary })?;
+    write_mechanisms(&res.mechanisms, prov, dir)?;
     dir.json("setup.json", &SetupFile { provenance: prov, setup: &res.bench.setup })?;
     if let Some(sens) = &res.sensitivity {
         write_sensitivity(sens, prov, dir)?;
@@ -307,6 +308,29 @@ struct SetupFile<'a> {
     provenance: &'a Provenance,
     #[serde(flatten)]
     setup: &'a Setup,
+}
+
+/// The mechanisms experiment: the activity and coverage tables as CSV (the report's cells) and
+/// the whole result as JSON.
+fn write_mechanisms(
+    m: &crate::study::mechanisms::Mechanisms,
+    prov: &Provenance,
+    dir: &mut OutDir,
+) -> Result<(), StudyError> {
+    use crate::study::mechanisms_report::{activity_cells, coverage_cells, ACTIVITY_HEADER, COVERAGE_HEADER};
+    dir.csv(
+        "mechanisms_activity.csv",
+        ACTIVITY_HEADER,
+        m.activity.iter().map(activity_cells).collect(),
+        prov,
+    )?;
+    dir.csv(
+        "mechanisms_coverage.csv",
+        COVERAGE_HEADER,
+        m.coverage.iter().map(coverage_cells).collect(),
+        prov,
+    )?;
+    dir.json("mechanisms.json", &Recorded { provenance: prov, rows: m })
 }
 
 /// Writes `report.md` and the self-contained `report.html`; returns their paths.

@@ -31,6 +31,7 @@ pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Re
     table9(&mut r, &res.polish, setup);
     crate::study::demands::demands_section(&mut r, &res.bench);
     sweep_summary(&mut r, &res.sweep, timing);
+    crate::study::mechanisms_report::mechanisms(&mut r, &res.mechanisms);
     map_surfaces(&mut r);
     if let Some(s) = &res.sensitivity {
         report_sensitivity::sensitivity_section(&mut r, s, opts.sensitivity == SensitivityRun::Full);
@@ -44,8 +45,8 @@ pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Re
     }
     r.heading(2, "Timing");
     r.para(format!(
-        "Simulation (Figs. 4–6 + polishing) {:.2} s, sweep {:.2} s, sensitivity and scenario map {:.2} s, plotting {:.2} s, on {} threads.",
-        timing.simulation, timing.sweep, timing.sensitivity, timing.plotting, timing.threads
+        "Simulation (Figs. 4–6 + polishing) {:.2} s, sweep {:.2} s, mechanisms {:.2} s, sensitivity and scenario map {:.2} s, plotting {:.2} s, on {} threads.",
+        timing.simulation, timing.sweep, timing.mechanisms, timing.sensitivity, timing.plotting, timing.threads
     ));
     r
 }

@@ -128,6 +128,8 @@ pub struct Timing {
     pub sweep: f64,
     /// The sensitivity study and the scenario map (s).
     pub sensitivity: f64,
+    /// The mechanisms experiment (s).
+    pub mechanisms: f64,
     /// Figures (s).
     pub plotting: f64,
     /// CSV/JSON/report writing (s).
@@ -151,6 +153,8 @@ pub struct Outcome {
     pub polish: Vec<PolishRow>,
     /// Sweep summaries.
     pub sweep: Vec<SweepSummary>,
+    /// The mechanisms experiment.
+    pub mechanisms: crate::study::mechanisms::Mechanisms,
     /// Timing.
     pub timing: Timing,
     /// Every file written, relative to the output folder.
@@ -170,14 +174,18 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let t_sweep = Instant::now();
     let sweep = ablation_sweep(&bench, opts);
     let sweep_time = t_sweep.elapsed().as_secs_f64();
+    let t_mech = Instant::now();
+    let mechanisms = crate::study::mechanisms::mechanisms(&bench, opts.quick);
+    let mechanisms_time = t_mech.elapsed().as_secs_f64();
     let t_sens = Instant::now();
     let sensitivity = opts.sensitivity.design().map(|d| sensitivity(&bench, opts, d));
     let scenario_map = opts.sensitivity.map_axes().map(|a| scenario_map(&bench, opts, &a, None));
     let sensitivity_time = t_sens.elapsed().as_secs_f64();
-    let res = Results { bench, figs, polish, sweep, sensitivity, scenario_map };
+    let res = Results { bench, figs, polish, sweep, mechanisms, sensitivity, scenario_map };
     let timing = Timing {
         simulation,
         sweep: sweep_time,
+        mechanisms: mechanisms_time,
         sensitivity: sensitivity_time,
         plotting: 0.0,
         writing: 0.0,
@@ -219,6 +227,7 @@ pub(super) fn write_outputs(
         figs: res.figs.rows,
         polish: res.polish.rows,
         sweep: res.sweep.summary,
+        mechanisms: res.mechanisms,
         timing,
         files,
     })

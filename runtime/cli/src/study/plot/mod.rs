@@ -13,10 +13,12 @@ use plotters::style::FontStyle;
 
 pub mod annotate;
 pub mod axis;
+mod histograms;
 mod summary;
 
 pub use annotate::{Key, Marks, Shade, Swatch, VLine};
 pub use axis::{fmt_num, fmt_tick, Scale};
+pub use histograms::{HistPanel, Histograms};
 pub use summary::{Bars, Heatmap, Spread, SpreadGrid, SpreadPanel};
 
 use annotate::{draw_outside, with_legend};
