@@ -40,7 +40,7 @@ pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Re
         report_sensitivity::scenario_section(&mut r, cells);
     }
     r.heading(2, "What the simulation shows against the paper's claims");
-    for line in findings(&res.figs.rows, &res.polish.rows) {
+    for line in findings(&res.figs.rows, &res.polish.rows, &res.sweep) {
         r.para(line);
     }
     r.heading(2, "Timing");
@@ -376,34 +376,62 @@ fn map_surfaces(r: &mut Report) {
 }
 
 /// Plain statements comparing our results with the paper's claims, computed from the results.
-fn findings(figs: &[FigRow], polish: &[PolishRow]) -> Vec<String> {
+fn findings(figs: &[FigRow], polish: &[PolishRow], sweep: &Sweep) -> Vec<String> {
     let mut out: Vec<String> = claims::evaluate(figs, polish)
         .into_iter()
         .map(|v| format!("**{}:** {} — {}.", v.claim.statement, claims::verdict_word(v.holds), v.detail))
         .collect();
     out.push(POLISHING_RANKING.to_string());
+    out.extend(sweep_equal_to_faac(sweep));
     out.push(NOT_REPRODUCED.to_string());
     out
 }
 
 const POLISHING_RANKING: &str =
-    "Why the polishing ranking differs here: in contact FAAC and FAAC-M set λ_K3 = 0 (Algorithm 2, \
-         line 2), so along the normal they ignore the teaching-point path and follow the curved \
-         surface only through the force error acting on a damper of λ_D3 ≥ 6000 N·s/m (up to \
-         4·10^5 N·s/m when MAFM and DMRFM drive λ_M3 and r_MD to their maxima, see the Fig. 8-style \
-         profiles): tracking a surface that rises or falls at a few mm/s then costs tens of newtons \
-         of error, and on the fall after the lip the tool leaves the surface. AAC's spring towards \
-         x_r − Δ_r carries the surface geometry from the teaching points, so it follows the crown \
-         with little error in this noise-free-geometry simulation. The sweep also shows FAAC \
-         variants with DMRFM never touching the most compliant surfaces within the run when noise \
-         makes the contact test fire early (Case B, k_e ≤ 2·10^3 N/m; likely because DMRFM then \
-         raises r_MD at a large force error, which stalls the approach; faac_m and faac_no_dmrfm \
-         always touch). In the sweep, faac_no_rqsfm and faac_no_recovery give the same summary as \
-         faac: on this plant RQ-SFM and recovery make no measurable difference.";
+    "Why the polishing ranking can differ here: in contact FAAC and FAAC-M set λ_K3 = 0 (Algorithm 2, \
+         line 2), so along the normal they ignore the teaching-point path and follow the curved surface \
+         only through the force error acting on the damper λ_D3; the table \"Surface demand against \
+         F_d/λ_D,3\" compares what the surface asks with what that damper can give at the bounds of \
+         λ_D3. AAC's spring towards x_r − Δ_r carries the surface geometry from the teaching points.";
+
+/// Which variants' sweep summaries equal `faac`'s, computed.
+fn sweep_equal_to_faac(sweep: &Sweep) -> Option<String> {
+    let faac = sweep.summary.iter().find(|s| s.controller == "faac")?;
+    let key = |s: &crate::study::experiments::SweepSummary| {
+        format!(
+            "{:?}",
+            (
+                s.median_ss_std.to_bits(),
+                s.median_ss_std_by_case.map(f64::to_bits),
+                s.worst_overshoot_pct.to_bits(),
+                s.contact_losses,
+                s.diverged,
+                s.no_contact
+            )
+        )
+    };
+    let same: Vec<String> = sweep
+        .summary
+        .iter()
+        .filter(|s| s.controller != "faac" && key(s) == key(faac))
+        .map(|s| format!("`{}`", s.controller))
+        .collect();
+    Some(if same.is_empty() {
+        "In the sweep every variant's summary differs from `faac`'s.".to_string()
+    } else {
+        format!(
+            "In the sweep {} give exactly the summary of `faac` (the sweep's flat, constant-force runs do not \
+             exercise what they remove; the Mechanisms section shows where they differ).",
+            same.join(", ")
+        )
+    })
+}
 
 const NOT_REPRODUCED: &str =
     "Where a claim is not reproduced, likely reasons: the plant is the paper's reduced-order model \
-         (an ideal 166 Hz inner loop, a linear spring, no friction, no tool compliance, no UR10 latency), \
-         so rendering degradation that RQ-SFM and the tank guard against hardly arises; the surface and \
-         noise are our choices, not the fender of §5; and the compiled rules and parameters are our \
-         reading of the paper's tables. No parameter was tuned to obtain a ranking.";
+         (an ideal 166 Hz inner loop, a linear spring, no friction, no tool compliance; command latency \
+         appears only in the Mechanisms section), so rendering degradation that RQ-SFM and the tank guard \
+         against hardly arises; the surface and noise are our choices, not the fender of §5; and the compiled \
+         rules and parameters are our reading of the paper's tables. How far each verdict depends on the values \
+         the paper leaves open is measured in the section on open choices. No parameter was tuned to obtain a \
+         ranking.";
