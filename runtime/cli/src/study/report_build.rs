@@ -122,6 +122,13 @@ fn parameters(r: &mut Report, setup: &Setup) {
          one the paper describes as responsive but fluctuating, and the harder test of the sensing cases; \
          `aac2` appears in the polishing comparison and the sweep.",
     );
+    r.para(
+        "AAC is the paper's reference [16], which the paper cites without an equation. The law run here is our \
+         reconstruction of the classical variable-target-stiffness force tracker (Lee and Buss, 2008) in \
+         discrete form, K[k] = clamp(K[k−1] + T_s·g_K·(F_d − F[k]), K_min, K_max), with the reference placed \
+         Δ_r (`aac_ref_offset`) beyond the contact along the normal so that K·(x_r − x_c) = F \
+         (docs/runtime.md, \"AAC\"); g_K, Δ_r, the clamp and K(0) are open choices of the rules.",
+    );
 }
 
 /// The variants of the rules file: maps, mechanisms, fixed values.
