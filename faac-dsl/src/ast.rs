@@ -489,15 +489,50 @@ impl ParamLit {
     }
 }
 
-/// `key = value`.
+/// `key = value` with an optional `choice [lo, hi]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamEntry {
     /// Parameter name.
     pub key: Ident,
     /// Value.
     pub value: ParamLit,
+    /// The plausible range of an open choice, if written.
+    pub choice: Option<ChoiceLit>,
     /// The whole entry.
     pub span: Span,
+}
+
+/// How the range of a choice is sampled, as written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Spacing {
+    /// `log`: geometric spacing.
+    Log,
+    /// `lin`: arithmetic spacing.
+    Lin,
+}
+
+/// `choice [lo, hi] SPACING?` after a parameter's value, with what the parser alone can see:
+/// the source line and the `// CHOICE` comment above it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChoiceLit {
+    /// Lower end, in the unit of the value.
+    pub lo: Number,
+    /// Upper end, in the unit of the value.
+    pub hi: Number,
+    /// A unit written after the `]` (an error: the unit is written once, after the value).
+    pub unit: Option<Unit>,
+    /// The spacing keyword, if written, with its span.
+    pub spacing: Option<(Spacing, Span)>,
+    /// The whole `choice ...` text.
+    pub span: Span,
+    /// The `[lo, hi]`, from `[` to `]`.
+    pub range_span: Span,
+    /// 1-based source line of the parameter the choice belongs to.
+    pub line: usize,
+    /// The reason: the `// CHOICE` comment directly above the parameter or above the group of
+    /// parameters directly below it (lines joined with spaces, without `//` and `CHOICE:`);
+    /// empty when there is none.
+    pub reason: String,
 }
 
 /// A map slot of a variant.
@@ -531,7 +566,7 @@ pub enum VariantStmt {
     Slot(Slot, Option<Ident>, Span),
     /// `tank on|off`.
     Switch(Switch, bool, Span),
-    /// `fixed NAME = VALUE`.
+    /// `fixed NAME = VALUE` (a `choice` written after it is in [`VariantDecl::choices`]).
     Fixed(Ident, Quantity, Span),
     /// `set NAME = VALUE`.
     Set(Ident, ParamLit, Span),
@@ -559,6 +594,9 @@ pub struct VariantDecl {
     pub parent: Option<Ident>,
     /// Statements.
     pub stmts: Vec<VariantStmt>,
+    /// `choice` ranges written after a `set` or `fixed` statement, with the statement's keyword
+    /// (`set`, `fixed`): always an error of lowering (choices belong to params blocks).
+    pub choices: Vec<(&'static str, ChoiceLit)>,
     /// The whole declaration.
     pub span: Span,
 }

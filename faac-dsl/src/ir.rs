@@ -35,6 +35,9 @@ pub struct Program {
     pub maps: Vec<Map>,
     /// Parameter blocks as written, values converted to SI.
     pub param_blocks: Vec<ParamBlock>,
+    /// The open choices (`NAME = VALUE choice [lo, hi]`) of every parameter block, in block
+    /// order, then entry order.
+    pub choices: Vec<Choice>,
     /// Variants, in declaration order, each fully resolved (inheritance flattened).
     pub variants: Vec<Variant>,
     /// Every map of the file as a general fuzzy system, in map order (one per map, always):
@@ -225,6 +228,52 @@ pub enum ParamValue {
     Range(f64, f64),
 }
 
+/// An open choice: a parameter value the paper does not state, with its plausible range.
+///
+/// Invariants (checked by lowering): `lo < hi`, `value` within `[lo, hi]`, both ends pass the
+/// parameter's own checks (its [`crate::schema::Domain`]) and the cross checks of every variant
+/// that reads the value from this block, each end set alone; `lo > 0` when `log`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Choice {
+    /// The parameter block that declares it.
+    pub block: String,
+    /// Schema name (`lambda_d3_init`).
+    pub name: String,
+    /// The value in use, SI.
+    pub value: f64,
+    /// Plausible range, SI, lo < hi, value within.
+    pub lo: f64,
+    /// Upper end of the plausible range, SI.
+    pub hi: f64,
+    /// Log spacing (else linear) when the range is sampled.
+    pub log: bool,
+    /// The unit as written (`N*s/m`), for display; empty when none.
+    pub unit: String,
+    /// The reason: the text of the `// CHOICE` comment that precedes the parameter (its lines
+    /// joined with spaces, without the `//` and the `CHOICE:` prefix); empty when none.
+    pub reason: String,
+    /// 1-based source line of the parameter.
+    pub line: usize,
+}
+
+impl Choice {
+    /// `n` points from `lo` to `hi`, both ends included and exact, geometrically spaced if `log`
+    /// (`lo·(hi/lo)^(i/(n−1))`), else arithmetically; `n` below 2 is taken as 2 (the two ends).
+    /// The declared value is not inserted.
+    pub fn samples(&self, n: usize) -> Vec<f64> {
+        let n = n.max(2);
+        let last = (n - 1) as f64;
+        (0..n)
+            .map(|i| match i {
+                0 => self.lo,
+                _ if i == n - 1 => self.hi,
+                _ if self.log => self.lo * (self.hi / self.lo).powf(i as f64 / last),
+                _ => self.lo + (self.hi - self.lo) * (i as f64 / last),
+            })
+            .collect()
+    }
+}
+
 /// The switchable mechanisms of a controller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Mechanisms {
@@ -291,6 +340,11 @@ impl Program {
     /// Looks a map up by name.
     pub fn map(&self, name: &str) -> Option<MapId> {
         self.maps.iter().position(|m| m.name == name)
+    }
+
+    /// The first open choice of the parameter `name` (schema name), in block order.
+    pub fn choice(&self, name: &str) -> Option<&Choice> {
+        self.choices.iter().find(|c| c.name == name)
     }
 
     /// Looks a variant up by name.

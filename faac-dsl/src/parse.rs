@@ -32,6 +32,7 @@ pub fn parse(source: &str) -> Result<File, Box<Diagnostic>> {
         }
     };
     let file = pairs.next().ok_or_else(|| internal(0..0))?;
+    let lines = Lines::new(source);
     let mut items = Vec::new();
     for pair in file.into_inner() {
         let span = span_of(&pair);
@@ -39,13 +40,25 @@ pub fn parse(source: &str) -> Result<File, Box<Diagnostic>> {
             Rule::scale_decl => Item::Scale(scale(pair)),
             Rule::var_decl => Item::Var(var_decl(pair).ok_or_else(|| internal(span))?),
             Rule::map_decl => Item::Map(map_decl(pair).ok_or_else(|| internal(span))?),
-            Rule::params_decl => Item::Params(params_decl(pair).ok_or_else(|| internal(span))?),
-            Rule::variant_decl => Item::Variant(variant_decl(pair).ok_or_else(|| internal(span))?),
+            Rule::params_decl => Item::Params(params_decl(pair, &lines).ok_or_else(|| internal(span))?),
+            Rule::variant_decl => Item::Variant(variant_decl(pair, &lines).ok_or_else(|| internal(span))?),
             _ => continue,
         };
         items.push(item);
     }
     Ok(File { items })
+}
+
+/// The SI factor and dimension of a unit as written (`N*s/m`, `mm`), e.g. to show an SI value in
+/// the unit its author wrote ([`crate::ir::Choice::unit`]); `None` unless `text` is one whole,
+/// valid unit expression.
+pub fn unit_text(text: &str) -> Option<crate::units::SiUnit> {
+    check_nesting(text).ok()?;
+    let pair = FzParser::parse(Rule::unit_expr, text).ok()?.next()?;
+    if pair.as_str().len() != text.len() {
+        return None;
+    }
+    crate::units::eval(&unit_expr(pair)?).ok()
 }
 
 fn internal(span: Span) -> Box<Diagnostic> {
@@ -515,7 +528,7 @@ fn param_lit(pair: Pair<'_, Rule>) -> Option<ParamLit> {
     }
 }
 
-fn params_decl(pair: Pair<'_, Rule>) -> Option<ParamsDecl> {
+fn params_decl(pair: Pair<'_, Rule>, lines: &Lines<'_>) -> Option<ParamsDecl> {
     let span = span_of(&pair);
     let mut inner = pair.into_inner();
     let _kw = inner.next()?;
@@ -526,12 +539,117 @@ fn params_decl(pair: Pair<'_, Rule>) -> Option<ParamsDecl> {
         let mut i = e.into_inner();
         let key = ident(i.next()?);
         let value = param_lit(i.next()?)?;
-        entries.push(ParamEntry { key, value, span: espan });
+        let choice = match i.next() {
+            Some(c) => Some(choice(c, lines, &key)?),
+            None => None,
+        };
+        entries.push(ParamEntry { key, value, choice, span: espan });
     }
     Some(ParamsDecl { name, entries, span })
 }
 
-fn variant_decl(pair: Pair<'_, Rule>) -> Option<VariantDecl> {
+/// `choice [lo, hi] SPACING?` after the value of parameter `key`, from its `choice_range` pair,
+/// with the parameter's line and the reason read from the comments above it.
+fn choice(pair: Pair<'_, Rule>, lines: &Lines<'_>, key: &Ident) -> Option<ChoiceLit> {
+    let whole = span_of(&pair);
+    let mut inner = pair.into_inner();
+    let (lo, hi) = (number(inner.next()?), number(inner.next()?));
+    let mut unit_lit = None;
+    let mut spacing = None;
+    for p in inner {
+        if p.as_rule() == Rule::choice_spacing {
+            let s = if p.as_str() == "log" { Spacing::Log } else { Spacing::Lin };
+            spacing = Some((s, span_of(&p)));
+        } else {
+            unit_lit = Some(unit(p)?);
+        }
+    }
+    // The keyword is silent in the grammar: it is the last `choice` before the `[` (only blanks
+    // and comments stand between them).
+    let before = lines.source.get(..whole.start).unwrap_or("");
+    let start = before.rfind("choice").unwrap_or(whole.start);
+    let close =
+        lines.source.get(hi.span.end..).and_then(|t| t.find(']')).map_or(whole.end, |k| hi.span.end + k + 1);
+    let line = lines.index(key.span.start);
+    Some(ChoiceLit {
+        lo,
+        hi,
+        unit: unit_lit,
+        spacing,
+        span: start..whole.end,
+        range_span: whole.start..close,
+        line: line + 1,
+        reason: lines.reason(line),
+    })
+}
+
+/// The source as lines (a line ends at `\n`, `\r\n` or a lone `\r`), for what the parser reads
+/// around a construct rather than in it: the line of a parameter and the comments above it
+/// (which the grammar skips).
+struct Lines<'a> {
+    source: &'a str,
+    /// Byte offset of the start of each line.
+    starts: Vec<usize>,
+}
+
+impl<'a> Lines<'a> {
+    fn new(source: &'a str) -> Self {
+        let bytes = source.as_bytes();
+        let mut starts = vec![0];
+        for (i, &b) in bytes.iter().enumerate() {
+            if b == b'\n' || (b == b'\r' && bytes.get(i + 1) != Some(&b'\n')) {
+                starts.push(i + 1);
+            }
+        }
+        Lines { source, starts }
+    }
+
+    /// The 0-based line of byte `pos`.
+    fn index(&self, pos: usize) -> usize {
+        self.starts.partition_point(|&s| s <= pos).saturating_sub(1)
+    }
+
+    /// The text of line `i`, without its line end.
+    fn text(&self, i: usize) -> &'a str {
+        let start = self.starts.get(i).copied().unwrap_or(self.source.len());
+        let end = self.starts.get(i + 1).copied().unwrap_or(self.source.len());
+        self.source.get(start..end).unwrap_or("").trim_end_matches(['\n', '\r'])
+    }
+
+    /// The reason of a choice on line `i`: the last `// CHOICE` paragraph of the comment block
+    /// directly above line `i`, or above the group of entry lines directly above it (a blank
+    /// line or a brace ends the search), its lines joined with spaces, without `//` and the
+    /// `CHOICE:` prefix; empty if there is none.
+    fn reason(&self, i: usize) -> String {
+        let is_comment = |k: usize| self.text(k).trim_start().starts_with("//");
+        let mut k = i;
+        loop {
+            if k == 0 {
+                return String::new();
+            }
+            k -= 1;
+            if is_comment(k) {
+                break;
+            }
+            let code = self.text(k).split("//").next().unwrap_or("").trim();
+            if code.is_empty() || code.contains(['{', '}']) {
+                return String::new();
+            }
+        }
+        let end = k;
+        while k > 0 && is_comment(k - 1) {
+            k -= 1;
+        }
+        let block: Vec<&str> =
+            (k..=end).map(|j| self.text(j).trim_start().trim_start_matches('/').trim()).collect();
+        let Some(first) = block.iter().rposition(|l| l.starts_with("CHOICE")) else { return String::new() };
+        let text = block[first..].iter().filter(|l| !l.is_empty()).copied().collect::<Vec<_>>().join(" ");
+        let text = text.strip_prefix("CHOICE").unwrap_or(&text).trim_start();
+        text.strip_prefix(':').unwrap_or(text).trim().to_string()
+    }
+}
+
+fn variant_decl(pair: Pair<'_, Rule>, lines: &Lines<'_>) -> Option<VariantDecl> {
     let span = span_of(&pair);
     let mut inner = pair.into_inner().peekable();
     let _kw = inner.next()?;
@@ -541,6 +659,7 @@ fn variant_decl(pair: Pair<'_, Rule>) -> Option<VariantDecl> {
         parent = Some(ident(inner.next()?.into_inner().next()?));
     }
     let mut stmts = Vec::new();
+    let mut choices = Vec::new();
     for s in inner {
         let sspan = span_of(&s);
         let stmt = match s.as_rule() {
@@ -572,18 +691,26 @@ fn variant_decl(pair: Pair<'_, Rule>) -> Option<VariantDecl> {
             Rule::fixed_stmt => {
                 let mut i = s.into_inner().filter(|p| p.as_rule() != Rule::kw_fixed);
                 let key = ident(i.next()?);
-                VariantStmt::Fixed(key, quantity(i.next()?)?, sspan)
+                let value = quantity(i.next()?)?;
+                if let Some(c) = i.next() {
+                    choices.push(("fixed", choice(c, lines, &key)?));
+                }
+                VariantStmt::Fixed(key, value, sspan)
             }
             Rule::set_stmt => {
                 let mut i = s.into_inner().filter(|p| p.as_rule() != Rule::kw_set);
                 let key = ident(i.next()?);
-                VariantStmt::Set(key, param_lit(i.next()?)?, sspan)
+                let value = param_lit(i.next()?)?;
+                if let Some(c) = i.next() {
+                    choices.push(("set", choice(c, lines, &key)?));
+                }
+                VariantStmt::Set(key, value, sspan)
             }
             _ => continue,
         };
         stmts.push(stmt);
     }
-    Some(VariantDecl { name, parent, stmts, span })
+    Some(VariantDecl { name, parent, stmts, choices, span })
 }
 
 /// A human description of what a grammar rule stands for, used in "expected ..." messages.
@@ -664,6 +791,8 @@ fn describe(rule: Rule) -> &'static str {
         Rule::off => "`off`",
         Rule::fixed_stmt | Rule::kw_fixed => "`fixed`",
         Rule::set_stmt | Rule::kw_set => "`set`",
+        Rule::choice_range => "a range `[lo, hi]`",
+        Rule::choice_spacing => "`log` or `lin`",
         Rule::file => "a declaration",
         _ => "something else",
     }
@@ -828,7 +957,19 @@ fn syntax_error(source: &str, err: pest::error::Error<Rule>) -> Box<Diagnostic> 
 
 #[cfg(test)]
 mod tests {
-    use super::trimmed_len;
+    use super::{trimmed_len, unit_text};
+
+    #[test]
+    fn a_unit_as_written_gives_its_si_factor() {
+        assert_eq!(unit_text("mm").map(|u| u.factor), Some(1e-3));
+        assert_eq!(unit_text("N*s/m").map(|u| u.dim), Some(crate::schema::Dim::DAMPING));
+        assert_eq!(unit_text("N/m/N/s").map(|u| u.dim), Some(crate::schema::Dim::STIFFNESS_GAIN));
+        for bad in
+            ["", "mm x", "furlong", "((((((((((((((((((((((((((((((((((m))))))))))))))))))))))))))))))))))"]
+        {
+            assert!(unit_text(bad).is_none(), "{bad}");
+        }
+    }
 
     #[test]
     fn trailing_blanks_and_comments_are_trimmed() {

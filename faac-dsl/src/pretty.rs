@@ -85,7 +85,11 @@ pub fn program(p: &Program) -> String {
         for e in &b.entries {
             match e.value {
                 ParamValue::Scalar(v) => {
-                    let _ = writeln!(out, "    {} = {v}{}", e.name, unit_of(&e.name));
+                    let choice = p.choices.iter().find(|c| c.block == b.name && c.name == e.name);
+                    let choice = choice.map_or(String::new(), |c| {
+                        format!(" choice [{}, {}] {}", c.lo, c.hi, if c.log { "log" } else { "lin" })
+                    });
+                    let _ = writeln!(out, "    {} = {v}{}{choice}", e.name, unit_of(&e.name));
                 }
                 ParamValue::Range(lo, hi) => {
                     let _ = writeln!(out, "    {} = [{lo}, {hi}]{}", e.name, unit_of(&e.name));

@@ -126,6 +126,7 @@ pub fn shipped_maps() -> Program {
         variables,
         maps: vec![mafm, dmrfm, rqsfm],
         param_blocks: Vec::new(),
+        choices: Vec::new(),
         variants: Vec::new(),
         systems: Vec::new(),
     };

@@ -134,6 +134,7 @@ pub fn skewed() -> Program {
         variables: vec![x, y, z],
         maps: vec![clamped, extended],
         param_blocks: vec![],
+        choices: vec![],
         variants: vec![],
         systems: Vec::new(),
     };
@@ -179,6 +180,7 @@ pub fn uniform_mix() -> Program {
         variables: vec![u, v, x, out],
         maps: vec![extend, mixed],
         param_blocks: vec![],
+        choices: vec![],
         variants: vec![],
         systems: Vec::new(),
     };

@@ -122,16 +122,22 @@ impl Lowerer {
     /// The cross checks between the resolved parameters of a variant (in schema order); `fixed`
     /// values are not checked against them. Reports every failure; true if there is none.
     pub(super) fn cross_checks(&mut self, resolved: &[(ParamValue, Span)]) -> bool {
-        let p = Resolved(resolved);
-        let mut found: Vec<CrossError> =
-            [lambda_s_inside_lambda_m3(&p), tank_band(&p), tau_order(&p)].into_iter().flatten().collect();
-        found.extend(initial_values(&p));
+        let found = cross_errors(resolved);
         let ok = found.is_empty();
         for e in found {
             self.report(e);
         }
         ok
     }
+}
+
+/// The failures of the cross checks between resolved parameters (in schema order).
+pub(super) fn cross_errors(resolved: &[(ParamValue, Span)]) -> Vec<CrossError> {
+    let p = Resolved(resolved);
+    let mut found: Vec<CrossError> =
+        [lambda_s_inside_lambda_m3(&p), tank_band(&p), tau_order(&p)].into_iter().flatten().collect();
+    found.extend(initial_values(&p));
+    found
 }
 
 /// A closed interval with the span that defines it.

@@ -53,6 +53,56 @@ pub(super) enum LowerError {
     Cross(CrossError),
     /// A fault in a general variable's terms or a general map.
     Fuzzy(FuzzyError),
+    /// A fault of an open choice (`NAME = VALUE choice [lo, hi]`).
+    Choice(ChoiceError),
+}
+
+/// Which end of a choice's range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum End {
+    /// `lo`.
+    Lower,
+    /// `hi`.
+    Upper,
+}
+
+impl End {
+    /// `lower` or `upper`.
+    fn word(self) -> &'static str {
+        match self {
+            End::Lower => "lower",
+            End::Upper => "upper",
+        }
+    }
+}
+
+/// Faults of an open choice; `lo`, `hi` and `value` are the numbers as written, `unit` the
+/// value's unit as written (empty if none).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum ChoiceError {
+    /// A choice on a parameter that takes a range (`[2, 10] kg choice [...]`).
+    OnRange { param: String, span: Span },
+    /// A choice after a variant's `set` or `fixed` (`keyword`).
+    InVariant { keyword: &'static str, span: Span },
+    /// A unit written after the `]` of a choice.
+    Unit { param: String, unit: String, span: Span },
+    /// lo >= hi (in SI units).
+    Order { param: String, lo: String, hi: String, unit: String, span: Span },
+    /// The value outside its choice's range.
+    ValueOutside {
+        param: String,
+        value: String,
+        lo: String,
+        hi: String,
+        unit: String,
+        span: Span,
+        value_span: Span,
+    },
+    /// `log` spacing asked for a range with lo <= 0.
+    LogNonPositive { param: String, lo: String, unit: String, span: Span },
+    /// A cross check of a variant that fails with the choice `param` set to one end (`text`, as
+    /// written) of its range, the others at their values; `span` is that end.
+    CrossCheck { param: String, end: End, text: String, inner: Box<CrossError>, span: Span },
 }
 
 /// Faults of the general language: terms of any shape, maps with any number of inputs and
@@ -244,8 +294,16 @@ pub(super) enum ParamError {
     Kind { param: String, want: Kind, paper: &'static str, span: Span },
     /// A number that is finite as written but not in SI units.
     SiOverflow { text: String, span: Span },
-    /// A number (`text` as written) outside its parameter's domain.
-    OutOfDomain { param: String, text: String, domain: Domain, paper: &'static str, span: Span },
+    /// A number (`text` as written) outside its parameter's domain; `end` if it is an end of
+    /// the parameter's choice range rather than its value.
+    OutOfDomain {
+        param: String,
+        text: String,
+        domain: Domain,
+        paper: &'static str,
+        end: Option<End>,
+        span: Span,
+    },
     /// A range whose ends are inverted.
     InvertedRange { param: String, span: Span },
     /// A fixed value that is not positive (negative, if `zero_allowed`: a stiffness), or not
@@ -357,6 +415,7 @@ family!(
     VariantError => Variant,
     CrossError => Cross,
     FuzzyError => Fuzzy,
+    ChoiceError => Choice,
 );
 
 /// A hint listing the declared names of a kind (`map`, `variant`, ...).
@@ -726,20 +785,32 @@ impl From<ParamError> for Diagnostic {
                 "too large",
                 "use a smaller value",
             ),
-            ParamError::OutOfDomain { param, text, domain, paper, span } => {
+            ParamError::OutOfDomain { param, text, domain, paper, end, span } => {
                 let why = match domain {
                     Domain::Positive => "must be positive",
                     Domain::NonNegative => "must not be negative",
                     Domain::Count => "must be a whole number of at least 2",
                     Domain::Period => "must be from 0.1 ms to 1 s",
                 };
-                error(
-                    "out-of-domain",
-                    format!("`{param}` {why}, found {text}"),
-                    span,
-                    why,
-                    format!("{paper} {why}"),
-                )
+                match end {
+                    None => error(
+                        "out-of-domain",
+                        format!("`{param}` {why}, found {text}"),
+                        span,
+                        why,
+                        format!("{paper} {why}"),
+                    ),
+                    Some(end) => error(
+                        "choice-out-of-domain",
+                        format!("the {} end of the choice of `{param}` {why}, found {text}", end.word()),
+                        span,
+                        why,
+                        format!(
+                            "a sensitivity study runs the controller at each end of a choice's range, so both ends \
+                             must pass the checks of the value: {paper} {why}"
+                        ),
+                    ),
+                }
             }
             ParamError::InvertedRange { param, span } => error(
                 "inverted-range",
@@ -1021,6 +1092,100 @@ impl From<LowerError> for Diagnostic {
             LowerError::Variant(e) => e.into(),
             LowerError::Cross(e) => e.into(),
             LowerError::Fuzzy(e) => e.into(),
+            LowerError::Choice(e) => e.into(),
+        }
+    }
+}
+
+/// `[lo, hi] UNIT` as a message shows a choice's range.
+fn written_range(lo: &str, hi: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        format!("[{lo}, {hi}]")
+    } else {
+        format!("[{lo}, {hi}] {unit}")
+    }
+}
+
+impl From<ChoiceError> for Diagnostic {
+    fn from(e: ChoiceError) -> Self {
+        match e {
+            ChoiceError::OnRange { param, span } => error(
+                "choice-on-range",
+                format!("`{param}` takes a range, which cannot carry a choice"),
+                span,
+                "choice on a range",
+                "a choice is the plausible range of one scalar value; write the range's ends as separate \
+                 parameters if they are open, or drop the choice",
+            ),
+            ChoiceError::InVariant { keyword, span } => error(
+                "choice-in-variant",
+                format!("a `choice` after `{keyword}` in a variant"),
+                span,
+                "not in a variant",
+                "choices belong to params blocks: declare the value and its range in a `params` block the \
+                 variant uses, and keep `set`/`fixed` for plain values",
+            ),
+            ChoiceError::Unit { param, unit, span } => error(
+                "choice-unit",
+                format!("the choice of `{param}` has its own unit `{unit}`"),
+                span,
+                "unit after the range",
+                "the ends of a choice take the value's unit, written once after the value: \
+                 `NAME = 6000 N*s/m choice [600, 20000]`",
+            ),
+            ChoiceError::Order { param, lo, hi, unit, span } => error(
+                "choice-range-order",
+                format!(
+                    "the choice range {} of `{param}` is empty or inverted",
+                    written_range(&lo, &hi, &unit)
+                ),
+                span,
+                "needs lo < hi",
+                "write the plausible range as `choice [lo, hi]` with lo < hi",
+            ),
+            ChoiceError::ValueOutside { param, value, lo, hi, unit, span, value_span } => error(
+                "value-outside-choice",
+                format!(
+                    "`{param}` = {value} lies outside its choice range {}",
+                    written_range(&lo, &hi, &unit)
+                ),
+                span,
+                "range without the value",
+                "the value in use must lie inside its plausible range: widen the range or change the value",
+            )
+            .with_secondary(value_span, "the value"),
+            ChoiceError::LogNonPositive { param, lo, unit, span } => error(
+                "choice-log-nonpositive",
+                format!(
+                    "log spacing for the choice of `{param}`, whose lower end {lo}{} is not positive",
+                    if unit.is_empty() { String::new() } else { format!(" {unit}") }
+                ),
+                span,
+                "log spacing needs lo > 0",
+                "write `lin`, or raise the lower end above zero",
+            ),
+            ChoiceError::CrossCheck { param, end, text, inner, span } => {
+                let d = Diagnostic::from(*inner);
+                let mut secondary = vec![(d.span, d.label)];
+                secondary.extend(d.secondary);
+                Diagnostic {
+                    code: "choice-cross-check",
+                    message: format!(
+                        "with `{param}` at the {} end of its choice ({text}): {}",
+                        end.word(),
+                        d.message
+                    ),
+                    span,
+                    label: format!("{} end", end.word()),
+                    hint: Some(format!(
+                        "a sensitivity study sets each choice alone to both ends of its range, so the cross \
+                         checks must hold there too; narrow the range ({})",
+                        d.hint.unwrap_or_default()
+                    )),
+                    secondary,
+                    severity: d.severity,
+                }
+            }
         }
     }
 }

@@ -19,11 +19,13 @@
 //!
 //! The passes, in the order [`lower`] runs them, each in its own file: `names` (the scale, and
 //! the lookups of terms and variables), `variables`, `maps` (with `settings` and `tables`; the
-//! derivation graph in `derive`), the post-map checks in `checks`, `params`, `variants` (whose
-//! cross checks are in `checks` too). Every finding is a value of `error::LowerError`, worded
+//! derivation graph in `derive`), the post-map checks in `checks`, `params` (with the open choices
+//! in `choices`), `variants` (whose cross checks are in `checks`, and at the ends of the choices
+//! in `choices`). Every finding is a value of `error::LowerError`, worded
 //! into a [`Diagnostic`] in `error` alone.
 
 mod checks;
+mod choices;
 mod derive;
 mod error;
 mod general;
@@ -113,6 +115,7 @@ impl Lowerer {
                     m
                 })
                 .collect(),
+            choices: self.blocks.iter().flat_map(|b| b.choices.iter().map(|c| c.choice.clone())).collect(),
             param_blocks: self.blocks.into_iter().map(|b| b.block).collect(),
             variants: self
                 .variants
@@ -200,6 +203,8 @@ struct BlockInfo {
     spans: Vec<Span>,
     /// Names of entries that failed their checks (already reported).
     failed: Vec<String>,
+    /// The entries' open choices that passed their own checks, in entry order.
+    choices: Vec<choices::BlockChoice>,
 }
 
 /// Resolved state of a variant (inheritance applied).

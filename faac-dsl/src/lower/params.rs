@@ -1,6 +1,6 @@
 //! Parameters: blocks of schema parameters and fixed values, checked and converted to SI.
 
-use super::error::{Declared, Duplicated, LowerError, NameKind, ParamError, Quantity};
+use super::error::{Declared, Duplicated, End, LowerError, NameKind, ParamError, Quantity};
 use super::{BlockInfo, Lowerer};
 use crate::ast::{self, Ident, ParamLit};
 use crate::ir::{self, ParamValue};
@@ -19,6 +19,7 @@ impl Lowerer {
                 block: ir::ParamBlock { name: b.name.name.clone(), entries: Vec::new() },
                 spans: Vec::new(),
                 failed: Vec::new(),
+                choices: Vec::new(),
             };
             let mut seen: Vec<&Ident> = Vec::new();
             for e in &b.entries {
@@ -31,6 +32,9 @@ impl Lowerer {
                 seen.push(&e.key);
                 match self.param_value(&e.key, &e.value) {
                     Some(v) => {
+                        if let Some(c) = &e.choice {
+                            info.choices.extend(self.choice(&b.name.name, e, c, v));
+                        }
                         info.block.entries.push(ir::Param { name: e.key.name.clone(), value: v });
                         info.spans.push(e.span.clone());
                     }
@@ -64,7 +68,7 @@ impl Lowerer {
         }
         let mut vals = Vec::new();
         for n in numbers {
-            vals.push(self.param_number(key, spec, n, si.factor)?);
+            vals.push(self.param_number(key, spec, n, si.factor, None)?);
         }
         match vals.as_slice() {
             [v] => Some(ParamValue::Scalar(*v)),
@@ -79,9 +83,16 @@ impl Lowerer {
         }
     }
 
-    /// One number of the value of parameter `key` in SI units (`factor`), checked against the
-    /// parameter's domain.
-    fn param_number(&mut self, key: &Ident, spec: &ParamSpec, n: &ast::Number, factor: f64) -> Option<f64> {
+    /// One number of the value of parameter `key` (or, with `end`, one end of its choice's
+    /// range) in SI units (`factor`), checked against the parameter's domain.
+    pub(super) fn param_number(
+        &mut self,
+        key: &Ident,
+        spec: &ParamSpec,
+        n: &ast::Number,
+        factor: f64,
+        end: Option<End>,
+    ) -> Option<f64> {
         let v = self.finite(n)? * factor;
         if !v.is_finite() {
             self.report(ParamError::SiOverflow { text: n.text.clone(), span: n.span.clone() });
@@ -99,6 +110,7 @@ impl Lowerer {
                 text: n.text.clone(),
                 domain: spec.domain,
                 paper: spec.paper,
+                end,
                 span: n.span.clone(),
             });
             return None;

@@ -70,7 +70,7 @@ impl Lowerer {
 
     /// Applies the statements of a variant, each at most once, to the state `st`.
     fn statements(&mut self, decl: &ast::VariantDecl, st: &mut VState) -> bool {
-        let mut ok = true;
+        let mut ok = self.variant_choices(decl);
         let mut seen: Vec<(String, Span)> = Vec::new();
         for stmt in &decl.stmts {
             let key = statement_key(stmt);
@@ -190,7 +190,7 @@ impl Lowerer {
     /// Flattens the parameters of a variant in schema order and runs the cross checks.
     fn flatten(&mut self, decl: &ast::VariantDecl, st: &VState) -> Option<Vec<(String, f64)>> {
         let resolved = self.resolve_params(decl, st)?;
-        if !self.cross_checks(&resolved) {
+        if !self.cross_checks(&resolved) || !self.choice_cross_checks(&st.uses, &resolved) {
             return None;
         }
         let mut values = Vec::new();

@@ -46,7 +46,12 @@ pub fn check(name: &str, bytes: &[u8]) -> Report {
     Report { compiled, text: source.into_owned(), stderr, stdout }
 }
 
-/// The short summary of a clean program: maps and variants.
+/// Widest line of a choice's reason in the summary.
+const REASON_WIDTH: usize = 96;
+/// Most lines of a choice's reason the summary shows (then `…`).
+const REASON_LINES: usize = 3;
+
+/// The short summary of a clean program: maps, variants, then the open choices.
 fn summary(name: &str, p: &Program, warnings: usize) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -91,7 +96,79 @@ fn summary(name: &str, p: &Program, warnings: usize) -> String {
         let active = if parts.is_empty() { "nothing adaptive".to_string() } else { parts.join(", ") };
         let _ = writeln!(out, "variant {}: {active}", v.name);
     }
+    out.push_str(&choices(p));
     out
+}
+
+/// The open choices, one line each (`choice BLOCK.NAME = VALUE UNIT in [LO, HI] UNIT, log|linear
+/// (line N)`, in the unit as written), then the reason wrapped to [`REASON_WIDTH`] columns, at
+/// most [`REASON_LINES`] lines; nothing if there are none.
+fn choices(p: &Program) -> String {
+    let mut out = String::new();
+    if p.choices.is_empty() {
+        return out;
+    }
+    let _ = writeln!(out, "{} open choices (value in [plausible range], spacing):", p.choices.len());
+    for c in &p.choices {
+        let factor = faac_dsl::parse::unit_text(&c.unit).map_or(1.0, |u| u.factor);
+        let unit = if c.unit.is_empty() { String::new() } else { format!(" {}", c.unit) };
+        let shown = |x: f64| number(x / factor);
+        let spacing = if c.log { "log" } else { "linear" };
+        let _ = writeln!(
+            out,
+            "choice {}.{} = {}{unit} in [{}, {}]{unit}, {spacing} (line {})",
+            c.block,
+            c.name,
+            shown(c.value),
+            shown(c.lo),
+            shown(c.hi),
+            c.line
+        );
+        let reason = if c.reason.is_empty() { "(no CHOICE comment gives a reason)" } else { &c.reason };
+        for line in wrap(reason, REASON_WIDTH, REASON_LINES) {
+            let _ = writeln!(out, "    {line}");
+        }
+    }
+    out
+}
+
+/// `x` in its shortest form after rounding to 12 significant digits, so that a unit's conversion
+/// does not show as `49.99999999999999`.
+fn number(x: f64) -> String {
+    let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
+    format!("{rounded}")
+}
+
+/// `text` in lines of at most `width` characters (a longer word stands alone), at most
+/// `max_lines` of them, the last ending in `…` if text was left out.
+fn wrap(text: &str, width: usize, max_lines: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut current = String::new();
+    for word in text.split_whitespace() {
+        if !current.is_empty() && current.chars().count() + 1 + word.chars().count() > width {
+            lines.push(std::mem::take(&mut current));
+        }
+        if !current.is_empty() {
+            current.push(' ');
+        }
+        current.push_str(word);
+    }
+    if !current.is_empty() {
+        lines.push(current);
+    }
+    if lines.len() > max_lines {
+        lines.truncate(max_lines);
+        if let Some(last) = lines.last_mut() {
+            while last.chars().count() + 2 > width {
+                match last.rfind(' ') {
+                    Some(k) => last.truncate(k),
+                    None => break,
+                }
+            }
+            last.push_str(" …");
+        }
+    }
+    lines
 }
 
 /// One line for a general map: `map tipper(service, food) -> tip: 3 rules in 1 block; tip:
@@ -127,6 +204,41 @@ mod tests {
         assert_eq!(r.compiled.diagnostics.len(), 1);
         assert_eq!(r.compiled.diagnostics[0].code, "invalid-utf8");
         assert!(r.stderr.contains("--> a.fz:2:5"), "{}", r.stderr);
+    }
+
+    #[test]
+    fn reasons_are_wrapped_and_cut_to_their_lines() {
+        let text = "one two three four five six seven eight nine ten";
+        assert_eq!(wrap(text, 14, 9), ["one two three", "four five six", "seven eight", "nine ten"]);
+        assert_eq!(wrap(text, 14, 2), ["one two three", "four five …"]);
+        assert_eq!(wrap(text, 16, 2), ["one two three", "four five six …"]);
+        assert_eq!(wrap("averyveryverylongword x", 5, 3), ["averyveryverylongword", "x"]);
+        assert!(wrap("", 10, 3).is_empty());
+        assert_eq!(number(0.05 / 0.001), "50");
+        assert_eq!(number(1e-6), "0.000001");
+    }
+
+    #[test]
+    fn the_summary_lists_each_choice_in_its_unit_with_its_reason() {
+        let small = include_str!("../../../faac-dsl/tests/data/small.fz");
+        let text = small.replacen(
+            "    aac_ref_offset     = 50 mm",
+            "    // CHOICE: a reason long enough to be wrapped onto a second line of the summary, since it goes on and on and on.\n    aac_ref_offset     = 50 mm choice [1, 100]",
+            1,
+        );
+        let r = check("small.fz", text.as_bytes());
+        assert!(r.ok(), "{}", r.stderr);
+        let line = text.lines().position(|l| l.contains("aac_ref_offset")).expect("line") + 1;
+        let want = format!(
+            "1 open choices (value in [plausible range], spacing):\n\
+             choice q.aac_ref_offset = 50 mm in [1, 100] mm, log (line {line})\n    \
+             a reason long enough to be wrapped onto a second line of the summary, since it goes on and on\n    \
+             and on.\n"
+        );
+        assert!(r.stdout.ends_with(&want), "{}", r.stdout);
+        // A file without choices lists none.
+        let r = check("small.fz", small.as_bytes());
+        assert!(r.ok() && !r.stdout.contains("choice"), "{}", r.stdout);
     }
 
     #[test]
