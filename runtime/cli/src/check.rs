@@ -49,7 +49,7 @@ pub fn check(name: &str, bytes: &[u8]) -> Report {
 /// Widest line of a choice's reason in the summary.
 const REASON_WIDTH: usize = 96;
 /// Most lines of a choice's reason the summary shows (then `…`).
-const REASON_LINES: usize = 3;
+const REASON_LINES: usize = 10;
 
 /// The short summary of a clean program: maps, variants, then the open choices.
 fn summary(name: &str, p: &Program, warnings: usize) -> String {
@@ -102,13 +102,15 @@ fn summary(name: &str, p: &Program, warnings: usize) -> String {
 
 /// The open choices, one line each (`choice BLOCK.NAME = VALUE UNIT in [LO, HI] UNIT, log|linear
 /// (line N)`, in the unit as written), then the reason wrapped to [`REASON_WIDTH`] columns, at
-/// most [`REASON_LINES`] lines; nothing if there are none.
+/// most [`REASON_LINES`] lines, or, for a reason shared with the choice above (one comment over a
+/// group of parameters), a pointer to it; nothing if there are none.
 fn choices(p: &Program) -> String {
     let mut out = String::new();
     if p.choices.is_empty() {
         return out;
     }
     let _ = writeln!(out, "{} open choices (value in [plausible range], spacing):", p.choices.len());
+    let mut previous: Option<&faac_dsl::ir::Choice> = None;
     for c in &p.choices {
         let factor = faac_dsl::parse::unit_text(&c.unit).map_or(1.0, |u| u.factor);
         let unit = if c.unit.is_empty() { String::new() } else { format!(" {}", c.unit) };
@@ -124,9 +126,18 @@ fn choices(p: &Program) -> String {
             shown(c.hi),
             c.line
         );
-        let reason = if c.reason.is_empty() { "(no CHOICE comment gives a reason)" } else { &c.reason };
-        for line in wrap(reason, REASON_WIDTH, REASON_LINES) {
-            let _ = writeln!(out, "    {line}");
+        match previous {
+            Some(prev) if !c.reason.is_empty() && prev.reason == c.reason => {
+                let _ = writeln!(out, "    (the reason of {}, above)", prev.name);
+            }
+            _ => {
+                let reason =
+                    if c.reason.is_empty() { "(no CHOICE comment gives a reason)" } else { &c.reason };
+                for line in wrap(reason, REASON_WIDTH, REASON_LINES) {
+                    let _ = writeln!(out, "    {line}");
+                }
+                previous = Some(c);
+            }
         }
     }
     out

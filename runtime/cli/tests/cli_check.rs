@@ -27,6 +27,9 @@ fn shipped_rules_check_clean_with_a_summary() {
     assert!(stdout.contains("choice aac_law.aac_ref_offset = 50 mm in [1, 100] mm, log"), "{stdout}");
     assert!(stdout.contains("choice operating_point.tank_init = 5 J in [0.2, 10] J, linear"), "{stdout}");
     assert!(stdout.contains("\n    initial and nominal contact-axis mass and damping."), "{stdout}");
+    // One comment over two parameters: its text once, then a pointer.
+    let mut lines = stdout.lines().skip_while(|l| !l.starts_with("choice operating_point.lambda_d3_init"));
+    assert_eq!(lines.nth(1), Some("    (the reason of lambda_m3_init, above)"), "{stdout}");
     assert!(stderr.contains("warning[rule-jump]"), "{stderr}");
     assert!(!stderr.contains("error["), "{stderr}");
 }
