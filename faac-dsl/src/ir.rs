@@ -257,6 +257,12 @@ pub struct Choice {
 }
 
 impl Choice {
+    /// An SI value of this choice in the unit it was written in (`0.05` → `50` for `mm`); the
+    /// SI value itself when the unit is empty or not one whole unit.
+    pub fn in_written_unit(&self, si: f64) -> f64 {
+        si / crate::parse::unit_text(&self.unit).map_or(1.0, |u| u.factor)
+    }
+
     /// `n` points from `lo` to `hi`, both ends included and exact, geometrically spaced if `log`
     /// (`lo·(hi/lo)^(i/(n−1))`), else arithmetically; `n` below 2 is taken as 2 (the two ends).
     /// The declared value is not inserted.

@@ -112,9 +112,8 @@ fn choices(p: &Program) -> String {
     let _ = writeln!(out, "{} open choices (value in [plausible range], spacing):", p.choices.len());
     let mut previous: Option<&faac_dsl::ir::Choice> = None;
     for c in &p.choices {
-        let factor = faac_dsl::parse::unit_text(&c.unit).map_or(1.0, |u| u.factor);
         let unit = if c.unit.is_empty() { String::new() } else { format!(" {}", c.unit) };
-        let shown = |x: f64| number(x / factor);
+        let shown = |x: f64| number(c.in_written_unit(x));
         let spacing = if c.log { "log" } else { "linear" };
         let _ = writeln!(
             out,

@@ -346,7 +346,13 @@ fn mechanism_histograms(m: &crate::study::mechanisms::Mechanisms) -> (PathBuf, P
             )]
             let count = |share: f64| (share * c.samples as f64).round() as u64;
             HistPanel {
-                caption: format!("{} ({}) in [{}, {}]", inp.name, inp.maps.join(", "), inp.lo, inp.hi),
+                caption: format!(
+                    "{} ({}) in [{}, {}]",
+                    inp.name,
+                    inp.maps.join(", "),
+                    fmt_num(inp.lo),
+                    fmt_num(inp.hi)
+                ),
                 counts: c.hist.clone(),
                 clamped: (count(c.below), count(c.above)),
             }

@@ -13,10 +13,16 @@ use crate::study::report::Report;
 use crate::study::scenario_map::Cell as MapCell;
 use crate::study::sensitivity::{summarise, Kind, Sensitivity, Target};
 use crate::study::setup::controller_label;
+use faac_dsl::ir::Choice;
 
 const HOLDS: RGBColor = RGBColor(120, 190, 120);
 const FAILS: RGBColor = RGBColor(220, 110, 100);
 const UNDECIDED: RGBColor = RGBColor(200, 200, 200);
+
+/// An SI value of choice `c` in the unit it was written in, with that unit.
+fn shown(c: &Choice, si: f64) -> String {
+    value(c.in_written_unit(si), &c.unit)
+}
 
 /// A value with its unit, as the figures print numbers ([`fmt_num`]).
 pub fn value(v: f64, unit: &str) -> String {
@@ -75,8 +81,8 @@ pub(super) fn sensitivity_section(r: &mut Report, s: &Sensitivity, full: bool) {
                         Target::Rules => format!("rules, `{}`", c.block),
                         Target::Scenario => "scenario".into(),
                     },
-                    value(c.value, &c.unit),
-                    format!("[{}, {}]", value(c.lo, &c.unit), value(c.hi, &c.unit)),
+                    shown(c, c.value),
+                    format!("[{}, {}]", shown(c, c.lo), shown(c, c.hi)),
                     if c.log { "log" } else { "linear" }.into(),
                     n.to_string(),
                     c.reason.clone(),
@@ -94,17 +100,16 @@ pub(super) fn sensitivity_section(r: &mut Report, s: &Sensitivity, full: bool) {
                 cs.deciding
                     .iter()
                     .map(|(name, holds)| {
-                        let unit = s
-                            .factors
-                            .iter()
-                            .find(|f| &f.choice.name == name)
-                            .map_or("", |f| f.choice.unit.as_str());
+                        let Some(c) = s.factors.iter().find(|f| &f.choice.name == name).map(|f| &f.choice)
+                        else {
+                            return format!("`{name}`");
+                        };
                         let lo = holds.iter().copied().fold(f64::INFINITY, f64::min);
                         let hi = holds.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                         if lo == hi {
-                            format!("`{name}` (holds at {})", value(lo, unit))
+                            format!("`{name}` (holds at {})", shown(c, lo))
                         } else {
-                            format!("`{name}` (holds at {} … {})", value(lo, unit), value(hi, unit))
+                            format!("`{name}` (holds at {} … {})", shown(c, lo), shown(c, hi))
                         }
                     })
                     .collect::<Vec<_>>()
@@ -146,6 +151,15 @@ pub(super) fn sensitivity_section(r: &mut Report, s: &Sensitivity, full: bool) {
     }
 }
 
+/// A choice's name with its unit, for an axis.
+fn axis_label(c: &Choice) -> String {
+    if c.unit.is_empty() {
+        c.name.clone()
+    } else {
+        format!("{} ({})", c.name, c.unit)
+    }
+}
+
 /// The heat maps of the joint grid: one panel per claim.
 pub(super) fn grid_figure(
     s: &Sensitivity,
@@ -161,10 +175,10 @@ pub(super) fn grid_figure(
         .enumerate()
         .map(|(c, claim)| Panel {
             title: claim.id.to_string(),
-            x_label: format!("{} ({})", fa.name, fa.unit),
-            y_label: format!("{} ({})", fb.name, fb.unit),
-            x_ticks: xs.iter().map(|&v| value(v, "")).collect(),
-            y_ticks: ys.iter().map(|&v| value(v, "")).collect(),
+            x_label: axis_label(fa),
+            y_label: axis_label(fb),
+            x_ticks: xs.iter().map(|&v| value(fa.in_written_unit(v), "")).collect(),
+            y_ticks: ys.iter().map(|&v| value(fb.in_written_unit(v), "")).collect(),
             cells: ys
                 .iter()
                 .enumerate()

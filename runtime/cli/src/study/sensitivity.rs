@@ -96,7 +96,8 @@ pub struct PointResult {
 }
 
 /// The scenario's open values as choices: the polishing cell of §5 that the paper describes
-/// only qualitatively. Ranges from `../shared/notes/hardware.md` (sections 3, 4 and 6).
+/// only qualitatively. Ranges from `../shared/notes/hardware.md` (sections 3, 4 and 6); values
+/// SI, units as displayed.
 pub fn scenario_choices(setup: &Setup) -> Vec<Choice> {
     let c = |name: &str, value: f64, lo: f64, hi: f64, unit: &str, reason: &str| Choice {
         block: "scenario".into(),
@@ -115,7 +116,7 @@ pub fn scenario_choices(setup: &Setup) -> Vec<Choice> {
             setup.polish_speed,
             0.005,
             0.05,
-            "m/s",
+            "mm/s",
             "robot feed for a fender pass, 5–50 mm/s (hand slow-cut speed 6–13 mm/s is the lower anchor)",
         ),
         c(
@@ -126,7 +127,7 @@ pub fn scenario_choices(setup: &Setup) -> Vec<Choice> {
             "N/m",
             "pad and mid-panel in series, 3–30 N/mm; a pad alone 5–50 N/mm",
         ),
-        c("polish_crown", setup.polish_crown, 0.005, 0.04, "m", "height change over a 400 mm pass, 5–40 mm"),
+        c("polish_crown", setup.polish_crown, 0.005, 0.04, "mm", "height change over a 400 mm pass, 5–40 mm"),
         c(
             "polish_lip_stiffness",
             setup.polish_lip_stiffness,

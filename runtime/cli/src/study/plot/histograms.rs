@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{e, Figure};
+use super::{e, fmt_num, Figure};
 
 /// One histogram panel: counts over equal bins of a universe, with the samples clamped at
 /// each edge drawn as separate bars outside it.
@@ -51,6 +51,8 @@ impl Figure for Histograms {
                 .x_desc("bin over the universe (clamped samples at −1 and the right end)")
                 .y_desc("share of samples")
                 .x_labels(5)
+                .x_label_formatter(&|v| fmt_num(*v))
+                .y_label_formatter(&|v| fmt_num(*v))
                 .label_style(("sans-serif", 11))
                 .draw()
                 .map_err(e)?;
