@@ -174,8 +174,8 @@ fn compiled_and_reference_engines_give_the_same_metrics() {
 fn a_non_finite_simulation_is_diverged_in_the_metrics_and_the_report() {
     let rules = SHIPPED_RULES
         .replace("tank_max     = 10 J", "tank_max     = 1e308 J")
-        .replace("tank_init       = 5 J", "tank_init       = 1e308 J");
-    assert_ne!(rules, SHIPPED_RULES, "the tank values were replaced");
+        .replace("tank_init       = 5 J            choice [0.2, 10] lin", "tank_init       = 1e308 J");
+    assert!(rules.contains("tank_max     = 1e308 J") && rules.contains("tank_init       = 1e308 J"), "both replaced");
     let program = Arc::new(Rules::compile("huge_tank.fz", &rules).expect("1e308 J is accepted"));
     let out = temp_dir("huge-tank");
     let o = run(&options(out.clone(), vec![SensingCase::Ideal], Engine::Reference(program))).unwrap();
