@@ -39,6 +39,12 @@ pub struct Scenario {
     pub delay: usize,
     /// Noise seed.
     pub seed: u64,
+    /// How far the taught path lies inside the surface the tool touches (m): the AAC law's Δ_r,
+    /// which places its spring target `x_r − Δ_r Q_3` under a force command. A property of the
+    /// teaching, not of a controller, so a scenario that states it sets it for every controller
+    /// (only the AAC law reads it; FAAC's family holds λ_K,3 = 0 under a force command). `None`:
+    /// the rules' `aac_ref_offset`.
+    pub teach_depth: Option<f64>,
 }
 
 impl Scenario {
@@ -72,7 +78,64 @@ impl Scenario {
             inner: InnerLoopParams::paper(),
             delay: 0,
             seed,
+            teach_depth: None,
         }
+    }
+
+    /// The deepest a contact of this scenario sinks under its largest desired force (m):
+    /// `max F_d / min k_e(s)` over the schedule and the surface's stiffness profile; 0 without a
+    /// force command.
+    pub fn deepest_contact(&self) -> f64 {
+        let f_max = self.f_d_schedule.iter().map(|&(_, f)| f).fold(0.0, f64::max);
+        let factor = self
+            .surface
+            .profile
+            .as_ref()
+            .map_or(1.0, |p| p.knots.iter().map(|&(_, _, k)| k).fold(f64::INFINITY, f64::min));
+        f_max / (self.surface.stiffness * factor)
+    }
+
+    /// Where the reference lies above the surface while a force is commanded (m): the median,
+    /// over the steps with F_d > 0 sampled every `ts`, of the reference's height above the
+    /// surface under it (negative: inside). The approach gap on a flat scenario whose reference
+    /// stays at the start; about 0 when the path runs on teaching points on the surface.
+    #[allow(clippy::cast_precision_loss, reason = "step counts are far below 2^52")]
+    pub fn reference_clearance(&self, ts: f64) -> f64 {
+        let mut h: Vec<f64> = (0..self.steps)
+            .map(|k| k as f64 * ts)
+            .filter(|&t| self.f_d_at(t) > 0.0)
+            .map(|t| {
+                let x = self.x_r_at(t) - self.surface.point;
+                let surface = self.surface.profile.as_ref().map_or(0.0, |p| p.at(x.dot(&p.tangent)).0);
+                x.dot(&self.surface.normal) - surface
+            })
+            .collect();
+        if h.is_empty() {
+            return 0.0;
+        }
+        h.sort_by(f64::total_cmp);
+        h[h.len() / 2]
+    }
+
+    /// The normal velocity the surface demands of a tool that follows the reference path (m/s):
+    /// the steepest rise and the steepest fall of the surface height under the path's tangential
+    /// motion, sampled every `ts`. Both 0 on a flat surface or a path that stands still.
+    pub fn normal_demand(&self, ts: f64) -> (f64, f64) {
+        let Some(profile) = &self.surface.profile else {
+            return (0.0, 0.0);
+        };
+        let height = |t: f64| profile.at((self.x_r_at(t) - self.surface.point).dot(&profile.tangent)).0;
+        let (mut rise, mut fall) = (0.0_f64, 0.0_f64);
+        let mut h_prev = height(0.0);
+        for k in 1..self.steps {
+            #[allow(clippy::cast_precision_loss, reason = "step counts are far below 2^52")]
+            let h = height(k as f64 * ts);
+            let rate = (h - h_prev) / ts;
+            rise = rise.max(rate);
+            fall = fall.max(-rate);
+            h_prev = h;
+        }
+        (rise, fall)
     }
 
     fn x_r_at(&self, t: f64) -> Vector3<f64> {
@@ -135,7 +198,11 @@ impl Trace {
 pub fn simulate(cfg: &ControllerConfig, sc: &Scenario) -> Trace {
     let ts = cfg.params.sample_time;
     let f_contact = cfg.params.f_contact;
-    let mut ctl = Controller::new(cfg.clone(), sc.start, sc.r_ee);
+    let mut cfg = cfg.clone();
+    if let Some(d) = sc.teach_depth {
+        cfg.params.aac_ref_offset = d;
+    }
+    let mut ctl = Controller::new(cfg, sc.start, sc.r_ee);
     let mut plant = InnerLoop::new(inner_loop_coefficients(&sc.inner, ts), sc.start, sc.delay);
     let mut sensor = Sensor::new(sc.sensing, sc.sensor, ts, sc.seed);
     let mut tr = Trace { audit: Audit::new(), ..Default::default() };
@@ -188,6 +255,7 @@ mod tests {
     use super::*;
     use crate::config::test_values::{config, lookup, FAAC};
     use crate::config::Mechanisms;
+    use crate::plant::SurfaceProfile;
 
     fn mean_tail(v: &[f64], n: usize) -> f64 {
         v[v.len() - n..].iter().sum::<f64>() / n as f64
@@ -304,5 +372,38 @@ mod tests {
         let tr = simulate(&config("faac"), &sc);
         assert_eq!(tr.contact_losses, 1, "the release at 3 s (of 6) lifts the tool off once");
         assert!(tr.f_true.last().unwrap().abs() < 1e-12, "unilateral contact: no force after lift-off");
+    }
+
+    #[test]
+    fn the_scenarios_teach_depth_moves_aac_and_leaves_faac_alone() {
+        let base = Scenario::flat(1500, 1e4, 1e-3, vec![(0.0, 20.0)], SensingCase::Noisy, 3);
+        let deep = Scenario { teach_depth: Some(0.01), ..base.clone() };
+        // Δ_r = 10 mm instead of the rules' 50: K* = 20·1e4/(1e4·(0.01 − 1e-3) − 20).
+        let tr = simulate(&config("aac1"), &Scenario { sensing: SensingCase::Ideal, ..deep.clone() });
+        let k_star = 20.0 * 1e4 / (1e4 * (0.01 - 1e-3) - 20.0);
+        let k = tr.out.last().unwrap().lambda_k3;
+        assert!((k - k_star).abs() / k_star < 0.02, "{k} vs {k_star}");
+        // FAAC holds λ_K,3 = 0 under a force command: the same trace, bit for bit.
+        assert_eq!(simulate(&config("faac"), &base), simulate(&config("faac"), &deep));
+        assert_ne!(simulate(&config("aac1"), &base), simulate(&config("aac1"), &deep));
+    }
+
+    #[test]
+    fn demand_and_deepest_contact_follow_the_surface() {
+        let mut sc = Scenario::flat(1000, 2e4, 1e-3, vec![(0.0, 10.0), (1.0, 30.0)], SensingCase::Ideal, 0);
+        assert_eq!(sc.normal_demand(0.002), (0.0, 0.0));
+        assert!((sc.deepest_contact() - 30.0 / 2e4).abs() < 1e-15);
+        assert!((sc.reference_clearance(0.002) - 1e-3).abs() < 1e-15, "the reference stays at the start");
+        // A ramp of slope 0.1 then back down at slope 0.05, crossed at 10 mm/s; half as stiff at the top.
+        sc.surface.profile = Some(SurfaceProfile {
+            tangent: Vector3::x(),
+            knots: vec![(0.0, 0.0, 1.0), (0.01, 1e-3, 0.5), (0.03, 0.0, 1.0)],
+        });
+        sc.path = vec![(0.0, Vector3::zeros()), (2.0, Vector3::new(0.02, 0.0, 0.0))];
+        let (rise, fall) = sc.normal_demand(0.002);
+        assert!((rise - 1e-3).abs() < 1e-9 && (fall - 0.5e-3).abs() < 1e-9, "{rise} {fall}");
+        assert!((sc.deepest_contact() - 30.0 / 1e4).abs() < 1e-15);
+        // The path runs on the flat start, then over the ramp: the reference is below it.
+        assert!(sc.reference_clearance(0.002) < 0.0);
     }
 }

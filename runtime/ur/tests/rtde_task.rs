@@ -112,6 +112,8 @@ fn lockstep_run(model: Model, variant: &str) {
         inner: InnerLoopParams::paper(),
         delay: 0,
         seed: 0,
+        // The robot task states no teaching depth: the rules' aac_ref_offset on both sides.
+        teach_depth: None,
     };
     let tr = simulate(&cfg, &scenario);
     let max_diff = run_f.iter().zip(&tr.f_true).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
