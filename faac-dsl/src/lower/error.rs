@@ -1192,184 +1192,215 @@ impl From<ChoiceError> for Diagnostic {
 
 impl From<FuzzyError> for Diagnostic {
     fn from(e: FuzzyError) -> Self {
-        match e {
-            FuzzyError::UnknownShape { name, span, known } => error(
-                "unknown-shape",
-                format!("unknown term shape `{name}`"),
-                span,
-                "not a shape",
-                format!("shapes: {}; or the triangle shorthand `(a, b, c)`", listed(&known, ", ")),
-            ),
-            FuzzyError::Arity { shape, found, form, span } => error(
-                "term-arity",
-                format!("`{shape}` takes {}, found {found}", form_args(form)),
-                span,
-                "wrong arguments",
-                format!("write `{form}`"),
-            ),
-            FuzzyError::BadParameter { shape, why, form, span } => error(
-                "bad-term-parameter",
-                format!("invalid `{shape}` term: {why}"),
-                span,
-                why.clone(),
-                format!("the form is `{form}`; see the language reference (docs/language.md) for each shape's constraints"),
-            ),
-            FuzzyError::ReservedTermName { term, span } => error(
-                "reserved-term-name",
-                format!("a term cannot be named `{term}`"),
-                span,
-                "a hedge or `any`",
-                "`not`, `very`, `somewhat`, `extremely`, `seldom` and `any` are read as hedges in rules; write the name raw (`r#very`, also in the rules) or choose another name",
-            ),
-            FuzzyError::BadFormula { error: e, span, vars } => {
-                use crate::fuzzy::formula::FormulaErrorKind as K;
-                let label = match e.kind {
-                    K::Syntax => "does not fit the formula's grammar",
-                    K::UnknownName => "not `x` nor a variable of the map",
-                    K::UnknownFunction => "not a function",
-                    K::Arity => "wrong number of arguments",
-                };
-                let hint = match e.kind {
-                    K::UnknownName if vars.is_empty() => {
-                        "a formula may use `x`, numbers and the names of its map's variables (case-sensitive, without `r#`)".to_string()
-                    }
-                    K::UnknownName => format!(
-                        "a formula may use `x`, numbers and the names of its map's variables (case-sensitive, without `r#`): {}",
-                        listed(&vars, " ")
-                    ),
-                    K::UnknownFunction | K::Arity => "the functions are abs acos asin atan atan2(y, x) ceil cos cosh eq(a, b) exp fabs \
-                         floor fmod(a, b) ge(a, b) gt(a, b) le(a, b) log log10 lt(a, b) max(a, b) min(a, b) \
-                         neq(a, b) pow(a, b) round sin sinh sqrt tan tanh acosh asinh atanh log1p".to_string(),
-                    K::Syntax => "formulas use numbers, `x`, variable names, `^ * / % + -`, `and`, `or`, `!`, `~` \
-                         (negation) and parentheses, as in fuzzylite".to_string(),
-                };
-                error("bad-formula", format!("invalid formula: {}", e.message), span, label, hint)
-            }
-            FuzzyError::UnknownName { what, name, span, known } => error(
-                "unknown-operator",
-                format!("unknown {what} `{name}`"),
-                span,
-                format!("not a {what}"),
-                format!("{what}s: {}", listed(&known, ", ")),
-            ),
-            FuzzyError::NotInSignature { variable, map, vars, span } => error(
-                "variable-not-in-map",
-                format!("`{variable}` is not a variable of map `{map}`"),
-                span,
-                "not in the signature",
-                format!("the map's variables are {}; add it to the signature to use it", vars.join(", ")),
-            ),
-            FuzzyError::UnknownTerm { term, variable, known, span } => error(
-                "unknown-term",
-                format!("unknown term `{term}` of `{variable}`"),
-                span,
-                format!("not a term of `{variable}`"),
-                if known.is_empty() {
-                    format!("`{variable}` declares no terms")
-                } else {
-                    format!("the terms of `{variable}` are: {}", listed(&known, " "))
-                },
-            ),
-            FuzzyError::ConclusionNotOutput { variable, outputs, span } => error(
-                "conclusion-not-output",
-                format!("`{variable}` is not an output of the map, it cannot be concluded"),
-                span,
-                "not an output",
-                format!("a conclusion names one of the map's outputs: {}", outputs.join(", ")),
-            ),
-            FuzzyError::WeightOutOfRange { text, span } => error(
-                "weight-out-of-range",
-                format!("rule weight {text} is not in [0, 1]"),
-                span,
-                "needs 0 <= weight <= 1",
-                "a weight scales the rule's activation degree; write a number from 0 to 1, e.g. `with 0.5`",
-            ),
-            FuzzyError::MissingOperator { key, why, span } => error(
-                "missing-operator",
-                why,
-                span,
-                format!("needs `{key}`"),
-                format!("declare the operator in the map or block, e.g. `{}`", example_operator(key)),
-            ),
-            FuzzyError::ExactNotSupported { output, why, span } => error(
-                "exact-not-supported",
-                format!("`exact` cannot defuzzify `{output}`: {why}"),
-                span,
-                "not exactly integrable",
-                "use `samples N` or `midpoint N`",
-            ),
-            FuzzyError::IntegralOnFunctions { output, term, span } => error(
-                "integral-on-functions",
-                format!("an integral defuzzifier cannot defuzzify `{output}`: term `{term}` is not a membership function"),
-                span,
-                "integral defuzzifier",
-                "`constant` and `linear` terms are Takagi–Sugeno consequents; use `defuzzify weighted average` or `weighted sum`",
-            ),
-            FuzzyError::WeightedTerms { output, why, span } => error(
-                "weighted-term-kind",
-                format!("a weighted defuzzifier cannot defuzzify `{output}`: {why}"),
-                span,
-                "weighted defuzzifier",
-                "weighted defuzzifiers need all terms `constant`/`linear`/`function` (takagi_sugeno) or all `ramp`/`sigmoid`/`sshape`/`zshape`/`concave` (tsukamoto); use an integral defuzzifier such as `centroid exact` otherwise",
-            ),
-            FuzzyError::InfiniteRange { output, span } => error(
-                "integral-infinite-range",
-                format!("output `{output}` has an infinite range, which an integral defuzzifier cannot sample"),
-                span,
-                "infinite range",
-                "give the output a finite range `[lo, hi]`, or use a weighted defuzzifier",
-            ),
-            FuzzyError::EmptyRange { output, span } => error(
-                "integral-empty-range",
-                format!("output `{output}` has an empty range, which an integral defuzzifier cannot sample"),
-                span,
-                "empty range",
-                "give the output a range `[lo, hi]` with lo < hi, or use a weighted defuzzifier (whose outputs may have `[lo, lo]`)",
-            ),
-            FuzzyError::MisplacedSetting { key, hint, span } => error(
-                "misplaced-setting",
-                format!("`{key}` cannot be set here"),
-                span,
-                "not allowed here",
-                hint,
-            ),
-            FuzzyError::MatrixShape { map, span } => error(
-                "matrix-shape",
-                format!("map `{map}` has a rule matrix but not exactly one output"),
-                span,
-                "matrix",
-                "a matrix `rules ROWS \\ COLUMNS { ... }` concludes on the map's one output; write rule lines `if ... then ...` for several outputs",
-            ),
-            FuzzyError::DeriveFromGeneral { map, base, span } => error(
-                "derive-from-general-map",
-                format!("map `{map}` derives from `{base}`, which is not a FAAC-form map"),
-                span,
-                "general base map",
-                "only two-input, one-output Mamdani maps over the scale can be derived from; copy the base map and edit it instead",
-            ),
-            FuzzyError::SlotNotFaac { map, why, span } => error(
-                "slot-needs-faac-map",
-                format!("map `{map}` cannot fill a controller slot: {why}"),
-                span,
-                "not a FAAC-form map",
-                "a controller slot takes a map with two inputs and one output over the scale, `and min`, `implication min`, `aggregation max` and a `centroid` defuzzifier",
-            ),
-            FuzzyError::NoRules { map, span } => error(
-                "missing-rules",
-                format!("map `{map}` has no rules"),
-                span,
-                "no rules",
-                "add rule lines `if VAR is TERM then OUT is TERM`, or a matrix `rules ROWS \\ COLUMNS { ... }`",
-            ),
-            FuzzyError::DuplicateBlock { name, first, span } => error(
-                "duplicate-setting",
-                format!("rule block `{name}` is declared twice"),
-                span,
-                "second block",
-                "rename one of them",
-            )
-            .with_secondary(first, "first block"),
+        rule_error(e)
+    }
+}
+
+/// Rule, setting and block errors; the output and the term errors go to [`output_error`]
+/// and [`term_error`] (listed here by name, so that a new variant must be placed).
+fn rule_error(e: FuzzyError) -> Diagnostic {
+    match e {
+        FuzzyError::UnknownName { what, name, span, known } => error(
+            "unknown-operator",
+            format!("unknown {what} `{name}`"),
+            span,
+            format!("not a {what}"),
+            format!("{what}s: {}", listed(&known, ", ")),
+        ),
+        FuzzyError::NotInSignature { variable, map, vars, span } => error(
+            "variable-not-in-map",
+            format!("`{variable}` is not a variable of map `{map}`"),
+            span,
+            "not in the signature",
+            format!("the map's variables are {}; add it to the signature to use it", vars.join(", ")),
+        ),
+        FuzzyError::UnknownTerm { term, variable, known, span } => error(
+            "unknown-term",
+            format!("unknown term `{term}` of `{variable}`"),
+            span,
+            format!("not a term of `{variable}`"),
+            if known.is_empty() {
+                format!("`{variable}` declares no terms")
+            } else {
+                format!("the terms of `{variable}` are: {}", listed(&known, " "))
+            },
+        ),
+        FuzzyError::ConclusionNotOutput { variable, outputs, span } => error(
+            "conclusion-not-output",
+            format!("`{variable}` is not an output of the map, it cannot be concluded"),
+            span,
+            "not an output",
+            format!("a conclusion names one of the map's outputs: {}", outputs.join(", ")),
+        ),
+        FuzzyError::WeightOutOfRange { text, span } => error(
+            "weight-out-of-range",
+            format!("rule weight {text} is not in [0, 1]"),
+            span,
+            "needs 0 <= weight <= 1",
+            "a weight scales the rule's activation degree; write a number from 0 to 1, e.g. `with 0.5`",
+        ),
+        FuzzyError::MisplacedSetting { key, hint, span } => error(
+            "misplaced-setting",
+            format!("`{key}` cannot be set here"),
+            span,
+            "not allowed here",
+            hint,
+        ),
+        FuzzyError::MatrixShape { map, span } => error(
+            "matrix-shape",
+            format!("map `{map}` has a rule matrix but not exactly one output"),
+            span,
+            "matrix",
+            "a matrix `rules ROWS \\ COLUMNS { ... }` concludes on the map's one output; write rule lines `if ... then ...` for several outputs",
+        ),
+        FuzzyError::DeriveFromGeneral { map, base, span } => error(
+            "derive-from-general-map",
+            format!("map `{map}` derives from `{base}`, which is not a FAAC-form map"),
+            span,
+            "general base map",
+            "only two-input, one-output Mamdani maps over the scale can be derived from; copy the base map and edit it instead",
+        ),
+        FuzzyError::SlotNotFaac { map, why, span } => error(
+            "slot-needs-faac-map",
+            format!("map `{map}` cannot fill a controller slot: {why}"),
+            span,
+            "not a FAAC-form map",
+            "a controller slot takes a map with two inputs and one output over the scale, `and min`, `implication min`, `aggregation max` and a `centroid` defuzzifier",
+        ),
+        FuzzyError::NoRules { map, span } => error(
+            "missing-rules",
+            format!("map `{map}` has no rules"),
+            span,
+            "no rules",
+            "add rule lines `if VAR is TERM then OUT is TERM`, or a matrix `rules ROWS \\ COLUMNS { ... }`",
+        ),
+        FuzzyError::DuplicateBlock { name, first, span } => error(
+            "duplicate-setting",
+            format!("rule block `{name}` is declared twice"),
+            span,
+            "second block",
+            "rename one of them",
+        )
+        .with_secondary(first, "first block"),
+        e @ (FuzzyError::MissingOperator { .. }
+        | FuzzyError::ExactNotSupported { .. }
+        | FuzzyError::IntegralOnFunctions { .. }
+        | FuzzyError::WeightedTerms { .. }
+        | FuzzyError::InfiniteRange { .. }
+        | FuzzyError::EmptyRange { .. }) => output_error(e),
+        e @ (FuzzyError::UnknownShape { .. }
+        | FuzzyError::Arity { .. }
+        | FuzzyError::BadParameter { .. }
+        | FuzzyError::ReservedTermName { .. }
+        | FuzzyError::BadFormula { .. }) => term_error(e),
+    }
+}
+
+/// Operator and defuzzifier errors of an output.
+fn output_error(e: FuzzyError) -> Diagnostic {
+    match e {
+        FuzzyError::MissingOperator { key, why, span } => error(
+            "missing-operator",
+            why,
+            span,
+            format!("needs `{key}`"),
+            format!("declare the operator in the map or block, e.g. `{}`", example_operator(key)),
+        ),
+        FuzzyError::ExactNotSupported { output, why, span } => error(
+            "exact-not-supported",
+            format!("`exact` cannot defuzzify `{output}`: {why}"),
+            span,
+            "not exactly integrable",
+            "use `samples N` or `midpoint N`",
+        ),
+        FuzzyError::IntegralOnFunctions { output, term, span } => error(
+            "integral-on-functions",
+            format!("an integral defuzzifier cannot defuzzify `{output}`: term `{term}` is not a membership function"),
+            span,
+            "integral defuzzifier",
+            "`constant` and `linear` terms are Takagi–Sugeno consequents; use `defuzzify weighted average` or `weighted sum`",
+        ),
+        FuzzyError::WeightedTerms { output, why, span } => error(
+            "weighted-term-kind",
+            format!("a weighted defuzzifier cannot defuzzify `{output}`: {why}"),
+            span,
+            "weighted defuzzifier",
+            "weighted defuzzifiers need all terms `constant`/`linear`/`function` (takagi_sugeno) or all `ramp`/`sigmoid`/`sshape`/`zshape`/`concave` (tsukamoto); use an integral defuzzifier such as `centroid exact` otherwise",
+        ),
+        FuzzyError::InfiniteRange { output, span } => error(
+            "integral-infinite-range",
+            format!("output `{output}` has an infinite range, which an integral defuzzifier cannot sample"),
+            span,
+            "infinite range",
+            "give the output a finite range `[lo, hi]`, or use a weighted defuzzifier",
+        ),
+        FuzzyError::EmptyRange { output, span } => error(
+            "integral-empty-range",
+            format!("output `{output}` has an empty range, which an integral defuzzifier cannot sample"),
+            span,
+            "empty range",
+            "give the output a range `[lo, hi]` with lo < hi, or use a weighted defuzzifier (whose outputs may have `[lo, lo]`)",
+        ),
+        other => rule_error(other),
+    }
+}
+
+/// Term shape, parameter and formula errors.
+fn term_error(e: FuzzyError) -> Diagnostic {
+    match e {
+        FuzzyError::UnknownShape { name, span, known } => error(
+            "unknown-shape",
+            format!("unknown term shape `{name}`"),
+            span,
+            "not a shape",
+            format!("shapes: {}; or the triangle shorthand `(a, b, c)`", listed(&known, ", ")),
+        ),
+        FuzzyError::Arity { shape, found, form, span } => error(
+            "term-arity",
+            format!("`{shape}` takes {}, found {found}", form_args(form)),
+            span,
+            "wrong arguments",
+            format!("write `{form}`"),
+        ),
+        FuzzyError::BadParameter { shape, why, form, span } => error(
+            "bad-term-parameter",
+            format!("invalid `{shape}` term: {why}"),
+            span,
+            why.clone(),
+            format!("the form is `{form}`; see the language reference (docs/language.md) for each shape's constraints"),
+        ),
+        FuzzyError::ReservedTermName { term, span } => error(
+            "reserved-term-name",
+            format!("a term cannot be named `{term}`"),
+            span,
+            "a hedge or `any`",
+            "`not`, `very`, `somewhat`, `extremely`, `seldom` and `any` are read as hedges in rules; write the name raw (`r#very`, also in the rules) or choose another name",
+        ),
+        FuzzyError::BadFormula { error: e, span, vars } => {
+            use crate::fuzzy::formula::FormulaErrorKind as K;
+            let label = match e.kind {
+                K::Syntax => "does not fit the formula's grammar",
+                K::UnknownName => "not `x` nor a variable of the map",
+                K::UnknownFunction => "not a function",
+                K::Arity => "wrong number of arguments",
+            };
+            let hint = match e.kind {
+                K::UnknownName if vars.is_empty() => {
+                    "a formula may use `x`, numbers and the names of its map's variables (case-sensitive, without `r#`)".to_string()
+                }
+                K::UnknownName => format!(
+                    "a formula may use `x`, numbers and the names of its map's variables (case-sensitive, without `r#`): {}",
+                    listed(&vars, " ")
+                ),
+                K::UnknownFunction | K::Arity => "the functions are abs acos asin atan atan2(y, x) ceil cos cosh eq(a, b) exp fabs \
+                     floor fmod(a, b) ge(a, b) gt(a, b) le(a, b) log log10 lt(a, b) max(a, b) min(a, b) \
+                     neq(a, b) pow(a, b) round sin sinh sqrt tan tanh acosh asinh atanh log1p".to_string(),
+                K::Syntax => "formulas use numbers, `x`, variable names, `^ * / % + -`, `and`, `or`, `!`, `~` \
+                     (negation) and parentheses, as in fuzzylite".to_string(),
+            };
+            error("bad-formula", format!("invalid formula: {}", e.message), span, label, hint)
         }
+        other => rule_error(other),
     }
 }
 

@@ -1022,22 +1022,7 @@ impl Lowerer {
             return None;
         }
         let (n0, n1) = (cx.system.inputs[0].terms.len(), cx.system.inputs[1].terms.len());
-        let prop = |input: usize, term: usize| {
-            Antecedent::Prop(Proposition { var: VarRef::Input(input), hedges: Vec::new(), term: Some(term) })
-        };
-        let mut rules = Vec::new();
-        for i0 in 0..n0 {
-            for i1 in 0..n1 {
-                let (r, c) = if rp == 0 { (i0, i1) } else { (i1, i0) };
-                if let Some(k) = grid[r * cterms.len() + c] {
-                    rules.push(Rule {
-                        antecedent: Antecedent::And(Box::new(prop(0, i0)), Box::new(prop(1, i1))),
-                        conclusions: vec![Conclusion { output: 0, hedges: Vec::new(), term: k }],
-                        weight: 1.0,
-                    });
-                }
-            }
-        }
+        let rules = matrix_rules((n0, n1), rp == 0, cterms.len(), &grid);
         Some(rules)
     }
 
@@ -1147,4 +1132,27 @@ fn hedges(hs: &[HedgeAst]) -> Vec<Hedge> {
             HedgeAst::Seldom => Hedge::Seldom,
         })
         .collect()
+}
+
+/// The rules of a checked matrix in signature order: for each pair of the inputs' terms
+/// (`n.0` × `n.1`, row-major), the cell's output term if the cell has one. `rows_first`: the
+/// table's rows are the first input; `grid` is row-major over the table with `cols` columns.
+fn matrix_rules(n: (usize, usize), rows_first: bool, cols: usize, grid: &[Option<usize>]) -> Vec<Rule> {
+    let prop = |input: usize, term: usize| {
+        Antecedent::Prop(Proposition { var: VarRef::Input(input), hedges: Vec::new(), term: Some(term) })
+    };
+    let mut rules = Vec::new();
+    for i0 in 0..n.0 {
+        for i1 in 0..n.1 {
+            let (r, c) = if rows_first { (i0, i1) } else { (i1, i0) };
+            if let Some(k) = grid[r * cols + c] {
+                rules.push(Rule {
+                    antecedent: Antecedent::And(Box::new(prop(0, i0)), Box::new(prop(1, i1))),
+                    conclusions: vec![Conclusion { output: 0, hedges: Vec::new(), term: k }],
+                    weight: 1.0,
+                });
+            }
+        }
+    }
+    rules
 }

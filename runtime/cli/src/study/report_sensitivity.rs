@@ -11,7 +11,7 @@ use crate::study::claims::CLAIMS;
 use crate::study::plot::{fmt_num, save, PlotError};
 use crate::study::report::Report;
 use crate::study::scenario_map::Cell as MapCell;
-use crate::study::sensitivity::{summarise, Kind, Sensitivity, Target};
+use crate::study::sensitivity::{summarise, ClaimSummary, Kind, Sensitivity, Target};
 use crate::study::setup::controller_label;
 use faac_dsl::ir::Choice;
 
@@ -94,27 +94,7 @@ pub(super) fn sensitivity_section(r: &mut Report, s: &Sensitivity, full: bool) {
         .iter()
         .zip(&CLAIMS)
         .map(|(cs, claim)| {
-            let deciding = if cs.deciding.is_empty() {
-                "none (holds or fails along every line alike)".to_string()
-            } else {
-                cs.deciding
-                    .iter()
-                    .map(|(name, holds)| {
-                        let Some(c) = s.factors.iter().find(|f| &f.choice.name == name).map(|f| &f.choice)
-                        else {
-                            return format!("`{name}`");
-                        };
-                        let lo = holds.iter().copied().fold(f64::INFINITY, f64::min);
-                        let hi = holds.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                        if lo == hi {
-                            format!("`{name}` (holds at {})", shown(c, lo))
-                        } else {
-                            format!("`{name}` (holds at {} … {})", shown(c, lo), shown(c, hi))
-                        }
-                    })
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            };
+            let deciding = deciding_cell(s, cs);
             vec![
                 claim.statement.to_string(),
                 word(cs.baseline).into(),
@@ -148,6 +128,31 @@ pub(super) fn sensitivity_section(r: &mut Report, s: &Sensitivity, full: bool) {
             ));
         }
         r.figure("Each claim over the two most influential choices (green holds, red fails, grey undecided or refused).", "plots/sensitivity_grid");
+    }
+}
+
+/// The "deciding choices" cell of a claim: each choice whose one-at-a-time line flips it, with
+/// the values at which the claim holds.
+fn deciding_cell(s: &Sensitivity, cs: &ClaimSummary) -> String {
+    if cs.deciding.is_empty() {
+        "none (holds or fails along every line alike)".to_string()
+    } else {
+        cs.deciding
+            .iter()
+            .map(|(name, holds)| {
+                let Some(c) = s.factors.iter().find(|f| &f.choice.name == name).map(|f| &f.choice) else {
+                    return format!("`{name}`");
+                };
+                let lo = holds.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = holds.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                if lo == hi {
+                    format!("`{name}` (holds at {})", shown(c, lo))
+                } else {
+                    format!("`{name}` (holds at {} … {})", shown(c, lo), shown(c, hi))
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
     }
 }
 
