@@ -76,7 +76,8 @@ fn listing(four: &[&PolishRow], cell: impl Fn(&PolishRow) -> String) -> String {
 }
 
 /// FAAC extreme (highest when `highest`, else lowest) in `metric` among the polishing four;
-/// a diverged run never ranks first.
+/// a diverged run never ranks first, and a tie is no ranking (the paper's claim is strict: when
+/// every controller loses contact, each has minimum force 0 and none has the highest).
 fn polish_extreme(four: &[&PolishRow], metric: fn(&PolishRow) -> f64, highest: bool) -> Outcome {
     let detail =
         listing(four, |p| if p.m.diverged { "diverged".into() } else { format!("{:.2} N", metric(p)) });
@@ -87,7 +88,7 @@ fn polish_extreme(four: &[&PolishRow], metric: fn(&PolishRow) -> f64, highest: b
     let f = metric(faac);
     let beaten = four.iter().filter(|p| p.controller != "faac" && !p.m.diverged).any(|p| {
         let x = metric(p);
-        x.is_finite() && if highest { x > f } else { x < f }
+        x.is_finite() && if highest { x >= f } else { x <= f }
     });
     (Some(!beaten), detail)
 }
@@ -157,5 +158,33 @@ pub fn verdict_word(holds: Option<bool>) -> &'static str {
         Some(true) => "reproduced",
         Some(false) => "NOT reproduced",
         None => "undecided",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::metrics::{segment, SegmentSpec};
+
+    fn row(c: &str, force: &[f64]) -> PolishRow {
+        let spec = SegmentSpec { f_d: 20.0, f_contact: 1.0, steady_fraction: 0.25, diverge_force: 1000.0 };
+        PolishRow { controller: c.into(), m: segment(force, 0.002, &spec) }
+    }
+
+    #[test]
+    fn a_tie_is_no_ranking_and_a_strict_lead_is() {
+        // Every controller loses contact once: minimum 0 for all, the same STD.
+        let lost = [20.0, 20.0, 0.0, 20.0];
+        let mut four: Vec<PolishRow> = POLISH_CONTROLLERS.iter().map(|c| row(c, &lost)).collect();
+        let v = evaluate(&[], &four);
+        assert_eq!((v[0].claim.id, v[0].holds), ("t9_std", Some(false)));
+        assert_eq!((v[1].claim.id, v[1].holds), ("t9_min", Some(false)));
+        assert_eq!((v[3].claim.id, v[3].holds), ("t9_aac_losses", Some(true)));
+        // FAAC alone stays near F_d: it leads both rankings and keeps contact.
+        four[3] = row("faac", &[20.0, 19.0, 21.0, 20.0]);
+        let v = evaluate(&[], &four);
+        assert_eq!(v[0].holds, Some(true), "{}", v[0].detail);
+        assert_eq!(v[1].holds, Some(true), "{}", v[1].detail);
+        assert_eq!(v[2].holds, Some(true), "{}", v[2].detail);
     }
 }
