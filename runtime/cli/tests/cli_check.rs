@@ -19,12 +19,17 @@ fn shipped_rules_check_clean_with_a_summary() {
     assert!(stdout.contains("map mafm(fe, dfe) -> d_lambda_m3: centroid exact, 25 rules"), "{stdout}");
     assert!(stdout.contains("variant faac: mafm, dmrfm, rqsfm, tank, recovery"), "{stdout}");
     // The open choices, in the units as written, each followed by its reason.
-    assert!(stdout.contains("12 open choices"), "{stdout}");
+    assert!(stdout.contains("11 open choices"), "{stdout}");
     assert!(
         stdout.contains("choice operating_point.lambda_d3_init = 6000 N*s/m in [600, 20000] N*s/m, log"),
         "{stdout}"
     );
-    assert!(stdout.contains("choice aac_law.aac_ref_offset = 50 mm in [1, 100] mm, log"), "{stdout}");
+    assert!(
+        stdout.contains("choice aac_law.aac_gain = 2000 N/m/N/s in [200, 10000] N/m/N/s, log"),
+        "{stdout}"
+    );
+    // Δ_r comes from each scenario of the study, so the rules give it no range.
+    assert!(!stdout.contains("choice aac_law.aac_ref_offset"), "{stdout}");
     assert!(stdout.contains("choice operating_point.tank_init = 5 J in [0.2, 10] J, linear"), "{stdout}");
     assert!(stdout.contains("\n    initial and nominal contact-axis mass and damping."), "{stdout}");
     // One comment over two parameters: its text once, then a pointer.

@@ -175,7 +175,10 @@ fn a_non_finite_simulation_is_diverged_in_the_metrics_and_the_report() {
     let rules = SHIPPED_RULES
         .replace("tank_max     = 10 J", "tank_max     = 1e308 J")
         .replace("tank_init       = 5 J            choice [0.2, 10] lin", "tank_init       = 1e308 J");
-    assert!(rules.contains("tank_max     = 1e308 J") && rules.contains("tank_init       = 1e308 J"), "both replaced");
+    assert!(
+        rules.contains("tank_max     = 1e308 J") && rules.contains("tank_init       = 1e308 J"),
+        "both replaced"
+    );
     let program = Arc::new(Rules::compile("huge_tank.fz", &rules).expect("1e308 J is accepted"));
     let out = temp_dir("huge-tank");
     let o = run(&options(out.clone(), vec![SensingCase::Ideal], Engine::Reference(program))).unwrap();
@@ -272,4 +275,51 @@ fn the_sensitivity_baseline_reproduces_the_claims_section() {
     assert!(md.contains("## Open choices and how far each claim survives them"));
     assert!(md.contains("polish_speed") && md.contains("## Scenario map"));
     let _ = std::fs::remove_dir_all(&o.out);
+}
+
+/// The fairness section: the literal setting is the study's own Table 9, Δ_r from the rules
+/// moves only AAC, the rule moves FAAC, and the rule's values are critical damping.
+#[test]
+fn the_fairness_rule_runs_beside_the_literal_values() {
+    let out = temp_dir("fair");
+    let cases = vec![SensingCase::Ideal, SensingCase::Noisy, SensingCase::Filtered];
+    run(&options(out.clone(), cases, Engine::Compiled)).expect("the study runs");
+    let csv = |f: &str| -> Vec<Vec<String>> {
+        std::fs::read_to_string(out.join(f))
+            .unwrap_or_else(|e| panic!("{f}: {e}"))
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let polishing = csv("polishing.csv");
+    let fair = csv("fairness.csv");
+    let row = |setting: &str, c: &str| -> Vec<String> {
+        fair.iter().find(|r| r[0] == setting && r[1] == c).unwrap_or_else(|| panic!("{setting} {c} missing"))
+            [2..]
+            .to_vec()
+    };
+    assert_eq!(fair.len(), 3 * 4, "three settings × the four claim controllers");
+    for c in ["aac1", "aac2", "faac_m", "faac"] {
+        let ours = polishing.iter().find(|r| r[0] == c).expect("polishing row")[1..].to_vec();
+        assert_eq!(row("literal", c), ours, "{c}: the literal setting is the study's result");
+    }
+    // Δ_r is read by the AAC law only.
+    assert_eq!(row("rules_offset", "faac"), row("literal", "faac"));
+    assert_eq!(row("rules_offset", "faac_m"), row("literal", "faac_m"));
+    assert_ne!(row("rules_offset", "aac1"), row("literal", "aac1"));
+    // The rule changes FAAC's initial damping, so its pass.
+    assert_ne!(row("rule", "faac"), row("literal", "faac"));
+    let values = csv("fairness_values.csv");
+    assert_eq!(values.len(), 4, "three Figs. 4–6 columns and the polishing panel");
+    for v in &values {
+        let (k, d): (f64, f64) = (v[1].parse().unwrap(), v[2].parse().unwrap());
+        assert!((d - 2.0 * (3.0 * k).sqrt()).abs() < 1e-9 * d, "ζ = 1 at λ_M,3(0) = 3 kg: {v:?}");
+    }
+    let claims = csv("fairness_claims.csv");
+    assert_eq!(claims.len(), 3 * 7, "every claim under every setting");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("One fairness rule, beside the literal choices"), "report section");
+    assert!(md.contains("Normal velocity each scenario demands"), "demand table");
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -248,7 +248,6 @@ fn every_choice_of_the_shipped_rules_has_a_reason_and_the_value_in_use() {
         "lambda_k_trans",
         "tank_init",
         "aac_gain",
-        "aac_ref_offset",
         "aac_stiffness_init",
     ] {
         let ch = p.choice(name).unwrap_or_else(|| panic!("{name} has no choice"));
@@ -256,6 +255,8 @@ fn every_choice_of_the_shipped_rules_has_a_reason_and_the_value_in_use() {
         assert_eq!(faac.value(name), Some(ch.value), "{name}");
         assert!(ch.lo < ch.value || ch.value < ch.hi, "{name}: a range of one point");
     }
+    // Δ_r comes from each scenario of the study (docs/study.md, "AAC's Δ_r"): no range here.
+    assert!(p.choice("aac_ref_offset").is_none());
     let d = p.choice("lambda_d3_init").expect("lambda_d3_init");
     assert_eq!((d.lo, d.hi, d.log), (600.0, 20000.0, true));
     assert!(d.reason.starts_with("initial and nominal contact-axis mass and damping."), "{}", d.reason);

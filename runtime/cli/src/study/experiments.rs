@@ -437,6 +437,8 @@ pub(super) struct Results {
     pub figs: FigCases,
     /// Table 9 / Fig. 8.
     pub polish: Polishing,
+    /// The fairness rule beside the literal choices.
+    pub fairness: crate::study::fairness::Fairness,
     /// The ablation sweep.
     pub sweep: Sweep,
     /// The sensitivity study, if it ran.

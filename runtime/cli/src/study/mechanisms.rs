@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use crate::study::experiments::Bench;
 use crate::study::metrics::{segment, SegmentMetrics};
-use crate::study::setup::{spec, steps};
+use crate::study::setup::{spec, steps, teach, TEACH_RATIO};
 use faac_control::controller::StepOutput;
 use faac_control::plant::{SensingCase, SensorParams, SurfaceProfile};
 use faac_control::sim::{simulate, Scenario, Trace};
@@ -61,6 +61,8 @@ pub struct MechSetup {
     pub crown: (f64, f64, f64),
     /// Noise seed.
     pub seed: u64,
+    /// Depth of the taught path as a multiple of each scenario's deepest contact (setup::teach).
+    pub teach_ratio: Option<f64>,
 }
 
 impl MechSetup {
@@ -86,6 +88,7 @@ impl MechSetup {
             feeds: vec![0.005, 0.02, 0.05],
             crown: if quick { (0.06, 3e-3, 1.5) } else { (0.4, 0.02, 2.0) },
             seed: 1,
+            teach_ratio: Some(TEACH_RATIO),
         }
     }
 
@@ -153,6 +156,9 @@ pub fn mech_scenarios(ms: &MechSetup, ts: f64) -> Vec<MechScenario> {
     }
     for &v in &ms.feeds {
         out.push(crown_scenario(ms, ts, v));
+    }
+    for m in &mut out {
+        teach(&mut m.scenario, ms.teach_ratio, ts);
     }
     out
 }

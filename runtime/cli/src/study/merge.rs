@@ -147,6 +147,7 @@ pub fn merge(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Outcome, 
     let t_sim = Instant::now();
     let figs = fig_cases(&bench, &opts);
     let polish = polishing(&bench);
+    let fairness = crate::study::fairness::fairness(&bench, &opts, &figs.rows, &polish.rows);
     let simulation = t_sim.elapsed().as_secs_f64();
     let rows = merged(&dirs, "sweep.csv", |rows| rows.iter().map(|r| parse_sweep_row(r)).collect())?;
     let sweep = Sweep::from_rows(rows, bench.variants());
@@ -168,7 +169,7 @@ pub fn merge(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Outcome, 
         Some(_) => Some(merged(&dirs, "scenario_map.csv", parse_map_cells)?),
         None => None,
     };
-    let res = Results { bench, figs, polish, sweep, mechanisms, sensitivity, scenario_map };
+    let res = Results { bench, figs, polish, fairness, sweep, mechanisms, sensitivity, scenario_map };
     let timing = Timing {
         simulation,
         sweep: 0.0,

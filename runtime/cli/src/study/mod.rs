@@ -12,6 +12,7 @@ pub mod claims;
 pub mod demands;
 pub mod engine;
 mod experiments;
+pub mod fairness;
 mod figures;
 pub mod mechanisms;
 mod mechanisms_report;

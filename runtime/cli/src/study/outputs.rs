@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use crate::study::claims::CLAIMS;
 use crate::study::experiments::{FigRow, PolishRow, Results, SweepRow};
+use crate::study::fairness::Fairness;
 use crate::study::metrics::SegmentMetrics;
 use crate::study::provenance::Provenance;
 use crate::study::report::Report;
@@ -127,6 +128,7 @@ pub(super) fn write_data(res: &Results, selected: &[String], dir: &mut OutDir) -
     dir.metrics_csv("sweep.csv", &res.sweep.rows, prov)?;
     dir.json("sweep_summary.json", &Recorded { provenance: prov, rows: &res.sweep.summary })?;
     write_mechanisms(&res.mechanisms, prov, dir)?;
+    write_fairness(&res.fairness, prov, dir)?;
     dir.json("setup.json", &SetupFile { provenance: prov, setup: &res.bench.setup })?;
     if let Some(sens) = &res.sensitivity {
         write_sensitivity(sens, prov, dir)?;
@@ -135,6 +137,70 @@ pub(super) fn write_data(res: &Results, selected: &[String], dir: &mut OutDir) -
         write_scenario_map(cells, prov, dir)?;
     }
     Ok(())
+}
+
+/// `fairness.csv` (Table 9 under each setting: setting, controller, metrics) and
+/// `fairness_claims.csv` (setting, claim, verdict, the numbers it rests on, a refusal), and
+/// `fairness_values.csv` (what the rule sets per nominal stiffness).
+fn write_fairness(f: &Fairness, prov: &Provenance, dir: &mut OutDir) -> Result<(), StudyError> {
+    let rows: Vec<FairRow> = f
+        .settings
+        .iter()
+        .flat_map(|s| s.polish.iter().map(move |p| FairRow { setting: s.id, row: p }))
+        .collect();
+    dir.metrics_csv("fairness.csv", &rows, prov)?;
+    let claims = f
+        .settings
+        .iter()
+        .flat_map(|s| {
+            CLAIMS.iter().enumerate().map(move |(i, c)| {
+                let v = s.verdicts.get(i);
+                vec![
+                    s.id.to_string(),
+                    c.id.to_string(),
+                    v.and_then(|v| v.holds).map_or_else(String::new, |h| h.to_string()),
+                    v.map_or_else(String::new, |v| v.detail.clone()),
+                    s.refused.clone().unwrap_or_default(),
+                ]
+            })
+        })
+        .collect();
+    dir.csv("fairness_claims.csv", &["setting", "claim", "holds", "detail", "refused"], claims, prov)?;
+    let values = f
+        .values
+        .iter()
+        .map(|v| {
+            vec![
+                v.scenario.clone(),
+                v.k_e.to_string(),
+                v.lambda_d3_init.to_string(),
+                v.r_imd.to_string(),
+                v.lambda_d_trans.to_string(),
+            ]
+        })
+        .collect();
+    dir.csv(
+        "fairness_values.csv",
+        &["scenario", "k_e", "lambda_d3_init", "r_imd", "lambda_d_trans"],
+        values,
+        prov,
+    )
+}
+
+/// A polishing row of one fairness setting.
+struct FairRow<'a> {
+    setting: &'static str,
+    row: &'a PolishRow,
+}
+
+impl MetricRow for FairRow<'_> {
+    const KEYS: &'static [&'static str] = &["setting", "controller"];
+    fn keys(&self) -> Vec<String> {
+        vec![self.setting.to_string(), self.row.controller.clone()]
+    }
+    fn metrics(&self) -> &SegmentMetrics {
+        &self.row.m
+    }
 }
 
 /// `sensitivity.csv` (one row per point: design, the factor moved, every factor's value, every

@@ -4,11 +4,14 @@
 use crate::study::claims;
 use crate::study::experiments::{FigRow, PolishRow, Polishing, Results, Sweep};
 use crate::study::metrics::SegmentMetrics;
+use crate::study::plot::axis::fmt_num;
 use crate::study::provenance::Provenance;
 use crate::study::report::Report;
 use crate::study::report_sensitivity;
 use crate::study::run::{Options, SensitivityRun, Timing, POLISH_CONTROLLERS};
-use crate::study::setup::{case_description, case_letter, controller_label, Setup};
+use crate::study::setup::{
+    case_description, case_letter, controller_label, fig_scenario, polish_scenario, Setup,
+};
 use faac_control::plant::SensingCase;
 use faac_dsl::ir::Program;
 
@@ -25,11 +28,13 @@ pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Re
     let setup = &res.bench.setup;
     let mut r = Report::default();
     intro(&mut r, opts, &res.bench.provenance);
-    parameters(&mut r, setup);
+    let ts = res.bench.variants().first().map_or(0.002, |v| res.bench.ts(v));
+    parameters(&mut r, setup, ts);
     controllers(&mut r, &res.bench.program, &res.bench.provenance.rules);
     sensing_cases(&mut r, opts, setup, &res.figs.rows);
     table9(&mut r, &res.polish, setup);
-    crate::study::demands::demands_section(&mut r, &res.bench);
+    crate::study::demands::demands_section(&mut r, &res.bench, &res.fairness, &res.mechanisms.setup);
+    crate::study::fairness::fairness_section(&mut r, &res.fairness);
     sweep_summary(&mut r, &res.sweep, timing);
     crate::study::mechanisms_report::mechanisms(&mut r, &res.mechanisms);
     map_surfaces(&mut r);
@@ -98,7 +103,7 @@ fn intro(r: &mut Report, opts: &Options, prov: &Provenance) {
 }
 
 /// The plant, sensing and scenario parameters shared by every controller.
-fn parameters(r: &mut Report, setup: &Setup) {
+fn parameters(r: &mut Report, setup: &Setup, ts: f64) {
     r.heading(2, "Plant, sensing and scenario parameters (shared by every controller)");
     let p = |a: &str, b: String, c: &str| vec![a.to_string(), b, c.to_string()];
     r.table(
@@ -114,6 +119,7 @@ fn parameters(r: &mut Report, setup: &Setup) {
             p("polishing surface", format!("crown {} mm·sin(πs/L), L = {} m, wheel-arch lip {} mm high at s = {} m (half-width {} m), k_e = {} N/m × (1 … {} at the lip)", setup.polish_crown * 1e3, setup.polish_length, setup.polish_lip.0 * 1e3, setup.polish_lip.1, setup.polish_lip.2, setup.polish_stiffness, setup.polish_lip_stiffness), "fender-like: curved, with a stiffer edge"),
             p("polishing path", format!("teaching points every {} m on the surface, x_r linearly interpolated, {} m/s after a {} s dwell; F_d = {} N; Case {}; contact window from t = {} s to the end for every controller", setup.polish_teach_spacing, setup.polish_speed, setup.polish_dwell, setup.polish_force, setup.polish_case, setup.polish_dwell), "§5.1"),
             p("sweep", format!("{} log-spaced k_e in [{:.0e}, {:.0e}] N/m × cases × {} seeds (Case A is noise-free: 1 run), {} s, F_d = {} N", setup.sweep_stiffness_count, setup.sweep_range.0, setup.sweep_range.1, setup.sweep_seeds, setup.sweep_duration, setup.sweep_force), "ablation"),
+            p("AAC's Δ_r (taught path depth)", teach_depths(setup, ts), "from each scenario: the taught path lies `teach_ratio` × the deepest contact (max F_d / min k_e) inside the surface, measured from the reference (docs/study.md, \"AAC's Δ_r\")"),
             p("metrics", format!("on the true contact force; steady window = last {:.0} % of a segment; diverged if abs(F) > {} N; settling band 5 %", setup.steady_fraction * 100.0, setup.diverge_force), "docs/runtime.md, \"Metrics of the study\""),
         ],
     );
@@ -125,10 +131,28 @@ fn parameters(r: &mut Report, setup: &Setup) {
     r.para(
         "AAC is the paper's reference [16], which the paper cites without an equation. The law run here is our \
          reconstruction of the classical variable-target-stiffness force tracker (Lee and Buss, 2008) in \
-         discrete form, K[k] = clamp(K[k−1] + T_s·g_K·(F_d − F[k]), K_min, K_max), with the reference placed \
-         Δ_r (`aac_ref_offset`) beyond the contact along the normal so that K·(x_r − x_c) = F \
-         (docs/runtime.md, \"AAC\"); g_K, Δ_r, the clamp and K(0) are open choices of the rules.",
+         discrete form, K[k] = clamp(K[k−1] + T_s·g_K·(F_d − F[k]), K_min, K_max), with the spring target \
+         placed Δ_r beyond the reference along the normal so that K·(x_r − x_c) = F (docs/runtime.md, \
+         \"AAC\"). g_K, the clamp and K(0) are open choices of the rules; Δ_r is where the path was taught, \
+         a property of the scenario, not of the controller, and comes from each scenario (row above).",
     );
+}
+
+/// AAC's Δ_r in the polishing pass and each Figs. 4–6 column (the scenario's `teach_depth`),
+/// with the scenarios built at sample time `ts`.
+fn teach_depths(setup: &Setup, ts: f64) -> String {
+    let mm = |sc: faac_control::sim::Scenario| {
+        sc.teach_depth.map_or("the rules' aac_ref_offset".into(), |d| format!("{:.2} mm", d * 1e3))
+    };
+    let mut parts = vec![format!("polishing {}", mm(polish_scenario(setup, ts)))];
+    parts.extend(setup.fig_stiffness.iter().map(|&k| {
+        format!("Figs. 4–6 at {} N/m {}", fmt_num(k), mm(fig_scenario(setup, ts, k, SensingCase::Ideal)))
+    }));
+    format!(
+        "{} (teach_ratio {})",
+        parts.join(", "),
+        setup.teach_ratio.map_or("none".into(), |r| r.to_string())
+    )
 }
 
 /// The variants of the rules file: maps, mechanisms, fixed values.
@@ -397,9 +421,11 @@ fn findings(figs: &[FigRow], polish: &[PolishRow], sweep: &Sweep) -> Vec<String>
 const POLISHING_RANKING: &str =
     "Why the polishing ranking can differ here: in contact FAAC and FAAC-M set λ_K3 = 0 (Algorithm 2, \
          line 2), so along the normal they ignore the teaching-point path and follow the curved surface \
-         only through the force error acting on the damper λ_D3; the table \"Surface demand against \
-         F_d/λ_D,3\" compares what the surface asks with what that damper can give at the bounds of \
-         λ_D3. AAC's spring towards x_r − Δ_r carries the surface geometry from the teaching points.";
+         only through the force error acting on the damper λ_D3; the table \"Normal velocity each \
+         scenario demands\" compares what the surface asks with what that damper can give at its lowest \
+         damping, and the section \"One fairness rule\" shows the verdicts again with the open dampings \
+         set by one rule for every controller. AAC's spring towards x_r − Δ_r carries the surface geometry \
+         from the teaching points.";
 
 /// Which variants' sweep summaries equal `faac`'s, computed.
 fn sweep_equal_to_faac(sweep: &Sweep) -> Option<String> {

@@ -170,6 +170,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let t_sim = Instant::now();
     let figs = fig_cases(&bench, opts);
     let polish = polishing(&bench);
+    let fairness = crate::study::fairness::fairness(&bench, opts, &figs.rows, &polish.rows);
     let simulation = t_sim.elapsed().as_secs_f64();
     let t_sweep = Instant::now();
     let sweep = ablation_sweep(&bench, opts);
@@ -181,7 +182,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let sensitivity = opts.sensitivity.design().map(|d| sensitivity(&bench, opts, d));
     let scenario_map = opts.sensitivity.map_axes().map(|a| scenario_map(&bench, opts, &a, None));
     let sensitivity_time = t_sens.elapsed().as_secs_f64();
-    let res = Results { bench, figs, polish, sweep, mechanisms, sensitivity, scenario_map };
+    let res = Results { bench, figs, polish, fairness, sweep, mechanisms, sensitivity, scenario_map };
     let timing = Timing {
         simulation,
         sweep: sweep_time,

@@ -27,7 +27,7 @@ use crate::study::engine::Engine;
 use crate::study::experiments::{fig_cases, polishing, Bench};
 use crate::study::progress::Progress;
 use crate::study::run::Options;
-use crate::study::setup::Setup;
+use crate::study::setup::{Setup, TEACH_RATIO};
 use faac_dsl::ir::Choice;
 
 /// Seed of the box design's permutations.
@@ -136,6 +136,15 @@ pub fn scenario_choices(setup: &Setup) -> Vec<Choice> {
             "",
             "edge stiffness ≥ 100 N/mm against 10–100 N/mm mid-panel: a factor of 1–10",
         ),
+        c(
+            "teach_ratio",
+            setup.teach_ratio.unwrap_or(TEACH_RATIO),
+            1.25,
+            5.0,
+            "",
+            "depth of the taught path (AAC's Δ_r) in deepest contacts: the paper teaches on the surface and \
+             gives no depth; 1.25–5 puts AAC's steady stiffness on the softest contact between 4 k_e and k_e/4",
+        ),
     ]
 }
 
@@ -146,6 +155,10 @@ pub fn apply_scenario(setup: &mut Setup, name: &str, value: f64) -> bool {
         "polish_stiffness" => &mut setup.polish_stiffness,
         "polish_crown" => &mut setup.polish_crown,
         "polish_lip_stiffness" => &mut setup.polish_lip_stiffness,
+        "teach_ratio" => {
+            setup.teach_ratio = Some(value);
+            return true;
+        }
         _ => return false,
     };
     *slot = value;

@@ -56,6 +56,24 @@ pub struct Setup {
     pub steady_fraction: f64,
     /// Force beyond which a run counts as diverged (N).
     pub diverge_force: f64,
+    /// How deep the taught path lies, as a multiple of the deepest contact: see [`teach`].
+    /// `None`: the scenarios state no depth and the AAC law keeps the rules' `aac_ref_offset`.
+    pub teach_ratio: Option<f64>,
+}
+
+/// The default of [`Setup::teach_ratio`]: the taught path lies twice the deepest contact inside
+/// the surface, so that the AAC law's steady stiffness on the softest contact of a scenario
+/// equals that contact's stiffness (K* = F_d k_e/(k_e Δ − F_d) = k_e at Δ = 2 F_d/k_e).
+pub const TEACH_RATIO: f64 = 2.0;
+
+/// Where a scenario's taught path lies (the AAC law's Δ_r, [`Scenario::teach_depth`]), from the
+/// scenario itself: the operator teaches the path `ratio` times as deep inside the surface as
+/// the scenario's deepest contact sinks under its largest F_d (max F_d / min k_e). Δ_r is
+/// measured from the reference, so the reference's own height above the surface is added (the
+/// approach gap for a reference that stays at the start; about 0 on teaching points on the
+/// surface). The same for every controller; only the AAC law reads it.
+pub fn teach(sc: &mut Scenario, ratio: Option<f64>, ts: f64) {
+    sc.teach_depth = ratio.map(|r| sc.reference_clearance(ts) + r * sc.deepest_contact());
 }
 
 impl Setup {
@@ -84,6 +102,7 @@ impl Setup {
             sweep_force: 20.0,
             steady_fraction: 0.25,
             diverge_force: 1000.0,
+            teach_ratio: Some(TEACH_RATIO),
         }
     }
 
@@ -158,14 +177,16 @@ pub(super) fn steps(duration: f64, ts: f64) -> usize {
 /// the second force from half time.
 pub fn fig_scenario(setup: &Setup, ts: f64, k_e: f64, case: SensingCase) -> Scenario {
     let (f1, f2) = setup.fig_forces;
-    Scenario::flat(
+    let mut sc = Scenario::flat(
         steps(setup.fig_duration, ts),
         k_e,
         setup.gap,
         vec![(0.0, f1), (setup.fig_duration / 2.0, f2)],
         case,
         setup.seed,
-    )
+    );
+    teach(&mut sc, setup.teach_ratio, ts);
+    sc
 }
 
 /// The polishing scenario: the tool starts `gap` above the first teaching point, dwells, then
@@ -200,19 +221,22 @@ pub fn polish_scenario(setup: &Setup, ts: f64) -> Scenario {
         path.push((setup.polish_dwell + s / setup.polish_speed, Vector3::new(s, 0.0, h)));
     }
     sc.path = path;
+    teach(&mut sc, setup.teach_ratio, ts);
     sc
 }
 
 /// The sweep scenario: flat surface, approach across `gap`, constant force.
 pub fn sweep_scenario(setup: &Setup, ts: f64, k_e: f64, case: SensingCase, seed: u64) -> Scenario {
-    Scenario::flat(
+    let mut sc = Scenario::flat(
         steps(setup.sweep_duration, ts),
         k_e,
         setup.gap,
         vec![(0.0, setup.sweep_force)],
         case,
         seed,
-    )
+    );
+    teach(&mut sc, setup.teach_ratio, ts);
+    sc
 }
 
 pub(super) fn spec(setup: &Setup, f_d: f64, f_contact: f64) -> SegmentSpec {
