@@ -158,7 +158,8 @@ pub fn mech_scenarios(ms: &MechSetup, ts: f64) -> Vec<MechScenario> {
         out.push(crown_scenario(ms, ts, v));
     }
     for m in &mut out {
-        teach(&mut m.scenario, ms.teach_ratio, ts);
+        let deepest = m.scenario.deepest_contact();
+        teach(&mut m.scenario, ms.teach_ratio, deepest, ts);
     }
     out
 }

@@ -62,18 +62,20 @@ pub struct Setup {
 }
 
 /// The default of [`Setup::teach_ratio`]: the taught path lies twice the deepest contact inside
-/// the surface, so that the AAC law's steady stiffness on the softest contact of a scenario
-/// equals that contact's stiffness (K* = F_d k_e/(k_e Δ − F_d) = k_e at Δ = 2 F_d/k_e).
+/// the surface, so that the AAC law's steady stiffness on the softest contact of an experiment
+/// equals that contact's stiffness (K* = F_d k_e/(k_e Δ − F_d) = k_e at Δ = 2 F_d/k_e), and is
+/// softer on every stiffer one.
 pub const TEACH_RATIO: f64 = 2.0;
 
-/// Where a scenario's taught path lies (the AAC law's Δ_r, [`Scenario::teach_depth`]), from the
-/// scenario itself: the operator teaches the path `ratio` times as deep inside the surface as
-/// the scenario's deepest contact sinks under its largest F_d (max F_d / min k_e). Δ_r is
-/// measured from the reference, so the reference's own height above the surface is added (the
-/// approach gap for a reference that stays at the start; about 0 on teaching points on the
-/// surface). The same for every controller; only the AAC law reads it.
-pub fn teach(sc: &mut Scenario, ratio: Option<f64>, ts: f64) {
-    sc.teach_depth = ratio.map(|r| sc.reference_clearance(ts) + r * sc.deepest_contact());
+/// Where a scenario's taught path lies (the AAC law's Δ_r, [`Scenario::teach_depth`]): the
+/// operator teaches the path once per experiment, `ratio` times as deep inside the surface as
+/// the experiment's deepest contact sinks (`deepest`, max F_d / min k_e over the experiment:
+/// every stiffness of Figs. 4–6 or of the sweep, the one scenario elsewhere). Δ_r is measured
+/// from the reference, so the reference's own height above the surface is added (the approach
+/// gap for a reference that stays at the start; about 0 on teaching points on the surface).
+/// The same for every controller; only the AAC law reads it.
+pub fn teach(sc: &mut Scenario, ratio: Option<f64>, deepest: f64, ts: f64) {
+    sc.teach_depth = ratio.map(|r| sc.reference_clearance(ts) + r * deepest);
 }
 
 impl Setup {
@@ -185,7 +187,8 @@ pub fn fig_scenario(setup: &Setup, ts: f64, k_e: f64, case: SensingCase) -> Scen
         case,
         setup.seed,
     );
-    teach(&mut sc, setup.teach_ratio, ts);
+    let k_min = setup.fig_stiffness.iter().copied().fold(k_e, f64::min);
+    teach(&mut sc, setup.teach_ratio, f1.max(f2) / k_min, ts);
     sc
 }
 
@@ -221,7 +224,8 @@ pub fn polish_scenario(setup: &Setup, ts: f64) -> Scenario {
         path.push((setup.polish_dwell + s / setup.polish_speed, Vector3::new(s, 0.0, h)));
     }
     sc.path = path;
-    teach(&mut sc, setup.teach_ratio, ts);
+    let deepest = sc.deepest_contact();
+    teach(&mut sc, setup.teach_ratio, deepest, ts);
     sc
 }
 
@@ -235,7 +239,7 @@ pub fn sweep_scenario(setup: &Setup, ts: f64, k_e: f64, case: SensingCase, seed:
         case,
         seed,
     );
-    teach(&mut sc, setup.teach_ratio, ts);
+    teach(&mut sc, setup.teach_ratio, setup.sweep_force / setup.sweep_range.0.min(k_e), ts);
     sc
 }
 
@@ -254,4 +258,43 @@ pub fn sweep_stiffnesses(setup: &Setup) -> Vec<f64> {
             (lo.ln() + u * (hi.ln() - lo.ln())).exp()
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// AAC's steady stiffness on a flat contact of stiffness `k` at force `f`, with its target
+    /// `below` the surface.
+    fn k_star(f: f64, k: f64, below: f64) -> f64 {
+        f * k / (k * below - f)
+    }
+
+    #[test]
+    fn an_experiment_is_taught_once_at_twice_its_deepest_contact() {
+        let s = Setup::new(false);
+        let (ts, f) = (0.002, s.fig_forces.0.max(s.fig_forces.1));
+        let depths: Vec<f64> = s
+            .fig_stiffness
+            .iter()
+            .map(|&k| fig_scenario(&s, ts, k, SensingCase::Ideal).teach_depth.expect("stated"))
+            .collect();
+        // One depth for the three columns: the gap plus twice the softest column's compression.
+        let want = s.gap + 2.0 * f / 5e3;
+        assert!(depths.iter().all(|d| (d - want).abs() < 1e-12), "{depths:?} vs {want}");
+        // K* equals the softest contact's stiffness there and is softer, positive, on the others.
+        for &k in &s.fig_stiffness {
+            let ks = k_star(f, k, want - s.gap);
+            assert!(ks > 0.0 && ks <= 5e3 * (1.0 + 1e-9), "k {k}: K* {ks}");
+        }
+        // The polishing pass: teaching points on the surface, so Δ_r is about twice F_d/k_e.
+        let p = polish_scenario(&s, ts).teach_depth.expect("stated");
+        let twice = 2.0 * s.polish_force / s.polish_stiffness;
+        assert!((p - twice).abs() < 0.15 * twice, "{p} vs {twice}");
+        // Without a ratio the scenarios state nothing and the rules' value applies.
+        let none = Setup { teach_ratio: None, ..s.clone() };
+        assert_eq!(polish_scenario(&none, ts).teach_depth, None);
+        let sweep = sweep_scenario(&s, ts, 1e6, SensingCase::Ideal, 0).teach_depth.expect("stated");
+        assert!((sweep - (s.gap + 2.0 * s.sweep_force / s.sweep_range.0)).abs() < 1e-12, "{sweep}");
+    }
 }
