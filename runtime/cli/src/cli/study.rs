@@ -145,10 +145,11 @@ fn print_outcome(o: &run::Outcome) {
     println!("report: {}", o.report_md.display());
     println!("        {}", o.report_html.display());
     println!(
-        "{} files; simulation {:.2} s, sweep {:.2} s, sensitivity {:.2} s, plotting {:.2} s, writing {:.2} s, total {:.2} s ({} threads)",
+        "{} files; simulation {:.2} s, sweep {:.2} s, mechanisms {:.2} s, sensitivity {:.2} s, plotting {:.2} s, writing {:.2} s, total {:.2} s ({} threads)",
         o.files.len(),
         o.timing.simulation,
         o.timing.sweep,
+        o.timing.mechanisms,
         o.timing.sensitivity,
         o.timing.plotting,
         o.timing.writing,

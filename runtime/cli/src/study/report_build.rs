@@ -50,7 +50,7 @@ pub(super) fn build_report(res: &Results, opts: &Options, timing: &Timing) -> Re
     }
     r.heading(2, "Timing");
     r.para(format!(
-        "Simulation (Figs. 4–6 + polishing) {:.2} s, sweep {:.2} s, mechanisms {:.2} s, sensitivity and scenario map {:.2} s, plotting {:.2} s, on {} threads.",
+        "Simulation (Figs. 4–6, polishing and the fairness settings) {:.2} s, sweep {:.2} s, mechanisms {:.2} s, sensitivity and scenario map {:.2} s, plotting {:.2} s, on {} threads.",
         timing.simulation, timing.sweep, timing.mechanisms, timing.sensitivity, timing.plotting, timing.threads
     ));
     r

@@ -122,7 +122,7 @@ impl SensitivityRun {
 /// Wall-clock split of a study run.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Timing {
-    /// Figs. 4–6 and polishing simulations (s).
+    /// Figs. 4–6 and polishing simulations, and the fairness settings (s).
     pub simulation: f64,
     /// The ablation sweep (s).
     pub sweep: f64,
