@@ -97,14 +97,18 @@ pub(super) fn mechanisms(r: &mut Report, m: &Mechanisms) {
         strings(ACTIVITY_HEADER),
         rows,
     );
+    // A metric that is not defined in a run (NaN: a settling time never reached).
+    let reached = |v: f64| if v.is_nan() { "— (never reached)".to_string() } else { format!("{v:.4}") };
     r.heading(3, "Does each ablation differ from faac?");
     for d in &m.diffs {
         r.para(match (&d.largest, &d.why_not) {
             (Some((sc, metric, a, b)), _) => format!(
-                "`{}` differs from `faac` in {} of {} scenarios; largest in `{sc}`: {metric} {a:.4} (faac) vs {b:.4}.",
+                "`{}` differs from `faac` in {} of {} scenarios; largest in `{sc}`: {metric} {} (faac) vs {}.",
                 d.controller,
                 d.scenarios_differing,
-                m.scenarios.len()
+                m.scenarios.len(),
+                reached(*a),
+                reached(*b)
             ),
             (None, why) => format!(
                 "`{}` does NOT differ from `faac` in any scenario's metrics: {}.",
