@@ -503,7 +503,7 @@ impl Controller {
 
     /// The step's output from the applied state, the candidates and the gates.
     fn output(&self, s: &Signals, c: &Candidates, eta: f64, g: &Gates) -> StepOutput {
-        let d = c.maps.unwrap_or(MapOutputs { d_lambda_m3: 0.0, d_r_md: 0.0, d_lambda_s: 0.0 });
+        let d = c.maps.unwrap_or_default();
         StepOutput {
             x_c: self.x_c,
             lambda_m3: self.lambda_m3,
@@ -580,7 +580,7 @@ struct Candidates {
 }
 
 /// The three maps' outputs of one step (Eqs. 25, 28, 29), non-finite values read as 0.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct MapOutputs {
     d_lambda_m3: f64,
     d_r_md: f64,

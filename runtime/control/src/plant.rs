@@ -174,13 +174,18 @@ pub struct Plane {
 }
 
 impl Plane {
+    /// The surface's height (m, along `normal`) and stiffness factor under position `x`: the
+    /// profile at `s = (x − point)·tangent`, or (0, 1) without a profile.
+    pub fn profile_at(&self, x: &Vector3<f64>) -> (f64, f64) {
+        self.profile.as_ref().map_or((0.0, 1.0), |p| p.at((x - self.point).dot(&p.tangent)))
+    }
+
     /// Force the surface exerts on the tool at position `x` moving with velocity `xdot`:
     /// `max(0, k_e(s) δ − c_e ẋ·n)·n` for penetration `δ = (p − x)·n + h(s) > 0`, zero otherwise
     /// (`h = 0`, `k_e(s) = k_e` without a profile).
     /// Unilateral: it pushes, never pulls (Eq. 18 restricted to contact).
     pub fn force(&self, x: &Vector3<f64>, xdot: &Vector3<f64>) -> Vector3<f64> {
-        let (height, factor) =
-            self.profile.as_ref().map_or((0.0, 1.0), |p| p.at((x - self.point).dot(&p.tangent)));
+        let (height, factor) = self.profile_at(x);
         let depth = (self.point - x).dot(&self.normal) + height;
         if depth <= 0.0 {
             return Vector3::zeros();

@@ -105,9 +105,8 @@ impl Scenario {
             .map(|k| k as f64 * ts)
             .filter(|&t| self.f_d_at(t) > 0.0)
             .map(|t| {
-                let x = self.x_r_at(t) - self.surface.point;
-                let surface = self.surface.profile.as_ref().map_or(0.0, |p| p.at(x.dot(&p.tangent)).0);
-                x.dot(&self.surface.normal) - surface
+                let x = self.x_r_at(t);
+                (x - self.surface.point).dot(&self.surface.normal) - self.surface.profile_at(&x).0
             })
             .collect();
         if h.is_empty() {
@@ -121,10 +120,7 @@ impl Scenario {
     /// the steepest rise and the steepest fall of the surface height under the path's tangential
     /// motion, sampled every `ts`. Both 0 on a flat surface or a path that stands still.
     pub fn normal_demand(&self, ts: f64) -> (f64, f64) {
-        let Some(profile) = &self.surface.profile else {
-            return (0.0, 0.0);
-        };
-        let height = |t: f64| profile.at((self.x_r_at(t) - self.surface.point).dot(&profile.tangent)).0;
+        let height = |t: f64| self.surface.profile_at(&self.x_r_at(t)).0;
         let (mut rise, mut fall) = (0.0_f64, 0.0_f64);
         let mut h_prev = height(0.0);
         for k in 1..self.steps {

@@ -166,6 +166,16 @@ impl Bench {
         }
     }
 
+    /// The claim controllers ([`crate::study::claims::CLAIM_CONTROLLERS`]) these rules declare,
+    /// in claim order.
+    pub fn claim_controllers(&self) -> Vec<&'static str> {
+        crate::study::claims::CLAIM_CONTROLLERS
+            .iter()
+            .copied()
+            .filter(|n| self.variants.iter().any(|v| v == n))
+            .collect()
+    }
+
     /// The controller of variant `name` (the first controller for a name not declared).
     pub fn config(&self, name: &str) -> &ControllerConfig {
         self.configs.iter().find(|(m, _)| m == name).map_or(&self.configs[0].1, |(_, c)| c)

@@ -17,7 +17,7 @@
 
 use serde::Serialize;
 
-use crate::study::claims::{self, verdict_word, Verdict, CLAIMS, CLAIM_CONTROLLERS};
+use crate::study::claims::{self, verdict_word, Verdict, CLAIMS};
 use crate::study::experiments::{fig_cases, polishing, Bench, FigRow, PolishRow};
 use crate::study::plot::axis::fmt_num;
 use crate::study::report::Report;
@@ -94,8 +94,7 @@ pub struct Fairness {
 /// Runs the three settings; `figs` and `polish` are the study's own results (the literal
 /// setting), so that setting is not run twice.
 pub(super) fn fairness(base: &Bench, opts: &Options, figs: &[FigRow], polish: &[PolishRow]) -> Fairness {
-    let names: Vec<&str> =
-        CLAIM_CONTROLLERS.iter().copied().filter(|n| base.variants().iter().any(|v| v == n)).collect();
+    let names = base.claim_controllers();
     let literal = Setting {
         id: "literal",
         label: "rules as written, Δ_r from each scenario (the study's results)",
@@ -119,28 +118,28 @@ pub(super) fn fairness(base: &Bench, opts: &Options, figs: &[FigRow], polish: &[
         };
     };
     let setup = &base.setup;
-    let mut values: Vec<RuleValues> = setup
+    let columns: Vec<RuleValues> = setup
         .fig_stiffness
         .iter()
         .map(|&k| rule_values(open, &format!("Figs. 4–6 at k_e = {k:.0e} N/m"), k))
         .collect();
-    values.push(rule_values(open, "polishing panel", setup.polish_stiffness));
+    let panel = rule_values(open, "polishing panel", setup.polish_stiffness);
     let rule = run_setting("rule", "the fairness rule: open dampings critical at the nominal k_e", || {
         let mut fig_rows = Vec::new();
-        for (v, &k) in values.iter().zip(&setup.fig_stiffness) {
-            let column = crate::study::setup::Setup { fig_stiffness: vec![k], ..setup.clone() };
+        for v in &columns {
+            let column = crate::study::setup::Setup { fig_stiffness: vec![v.k_e], ..setup.clone() };
             let b = base.for_point(&opts.engine, &v.overrides(), column, &names)?;
             fig_rows.extend(fig_cases(&b, opts).rows);
         }
-        let last = values.last().expect("the polishing values");
-        let b = base.for_point(&opts.engine, &last.overrides(), setup.clone(), &names)?;
+        let b = base.for_point(&opts.engine, &panel.overrides(), setup.clone(), &names)?;
         Ok((fig_rows, polishing(&b).rows))
     });
-    let panel = values.last().expect("the polishing values").overrides();
     let rule_configs = names
         .iter()
-        .filter_map(|n| Some(((*n).to_string(), opts.engine.config_with(n, &panel).ok()?)))
+        .filter_map(|n| Some(((*n).to_string(), opts.engine.config_with(n, &panel.overrides()).ok()?)))
         .collect();
+    let mut values = columns;
+    values.push(panel);
     Fairness { values, settings: vec![rules_offset, literal, rule], rule_configs }
 }
 

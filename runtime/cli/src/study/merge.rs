@@ -12,10 +12,10 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::study::engine::{Engine, Rules};
-use crate::study::experiments::{fig_cases, polishing, sweep_rows, Bench, Results, Sweep};
+use crate::study::experiments::{sweep_rows, Bench, Results, Sweep};
 use crate::study::outputs::{parse_map_cells, parse_point, parse_sweep_row, OutDir};
 use crate::study::provenance::sha256_hex;
-use crate::study::run::{Options, Outcome, SensitivityRun, StudyError, Timing};
+use crate::study::run::{unsharded, Options, Outcome, SensitivityRun, StudyError, Timing, Unsharded};
 use crate::study::scenario_map::scenario_map;
 use crate::study::sensitivity::{factors, finish, independent_points, run_points};
 use crate::study::setup::{case_letter, parse_case};
@@ -144,16 +144,10 @@ pub fn merge(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Outcome, 
             "this faac reads the shards' rules differently (variants or version differ)".into(),
         ));
     }
-    let t_sim = Instant::now();
-    let figs = fig_cases(&bench, &opts);
-    let polish = polishing(&bench);
-    let fairness = crate::study::fairness::fairness(&bench, &opts, &figs.rows, &polish.rows);
-    let simulation = t_sim.elapsed().as_secs_f64();
+    let Unsharded { figs, polish, fairness, mechanisms, simulation, mechanisms_time } =
+        unsharded(&bench, &opts);
     let rows = merged(&dirs, "sweep.csv", |rows| rows.iter().map(|r| parse_sweep_row(r)).collect())?;
     let sweep = Sweep::from_rows(rows, bench.variants());
-    let t_mech = Instant::now();
-    let mechanisms = crate::study::mechanisms::mechanisms(&bench, opts.quick);
-    let mechanisms_time = t_mech.elapsed().as_secs_f64();
     let t_sens = Instant::now();
     let sensitivity = match opts.sensitivity.design() {
         Some(design) => {

@@ -14,7 +14,8 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::study::engine::{CompileError, Engine};
-use crate::study::experiments::{ablation_sweep, fig_cases, polishing, Bench, Results};
+use crate::study::experiments::{ablation_sweep, fig_cases, polishing, Bench, FigCases, Polishing, Results};
+use crate::study::fairness::Fairness;
 use crate::study::outputs::{write_data, write_report, OutDir};
 use crate::study::plot::PlotError;
 use crate::study::report_build::build_report;
@@ -167,21 +168,15 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let dir = OutDir::create(&opts.out)?;
     let bench = Bench::new(opts)?;
 
-    let t_sim = Instant::now();
-    let figs = fig_cases(&bench, opts);
-    let polish = polishing(&bench);
-    let fairness = crate::study::fairness::fairness(&bench, opts, &figs.rows, &polish.rows);
-    let simulation = t_sim.elapsed().as_secs_f64();
+    let u = unsharded(&bench, opts);
     let t_sweep = Instant::now();
     let sweep = ablation_sweep(&bench, opts);
     let sweep_time = t_sweep.elapsed().as_secs_f64();
-    let t_mech = Instant::now();
-    let mechanisms = crate::study::mechanisms::mechanisms(&bench, opts.quick);
-    let mechanisms_time = t_mech.elapsed().as_secs_f64();
     let t_sens = Instant::now();
     let sensitivity = opts.sensitivity.design().map(|d| sensitivity(&bench, opts, d));
     let scenario_map = opts.sensitivity.map_axes().map(|a| scenario_map(&bench, opts, &a, None));
     let sensitivity_time = t_sens.elapsed().as_secs_f64();
+    let Unsharded { figs, polish, fairness, mechanisms, simulation, mechanisms_time } = u;
     let res = Results { bench, figs, polish, fairness, sweep, mechanisms, sensitivity, scenario_map };
     let timing = Timing {
         simulation,
@@ -194,6 +189,30 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
         threads: rayon::current_num_threads(),
     };
     write_outputs(res, opts, dir, timing, t_all)
+}
+
+/// What a study run and a merge of shards both run whole: Figs. 4–6, the polishing pass and
+/// the fairness settings (timed together as `simulation`), and the mechanisms experiment.
+pub(super) struct Unsharded {
+    pub figs: FigCases,
+    pub polish: Polishing,
+    pub fairness: Fairness,
+    pub mechanisms: crate::study::mechanisms::Mechanisms,
+    pub simulation: f64,
+    pub mechanisms_time: f64,
+}
+
+/// Runs the experiments that are never split into shards.
+pub(super) fn unsharded(bench: &Bench, opts: &Options) -> Unsharded {
+    let t_sim = Instant::now();
+    let figs = fig_cases(bench, opts);
+    let polish = polishing(bench);
+    let fairness = crate::study::fairness::fairness(bench, opts, &figs.rows, &polish.rows);
+    let simulation = t_sim.elapsed().as_secs_f64();
+    let t_mech = Instant::now();
+    let mechanisms = crate::study::mechanisms::mechanisms(bench, opts.quick);
+    let mechanisms_time = t_mech.elapsed().as_secs_f64();
+    Unsharded { figs, polish, fairness, mechanisms, simulation, mechanisms_time }
 }
 
 /// The figures, the data files and the report of `res`; `timing` gets the plotting, writing

@@ -215,8 +215,7 @@ fn run_point(
             }
         }
     }
-    let names: Vec<&str> =
-        CLAIM_CONTROLLERS.iter().copied().filter(|n| base.variants().iter().any(|v| v == n)).collect();
+    let names = base.claim_controllers();
     match base.for_point(engine, &overrides, setup, &names) {
         Err(e) => PointResult { kind, values, verdicts: Vec::new(), refused: Some(e.to_string()) },
         Ok(bench) => {
