@@ -459,28 +459,37 @@ pub struct TableWriter<W: Write> {
     out: W,
     format: TableFormat,
     line: String,
+    /// Cells on the current line so far (a separator goes before every cell but the first,
+    /// whatever the text of the cells before it: an empty first CSV cell is a cell).
+    cells: usize,
 }
 
 impl<W: Write> TableWriter<W> {
     /// A writer of `format` onto `out`.
     pub fn new(out: W, format: TableFormat) -> Self {
-        TableWriter { out, format, line: String::new() }
+        TableWriter { out, format, line: String::new(), cells: 0 }
     }
 
     /// Starts a line.
     pub fn begin(&mut self) {
         self.line.clear();
+        self.cells = 0;
+    }
+
+    /// The separator before the next cell, if it is not the line's first.
+    fn separate(&mut self) {
+        if self.cells > 0 {
+            self.line.push(match self.format {
+                TableFormat::Fld => ' ',
+                TableFormat::Csv => ',',
+            });
+        }
+        self.cells += 1;
     }
 
     /// Appends a cell to the current line (quoted in CSV if it must be).
     pub fn cell(&mut self, text: &str) {
-        let sep = match self.format {
-            TableFormat::Fld => ' ',
-            TableFormat::Csv => ',',
-        };
-        if !self.line.is_empty() {
-            self.line.push(sep);
-        }
+        self.separate();
         if self.format == TableFormat::Csv && needs_quotes(text) {
             self.line.push('"');
             self.line.push_str(&text.replace('"', "\"\""));
@@ -492,10 +501,8 @@ impl<W: Write> TableWriter<W> {
 
     /// Appends a number in the shortest form that reads back exactly ([`format_number`]).
     pub fn number(&mut self, v: f64) {
+        self.separate();
         let mut s = std::mem::take(&mut self.line);
-        if !s.is_empty() {
-            s.push(if self.format == TableFormat::Csv { ',' } else { ' ' });
-        }
         push_number(&mut s, v);
         self.line = s;
     }

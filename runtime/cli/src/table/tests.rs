@@ -145,6 +145,23 @@ fn the_writer_writes_each_format() {
 }
 
 #[test]
+fn an_empty_cell_keeps_its_separator() {
+    // The fuzz target's finding: an empty first cell wrote no separator after it, so the row
+    // `,x,y` came back as `x,y`, one cell short.
+    let mut w = TableWriter::new(Vec::new(), TableFormat::Csv);
+    for cells in [&["a", "b", "c"][..], &["", "x", ""], &["", "", ""], &[""]] {
+        w.begin();
+        cells.iter().for_each(|c| w.cell(c));
+        w.end().unwrap();
+    }
+    w.begin();
+    w.cell("");
+    w.number(1.0);
+    w.end().unwrap();
+    assert_eq!(String::from_utf8(w.into_inner()).unwrap(), "a,b,c\n,x,\n,,\n\"\"\n,1\n");
+}
+
+#[test]
 fn formats_come_from_extensions() {
     use std::path::Path;
     assert_eq!(TableFormat::of(Path::new("t.CSV")), Some(TableFormat::Csv));
@@ -178,6 +195,25 @@ proptest! {
         let text = String::from_utf8(w.into_inner()).unwrap();
         let r = TableReader::new(text.as_bytes(), Some(TableFormat::Csv)).unwrap();
         prop_assert_eq!(r.header(), names.as_slice());
+    }
+
+    #[test]
+    fn written_csv_rows_read_back(rows in proptest::collection::vec(proptest::collection::vec("[ -~\r]{0,6}", 3), 1..5)) {
+        // Any cells, empty ones and ones holding quotes, commas, `#` or a carriage return
+        // included, survive a write and a read under a three-column header.
+        let mut w = TableWriter::new(Vec::new(), TableFormat::Csv);
+        for cells in std::iter::once(&vec!["a".to_string(), "b".to_string(), "c".to_string()]).chain(&rows) {
+            w.begin();
+            cells.iter().for_each(|c| w.cell(c));
+            w.end().unwrap();
+        }
+        let text = String::from_utf8(w.into_inner()).unwrap();
+        let mut r = TableReader::new(text.as_bytes(), Some(TableFormat::Csv)).unwrap();
+        let (mut row, mut back) = (Row::default(), Vec::new());
+        while r.next_row(&mut row).unwrap() {
+            back.push((0..row.len()).map(|c| row.text(c).to_string()).collect::<Vec<_>>());
+        }
+        prop_assert_eq!(back, rows);
     }
 
     #[test]
