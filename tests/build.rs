@@ -67,6 +67,17 @@ fn main() {
          pub fn stepper(name: &str) -> Option<Stepper> {{ match name {{ {arms} _ => None }} }}\n"
     ));
     std::fs::write(std::path::Path::new(&out).join("systems.rs"), code).expect("OUT_DIR is writable");
+    // The shipped maps as the general systems `faac eval` reads (`Program.systems`), compiled as
+    // `faac eval --engine compiled` compiles them: one module per map.
+    let source = include_str!("../rules/faac.fz");
+    let program = faac_dsl::compile("rules/faac.fz", source).program.expect("the shipped rules compile");
+    let mut code = String::new();
+    for system in &program.systems {
+        code.push_str(&generate_system(system, &SystemCodegenOptions::default()).to_string());
+        code.push('\n');
+    }
+    std::fs::write(std::path::Path::new(&out).join("faac_systems.rs"), code).expect("OUT_DIR is writable");
+    println!("cargo::rerun-if-changed=../rules/faac.fz");
     println!("cargo::rerun-if-changed=src/systems.rs");
     println!("cargo::rerun-if-changed=src/handbuilt.rs");
     println!("cargo::rerun-if-changed=build.rs");
