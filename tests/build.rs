@@ -13,11 +13,10 @@ mod handbuilt;
 #[allow(dead_code, reason = "shared with the library")]
 mod systems;
 
-use faac_dsl::codegen::{generate, CodegenOptions};
-use faac_dsl::fuzzy::codegen::{
-    generate_system, system_module_name, system_struct_name, SystemCodegenOptions,
+use faac_dsl::back::rust::{
+    generate, generate_system, system_module_name, CodegenOptions, Kernels, SystemCodegenOptions,
 };
-use faac_dsl::ir::Defuzz;
+use faac_dsl::ir::Sampling;
 
 fn main() {
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
@@ -26,18 +25,21 @@ fn main() {
         [("skewed", handbuilt::skewed()), ("uniform_mix", handbuilt::uniform_mix())]
     {
         // `portable`: the exact mode without the SSE2 intrinsics (`intrinsics = false`).
-        for (mode, defuzz, intrinsics) in [
-            ("exact", Defuzz::Exact, true),
-            ("samples", Defuzz::Samples(101), true),
-            ("midpoint", Defuzz::Midpoint(100), true),
-            ("portable", Defuzz::Exact, false),
+        // `general`: the exact mode through the general kernel only.
+        for (mode, sampling, intrinsics, kernels) in [
+            ("exact", Sampling::Exact, true, Kernels::Auto),
+            ("samples", Sampling::Endpoints(101), true, Kernels::Auto),
+            ("midpoint", Sampling::Midpoint(100), true, Kernels::Auto),
+            ("portable", Sampling::Exact, false, Kernels::Auto),
+            ("general", Sampling::Exact, true, Kernels::General),
         ] {
             let opts = CodegenOptions {
                 module_name: format!("{program_name}_{mode}"),
                 source_path: format!("handbuilt::{program_name}"),
                 include_path: None,
-                defuzz: Some(defuzz),
+                sampling: Some(sampling),
                 intrinsics,
+                kernels,
             };
             code.push_str(&generate(&program, &opts).to_string());
             code.push('\n');
@@ -52,10 +54,9 @@ fn main() {
         let opts = SystemCodegenOptions::default();
         code.push_str(&generate_system(&system, &opts).to_string());
         code.push('\n');
-        let (m, s, n) =
-            (system_module_name(&system, &opts), system_struct_name(&system, &opts), system.inputs.len());
+        let (m, n) = (system_module_name(&system, &opts), system.inputs.len());
         arms.push_str(&format!(
-            "\"{m}\" => {{ let mut e = {m}::{s}::new(); Some(Box::new(move |x: &[f64]| {{ \
+            "\"{m}\" => {{ let mut e = {m}::Engine::new(); Some(Box::new(move |x: &[f64]| {{ \
              let mut a = [f64::NAN; {n}]; for (i, v) in x.iter().take({n}).enumerate() {{ a[i] = *v; }} \
              e.process(a).to_vec() }})) }}\n"
         ));
@@ -72,10 +73,27 @@ fn main() {
     let source = include_str!("../rules/faac.fz");
     let program = faac_dsl::compile("rules/faac.fz", source).program.expect("the shipped rules compile");
     let mut code = String::new();
-    for system in &program.systems {
+    for system in &program.maps {
         code.push_str(&generate_system(system, &SystemCodegenOptions::default()).to_string());
         code.push('\n');
     }
+    // The same through the general kernel only: `faac_systems::general::mafm`, ...
+    code.push_str("/// The maps through the general kernel only.\npub mod general {\n");
+    for system in &program.maps {
+        let opts = SystemCodegenOptions { module_name: None, kernels: Kernels::General };
+        code.push_str(&generate_system(system, &opts).to_string());
+        code.push('\n');
+    }
+    code.push_str("}\n");
+    // The same maps declared with fuzzylite's semantics (general kernel): `faac_systems::fuzzylite::mafm`.
+    code.push_str("/// The maps under fuzzylite's semantics.\npub mod fuzzylite {\n");
+    for system in &program.maps {
+        let mut s = system.clone();
+        s.semantics = faac_dsl::ir::Semantics::FUZZYLITE;
+        code.push_str(&generate_system(&s, &SystemCodegenOptions::default()).to_string());
+        code.push('\n');
+    }
+    code.push_str("}\n");
     std::fs::write(std::path::Path::new(&out).join("faac_systems.rs"), code).expect("OUT_DIR is writable");
     println!("cargo::rerun-if-changed=../rules/faac.fz");
     println!("cargo::rerun-if-changed=src/systems.rs");

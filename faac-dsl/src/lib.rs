@@ -1,28 +1,30 @@
-//! `faac-dsl`: the compiler front end and the semantics of the `.fz` fuzzy-map language.
+//! `faac-dsl`: the one compiler of fuzzy systems and their semantics: `.fz`, FLL and FIS in,
+//! a checked IR out, evaluated by the reference evaluator or compiled to Rust.
 //!
-//! What it is: `&str` in, a checked [`ir::Program`] (or every diagnostic at once) out; a
-//! reference evaluator ([`eval`]) that is the executable specification of a map's output; and
-//! back ends that turn the IR into Rust tokens (for `faac-macros`) or other tools' formats.
+//! What it is: text in, a checked [`ir::Program`] / [`ir::System`] (or every diagnostic at
+//! once) out; the reference evaluator ([`eval`]), the executable specification of what a system
+//! computes; back ends that turn the IR into Rust tokens (for `faac-macros`) or other tools'
+//! formats.
 //!
 //! What it is not: it does no I/O and knows nothing of `proc_macro`; the runtime controller
 //! never links it.
 //!
-//! Pipeline: [`parse`] (pest grammar `faac.pest`) → [`ast`] with byte spans → [`lower`] (every
-//! check, every diagnostic collected) → [`ir::Program`].
+//! The stages (each uses only lower ones; `tests/layout.rs` checks it):
+//! 0. [`diag`]: diagnostics as data;
+//! 1. [`ir`]: the IR ([`ir::System`] with its [`ir::Semantics`], [`ir::Program`]);
+//! 2. [`analysis`]: what the evaluator and the generator both need (comparisons, classifiers,
+//!    sample points, exactness, kernel eligibility, names);
+//! 3. [`front`] (the `.fz`, FLL and FIS readers), [`eval`] (the reference evaluator) and
+//!    [`back`] (the Rust generator, the `.fz`, FLL and FIS writers, the readable dump).
 
-pub mod ast;
-pub mod codegen;
+pub mod analysis;
+pub mod back;
 pub mod diag;
 pub mod eval;
-pub mod fuzzy;
+pub mod front;
 pub mod ir;
-pub mod lower;
-pub mod parse;
-pub mod pretty;
-pub mod schema;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
-pub mod units;
 
 /// The result of compiling a `.fz` source.
 #[derive(Debug, Clone)]
@@ -72,10 +74,10 @@ pub fn decode(bytes: &[u8]) -> Result<&str, Box<(String, diag::Diagnostic)>> {
 /// diagnostics; it is accepted here so that every entry point reads the same.
 pub fn compile(file_name: &str, source: &str) -> Compiled {
     let _ = file_name;
-    match parse::parse(source) {
+    match front::fz::parse::parse(source) {
         Err(d) => Compiled { program: None, diagnostics: vec![*d] },
         Ok(file) => {
-            let (program, diagnostics) = lower::lower(&file);
+            let (program, diagnostics) = front::fz::lower::lower(&file);
             Compiled { program, diagnostics }
         }
     }

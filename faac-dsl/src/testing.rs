@@ -4,15 +4,19 @@
 //! Tests of the evaluator and the exporters use it as a fixture, and it doubles as a cross-check
 //! of the front end: compiling `rules/faac.fz` must give the same variables and maps.
 
-use crate::ir::{Defuzz, Map, Op, Operators, OutOfRange, Program, Role, Triangle, Variable};
+use crate::ir::{
+    Activation, Antecedent, Conclusion, Defuzzifier, Input, IntegralKind, Output, Program, Proposition, Role,
+    Rule, RuleBlock, SNorm, Sampling, Semantics, Shape, System, TNorm, Term, VarRef, Variable,
+};
 
 /// The shipped scale.
 pub const SCALE: [&str; 5] = ["NB", "NS", "ZE", "PS", "PB"];
 
-/// The five-term uniform partition of `[lo, hi]`: peaks `p_k = lo + k·(hi − lo)/4` (the end
-/// peaks exactly `lo` and `hi`), feet at the neighbouring peaks, so neighbours share their
-/// vertices exactly; the outer feet lie one step `h = (hi − lo)/4` outside the universe.
-pub fn uniform_terms(lo: f64, hi: f64) -> Vec<Triangle> {
+/// The five-term uniform partition of `[lo, hi]` as triangles `(a, b, c)`: peaks
+/// `p_k = lo + k·(hi − lo)/4` (the end peaks exactly `lo` and `hi`), feet at the neighbouring
+/// peaks, so neighbours share their vertices exactly; the outer feet lie one step
+/// `h = (hi − lo)/4` outside the universe.
+pub fn uniform_terms(lo: f64, hi: f64) -> Vec<Term> {
     let h = (hi - lo) / 4.0;
     let peak = |k: i32| match k {
         -1 => lo - h,
@@ -21,7 +25,13 @@ pub fn uniform_terms(lo: f64, hi: f64) -> Vec<Triangle> {
         5 => hi + h,
         k => lo + f64::from(k) * (hi - lo) / 4.0,
     };
-    (0..5).map(|k| Triangle { a: peak(k - 1), b: peak(k), c: peak(k + 1) }).collect()
+    (0..5)
+        .map(|k| Term {
+            name: SCALE[k as usize].to_owned(),
+            shape: Shape::Triangle { a: peak(k - 1), b: peak(k), c: peak(k + 1) },
+            height: 1.0,
+        })
+        .collect()
 }
 
 fn variable(name: &str, role: Role, lo: f64, hi: f64, unit: Option<&str>) -> Variable {
@@ -36,29 +46,83 @@ fn variable(name: &str, role: Role, lo: f64, hi: f64, unit: Option<&str>) -> Var
     }
 }
 
-/// A map from a table written as in the paper: `table[row][column]` with the *second* signature
-/// input down the side and the *first* across the top (`rules dfe \ fe` for `mafm(fe, dfe)`),
-/// entries as term indices into [`SCALE`].
-fn map_from_table(name: &str, inputs: [usize; 2], output: usize, table: [[usize; 5]; 5]) -> Map {
-    let n = SCALE.len();
-    let mut rules = vec![None; n * n];
-    for (row, cells) in table.iter().enumerate() {
-        for (col, &k) in cells.iter().enumerate() {
+/// A FAAC map's system from a table written as in the paper: `table[row][column]` with the
+/// *second* signature input down the side and the *first* across the top (`rules dfe \\ fe` for
+/// `mafm(fe, dfe)`), entries as term indices into [`SCALE`].
+fn map_from_table(name: &str, inputs: [&Variable; 2], output: &Variable, table: [[usize; 5]; 5]) -> System {
+    let mut cells = vec![None; 25];
+    for (i1, row) in table.iter().enumerate() {
+        for (i0, &k) in row.iter().enumerate() {
             // Signature order: i0 = column term (first input), i1 = row term (second input).
-            rules[col * n + row] = Some(k);
+            cells[i0 * 5 + i1] = Some(k);
         }
     }
-    Map {
+    faac_map(name, inputs, output, &cells, true, 0.5 * (output.lo + output.hi))
+}
+
+/// The system of a FAAC-form map, as lowering builds it: `cells[i0 * n1 + i1]` the consequent of
+/// the pair of input terms (signature order), one rule per filled cell in row-major order,
+/// inputs clamped if `clamp`, min/min/max, the exact centroid, `default` when nothing fires,
+/// exact semantics.
+pub fn faac_map(
+    name: &str,
+    inputs: [&Variable; 2],
+    output: &Variable,
+    cells: &[Option<usize>],
+    clamp: bool,
+    default: f64,
+) -> System {
+    let prop = |input: usize, term: usize| {
+        Antecedent::Prop(Proposition { var: VarRef::Input(input), hedges: Vec::new(), term: Some(term) })
+    };
+    let n1 = inputs[1].terms.len();
+    let rules = cells
+        .iter()
+        .enumerate()
+        .filter_map(|(cell, k)| {
+            k.map(|k| Rule {
+                antecedent: Antecedent::And(Box::new(prop(0, cell / n1)), Box::new(prop(1, cell % n1))),
+                conclusions: vec![Conclusion { output: 0, hedges: Vec::new(), term: k }],
+                weight: 1.0,
+            })
+        })
+        .collect();
+    let input = |v: &Variable| Input {
+        name: v.name.clone(),
+        lo: v.lo,
+        hi: v.hi,
+        enabled: true,
+        lock_range: clamp,
+        terms: v.terms.clone(),
+    };
+    System {
         name: name.to_owned(),
-        inputs,
-        output,
-        rules,
-        rows_input: 1,
-        ops: Operators { and: Op::Min, implication: Op::Min, aggregation: Op::Max },
-        defuzz: Defuzz::Exact,
-        out_of_range: OutOfRange::Clamp,
-        default: None,
-        base: None,
+        inputs: vec![input(inputs[0]), input(inputs[1])],
+        outputs: vec![Output {
+            name: output.name.clone(),
+            lo: output.lo,
+            hi: output.hi,
+            enabled: true,
+            lock_range: false,
+            lock_previous: false,
+            default,
+            aggregation: Some(SNorm::Maximum),
+            defuzzifier: Some(Defuzzifier::Integral {
+                kind: IntegralKind::Centroid,
+                sampling: Sampling::Exact,
+            }),
+            terms: output.terms.clone(),
+        }],
+        blocks: vec![RuleBlock {
+            name: String::new(),
+            enabled: true,
+            conjunction: Some(TNorm::Minimum),
+            disjunction: None,
+            implication: Some(TNorm::Minimum),
+            activation: Activation::General,
+            rules,
+        }],
+        semantics: Semantics::EXACT,
     }
 }
 
@@ -79,10 +143,11 @@ pub fn shipped_maps() -> Program {
         variable("d_lambda_s", Role::Output, -0.05, 0.05, Some("kg")),
     ];
     // Table 4 (rows Δf_e, columns f_e).
+    let v = &variables;
     let mafm = map_from_table(
         "mafm",
-        [0, 1],
-        4,
+        [&v[0], &v[1]],
+        &v[4],
         [
             [PB, PB, PB, PB, ZE],
             [PS, PS, PS, ZE, NB],
@@ -94,8 +159,8 @@ pub fn shipped_maps() -> Program {
     // Table 5 (rows Δf_e, columns f_e).
     let dmrfm = map_from_table(
         "dmrfm",
-        [0, 1],
-        5,
+        [&v[0], &v[1]],
+        &v[5],
         [
             [PB, PB, PB, PB, PB],
             [PS, ZE, PS, ZE, PS],
@@ -119,19 +184,15 @@ pub fn shipped_maps() -> Program {
             transposed[c][r] = k;
         }
     }
-    let mut rqsfm = map_from_table("rqsfm", [2, 3], 6, transposed);
-    rqsfm.rows_input = 0;
-    let mut program = Program {
+    let rqsfm = map_from_table("rqsfm", [&v[2], &v[3]], &v[6], transposed);
+    Program {
         scale: SCALE.iter().map(|s| (*s).to_owned()).collect(),
-        variables,
         maps: vec![mafm, dmrfm, rqsfm],
+        variables,
         param_blocks: Vec::new(),
         choices: Vec::new(),
         variants: Vec::new(),
-        systems: Vec::new(),
-    };
-    program.systems = program.faac_systems();
-    program
+    }
 }
 
 #[cfg(test)]
@@ -140,7 +201,10 @@ mod tests {
     /// parser's table orientation and of this fixture at once.
     #[test]
     fn hand_built_maps_equal_the_compiled_shipped_rules() {
-        let compiled = crate::compile("rules/faac.fz", include_str!("../../rules/faac.fz"));
+        let compiled = crate::compile(
+            "rules/faac.fz",
+            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../rules/faac.fz")),
+        );
         let program = compiled.program.expect("the shipped rules compile");
         let hand = super::shipped_maps();
         assert_eq!(program.scale, hand.scale);

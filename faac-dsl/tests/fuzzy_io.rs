@@ -3,8 +3,20 @@
 //! any input.
 
 use faac_dsl::diag::render;
-use faac_dsl::fuzzy::formula;
-use faac_dsl::fuzzy::*;
+use faac_dsl::front::formula;
+
+/// The FLL reader and writer.
+mod fll {
+    pub use faac_dsl::back::fll::*;
+    pub use faac_dsl::front::fll::*;
+}
+
+/// The FIS reader and writer.
+mod fis {
+    pub use faac_dsl::back::fis::*;
+    pub use faac_dsl::front::fis::*;
+}
+use faac_dsl::ir::*;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -151,7 +163,15 @@ RuleBlock:
     assert!(s.inputs[0].lock_range && s.inputs[0].lo == f64::NEG_INFINITY);
     let Shape::Function { formula: f } = &s.inputs[0].terms[0].shape else { panic!() };
     assert_eq!(f.text, "sin(in1) + out ^ 2");
-    assert_eq!(f.eval(0.0, &|v| if v == VarRef::Output(0) { 3.0 } else { 0.0 }), 9.0);
+    assert_eq!(
+        faac_dsl::analysis::formula::value(
+            &f.expr,
+            0.0,
+            &|v| if v == VarRef::Output(0) { 3.0 } else { 0.0 },
+            faac_dsl::analysis::compare::Cmp::TOLERANT
+        ),
+        9.0
+    );
     assert_eq!(s.inputs[0].terms[1].height, 0.5);
     assert_eq!(s.inputs[0].terms[2].shape, Shape::Binary { start: 0.0, direction: f64::INFINITY });
     let o = &s.outputs[0];
@@ -330,6 +350,7 @@ fn fll_system(seed: u64) -> System {
         inputs: vec![],
         outputs: vec![],
         blocks: vec![],
+        semantics: Semantics::FUZZYLITE,
     };
     for i in 0..n_in {
         let [lo, hi] = sorted(rng);
@@ -430,7 +451,13 @@ fn fis_system(seed: u64) -> System {
     let rng = &mut ChaCha8Rng::seed_from_u64(seed);
     let n_in = rng.gen_range(1..4);
     let weighted = rng.gen_bool(0.5);
-    let mut s = System { name: "fis".into(), inputs: vec![], outputs: vec![], blocks: vec![] };
+    let mut s = System {
+        name: "fis".into(),
+        inputs: vec![],
+        outputs: vec![],
+        blocks: vec![],
+        semantics: Semantics::MATLAB,
+    };
     for i in 0..n_in {
         let [lo, hi] = sorted(rng);
         s.inputs.push(Input {

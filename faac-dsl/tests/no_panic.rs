@@ -91,7 +91,7 @@ fn check(source: &str) {
         assert!(!rendered.is_empty());
     }
     if let Some(p) = &c.program {
-        let _ = faac_dsl::pretty::program(p);
+        let _ = faac_dsl::back::pretty::program(p);
     }
 }
 

@@ -23,7 +23,7 @@ fn shipped_rules_compile_with_warnings_only() {
     assert_eq!(op.value("aac_ref_offset"), Some(0.05));
     assert_eq!(op.value("lambda_m3_min"), Some(2.0));
     assert_eq!(op.value("lambda_m3_max"), Some(10.0));
-    assert_eq!(op.values.len(), faac_dsl::schema::flattened_names().len());
+    assert_eq!(op.values.len(), faac_dsl::ir::schema::flattened_names().len());
     // Inheritance: aac2 starts from aac1 and overrides the fixed values.
     let aac2 = p.variant("aac2").expect("aac2");
     assert_eq!(aac2.fixed("lambda_m3"), Some(3.0));
@@ -32,17 +32,18 @@ fn shipped_rules_compile_with_warnings_only() {
     assert_eq!(aac2.mafm, None);
     // Table 4, row Δf_e = NB, column f_e = PB is ZE: signature order is (fe, dfe).
     let mafm = &p.maps[p.map("mafm").expect("mafm")];
-    assert_eq!(mafm.rows_input, 1);
-    assert_eq!(mafm.rule(4, 0, 5), Some(2));
-    assert_eq!(mafm.rule(0, 4, 5), Some(2));
-    assert_eq!(mafm.rule(0, 1, 5), Some(3));
+    assert_eq!(mafm.semantics, faac_dsl::ir::Semantics::EXACT);
+    let grid = faac_dsl::analysis::lattice::lattice(mafm).expect("mafm fits the lattice kernel");
+    assert_eq!(grid.cell(4, 0), Some(2));
+    assert_eq!(grid.cell(0, 4), Some(2));
+    assert_eq!(grid.cell(0, 1), Some(3));
 }
 
 #[test]
 fn snapshot_of_the_lowered_program() {
     let c = faac_dsl::compile(NAME, SOURCE);
     let p = c.program.expect("program");
-    insta::assert_snapshot!(faac_dsl::pretty::program(&p));
+    insta::assert_snapshot!(faac_dsl::back::pretty::program(&p));
 }
 
 #[test]

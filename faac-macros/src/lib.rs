@@ -1,15 +1,15 @@
-//! `faac-macros`: the `include_fz!` proc-macro, a thin shim over `faac_dsl::codegen`.
+//! `faac-macros`: the `include_fz!` proc-macro, a thin shim over `faac_dsl::back::rust`.
 //!
 //! All it does is glue: resolve the path against the invoking crate's `CARGO_MANIFEST_DIR`
 //! (absolute paths are refused, so a checkout builds anywhere), read the file, call
-//! [`faac_dsl::compile`] and [`faac_dsl::codegen::generate`]. On any error it emits ONE
+//! [`faac_dsl::compile`] and [`faac_dsl::back::rust::generate`]. On any error it emits ONE
 //! `compile_error!` carrying `file:line:col`, the message and the rendered source excerpt, next to
 //! a stub module with the same items (map functions returning NaN, empty tables), so that the
 //! user sees one error and not a cascade of unresolved names.
 
 use std::path::{Path, PathBuf};
 
-use faac_dsl::codegen::{self, CodegenOptions};
+use faac_dsl::back::rust::{self as codegen, CodegenOptions, Kernels};
 use proc_macro2::{Span, TokenStream};
 use quote::quote_spanned;
 use syn::parse::{Parse, ParseStream};
@@ -21,6 +21,7 @@ use syn::{Ident, LitStr, Token};
 /// faac_macros::include_fz!("../rules/faac.fz");                        // declared defuzzifiers
 /// faac_macros::include_fz!("../rules/faac.fz", defuzz = "samples:101"); // every map overridden
 /// faac_macros::include_fz!("../rules/faac.fz", intrinsics = false);     // no unsafe code
+/// faac_macros::include_fz!("../rules/faac.fz", kernels = "general");    // no lattice kernel
 /// ```
 ///
 /// The path is relative to the invoking crate's `Cargo.toml` directory. `defuzz` is one of
@@ -38,18 +39,19 @@ pub fn include_fz(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
     }
 }
 
-/// `"path"` optionally followed by `, defuzz = "mode"` and/or `, intrinsics = true|false` (in
-/// any order) and a trailing comma.
+/// `"path"` optionally followed by `, defuzz = "mode"`, `, intrinsics = true|false` and/or
+/// `, kernels = "auto"|"general"` (in any order) and a trailing comma.
 struct Args {
     path: LitStr,
     defuzz: Option<LitStr>,
     intrinsics: bool,
+    kernels: Option<LitStr>,
 }
 
 impl Parse for Args {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let path: LitStr = input.parse()?;
-        let mut args = Args { path, defuzz: None, intrinsics: true };
+        let mut args = Args { path, defuzz: None, intrinsics: true, kernels: None };
         let mut seen: Vec<String> = Vec::new();
         while input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
             let key: Ident = input.parse()?;
@@ -57,18 +59,18 @@ impl Parse for Args {
             if seen.contains(&name) {
                 return Err(syn::Error::new(key.span(), format!("`{name}` is given twice")));
             }
-            if name != "defuzz" && name != "intrinsics" {
+            if name != "defuzz" && name != "intrinsics" && name != "kernels" {
                 return Err(syn::Error::new(
                     key.span(),
-                    "expected `defuzz = \"exact\" | \"samples:N\" | \"midpoint:N\"` or \
-                     `intrinsics = true | false`",
+                    "expected `defuzz = \"exact\" | \"samples:N\" | \"midpoint:N\"`, \
+                     `intrinsics = true | false` or `kernels = \"auto\" | \"general\"`",
                 ));
             }
             input.parse::<Token![=]>()?;
-            if name == "defuzz" {
-                args.defuzz = Some(input.parse()?);
-            } else {
-                args.intrinsics = input.parse::<syn::LitBool>()?.value;
+            match name.as_str() {
+                "defuzz" => args.defuzz = Some(input.parse()?),
+                "kernels" => args.kernels = Some(input.parse()?),
+                _ => args.intrinsics = input.parse::<syn::LitBool>()?.value,
             }
             seen.push(name);
         }
@@ -80,9 +82,9 @@ impl Parse for Args {
 }
 
 /// The module name for a path: its file stem, made a valid identifier
-/// ([`faac_dsl::codegen::module_name`]).
+/// ([`faac_dsl::analysis::names::module_name`]).
 fn module_name(path: &str) -> String {
-    faac_dsl::codegen::module_name(Path::new(path).file_stem().and_then(|s| s.to_str()).unwrap_or(""))
+    faac_dsl::analysis::names::module_name(Path::new(path).file_stem().and_then(|s| s.to_str()).unwrap_or(""))
 }
 
 fn expand(args: &Args) -> TokenStream {
@@ -91,8 +93,9 @@ fn expand(args: &Args) -> TokenStream {
         module_name: module_name(&rel),
         source_path: rel.clone(),
         include_path: None,
-        defuzz: None,
+        sampling: None,
         intrinsics: args.intrinsics,
+        kernels: Kernels::Auto,
     };
     let fail = |span: Span, message: String, opts: &CodegenOptions, maps: &[(String, [String; 2])]| {
         let stub = codegen::stub(opts, maps);
@@ -105,9 +108,20 @@ fn expand(args: &Args) -> TokenStream {
         );
         return fail(args.path.span(), message, &opts, &[]);
     }
+    if let Some(k) = &args.kernels {
+        match k.value().as_str() {
+            "auto" => opts.kernels = Kernels::Auto,
+            "general" => opts.kernels = Kernels::General,
+            other => {
+                let message =
+                    format!("include_fz!: unknown `kernels = \"{other}\"`; expected \"auto\" or \"general\"");
+                return fail(k.span(), message, &opts, &[]);
+            }
+        }
+    }
     if let Some(defuzz) = &args.defuzz {
-        match codegen::parse_defuzz(&defuzz.value()) {
-            Ok(d) => opts.defuzz = Some(d),
+        match faac_dsl::front::parse_sampling(&defuzz.value()) {
+            Ok(d) => opts.sampling = Some(d),
             Err(err) => return fail(defuzz.span(), format!("include_fz!: {err}"), &opts, &[]),
         }
     }

@@ -5,12 +5,11 @@
 //! exact-centroid form. Used by `build.rs` (to generate code) and by the tests (as reference).
 
 use faac_dsl::ir::{
-    Defuzz, Map, Mechanisms, Op, Operators, OutOfRange, Param, ParamBlock, ParamValue, Program, Role,
-    Triangle, Variable, Variant,
+    Mechanisms, Param, ParamBlock, ParamValue, Program, Role, Shape, System, Term, Variable, Variant,
 };
+use faac_dsl::testing::faac_map;
 
 const SCALE: [&str; 5] = ["NB", "NS", "ZE", "PS", "PB"];
-const OPS: Operators = Operators { and: Op::Min, implication: Op::Min, aggregation: Op::Max };
 
 fn term(name: &str) -> usize {
     SCALE.iter().position(|s| *s == name).unwrap_or(usize::MAX)
@@ -28,19 +27,29 @@ fn rules(table: [[&str; 5]; 5], rows_input: usize) -> Vec<Option<usize>> {
     out
 }
 
-fn map(name: &str, inputs: [usize; 2], output: usize, table: [[&str; 5]; 5], rows_input: usize) -> Map {
-    Map {
-        name: name.into(),
-        inputs,
-        output,
-        rules: rules(table, rows_input),
-        rows_input,
-        ops: OPS,
-        defuzz: Defuzz::Exact,
-        out_of_range: OutOfRange::Clamp,
-        default: None,
-        base: None,
-    }
+/// A FAAC map of `vars` (inputs `inputs`, output `output`) from a table `rows \\ columns`, clamped
+/// or not, with `default` (else the middle of the output universe) when nothing fires.
+fn map(
+    vars: &[Variable],
+    name: &str,
+    inputs: [usize; 2],
+    output: usize,
+    table: [[&str; 5]; 5],
+    rows_input: usize,
+    clamp: bool,
+    default: Option<f64>,
+) -> System {
+    let out = &vars[output];
+    let default = default.unwrap_or(0.5 * (out.lo + out.hi));
+    faac_map(name, [&vars[inputs[0]], &vars[inputs[1]]], out, &rules(table, rows_input), clamp, default)
+}
+
+/// Scale-named triangles `(a, b, c)`.
+fn triangles(t: [(f64, f64, f64); 5]) -> Vec<Term> {
+    t.iter()
+        .zip(SCALE)
+        .map(|(&(a, b, c), name)| Term { name: name.into(), shape: Shape::Triangle { a, b, c }, height: 1.0 })
+        .collect()
 }
 
 /// The maps and universes of `rules/faac.fz` (`faac_dsl::testing::shipped_maps`), with one
@@ -72,20 +81,19 @@ pub fn shipped() -> Program {
 /// universe on both sides), empty cells, one clamped map and one `outside extend` map with a
 /// default.
 pub fn skewed() -> Program {
-    let tri = |a, b, c| Triangle { a, b, c };
     let x = Variable {
         name: "x".into(),
         role: Role::Input,
         lo: -1.0,
         hi: 1.0,
         unit: None,
-        terms: vec![
-            tri(-1.6, -1.0, -0.2),
-            tri(-0.9, -0.5, 0.3),
-            tri(-0.4, 0.1, 0.5),
-            tri(0.0, 0.6, 0.9),
-            tri(0.5, 1.0, 1.7),
-        ],
+        terms: triangles([
+            (-1.6, -1.0, -0.2),
+            (-0.9, -0.5, 0.3),
+            (-0.4, 0.1, 0.5),
+            (0.0, 0.6, 0.9),
+            (0.5, 1.0, 1.7),
+        ]),
         uniform: false,
     };
     let y = Variable {
@@ -94,13 +102,13 @@ pub fn skewed() -> Program {
         lo: 0.0,
         hi: 10.0,
         unit: Some("m".into()),
-        terms: vec![
-            tri(-3.0, 0.5, 2.5),
-            tri(1.0, 3.0, 6.0),
-            tri(2.0, 5.0, 7.0),
-            tri(5.5, 7.5, 9.0),
-            tri(7.0, 9.5, 12.0),
-        ],
+        terms: triangles([
+            (-3.0, 0.5, 2.5),
+            (1.0, 3.0, 6.0),
+            (2.0, 5.0, 7.0),
+            (5.5, 7.5, 9.0),
+            (7.0, 9.5, 12.0),
+        ]),
         uniform: false,
     };
     let z = Variable {
@@ -109,13 +117,13 @@ pub fn skewed() -> Program {
         lo: -1.0,
         hi: 2.0,
         unit: Some("kg".into()),
-        terms: vec![
-            tri(-1.5, -1.0, 0.2),
-            tri(-0.8, -0.1, 0.9),
-            tri(-0.3, 0.4, 1.0),
-            tri(0.2, 1.1, 1.6),
-            tri(0.9, 1.8, 2.6),
-        ],
+        terms: triangles([
+            (-1.5, -1.0, 0.2),
+            (-0.8, -0.1, 0.9),
+            (-0.3, 0.4, 1.0),
+            (0.2, 1.1, 1.6),
+            (0.9, 1.8, 2.6),
+        ]),
         uniform: false,
     };
     let table = [
@@ -125,32 +133,27 @@ pub fn skewed() -> Program {
         ["NB", "-", "PS", "ZE", "PS"],
         ["NS", "NB", "PB", "PS", "-"],
     ];
-    let clamped = map("skew", [0, 1], 2, table, 0);
-    let mut extended = map("skew_extend", [1, 0], 2, table, 1);
-    extended.out_of_range = OutOfRange::Extend;
-    extended.default = Some(0.25);
-    let mut program = Program {
+    let vars = vec![x, y, z];
+    let clamped = map(&vars, "skew", [0, 1], 2, table, 0, true, None);
+    let extended = map(&vars, "skew_extend", [1, 0], 2, table, 1, false, Some(0.25));
+    Program {
         scale: SCALE.iter().map(|s| s.to_string()).collect(),
-        variables: vec![x, y, z],
+        variables: vars,
         maps: vec![clamped, extended],
         param_blocks: vec![],
         choices: vec![],
         variants: vec![],
-        systems: Vec::new(),
-    };
-    program.systems = program.faac_systems();
-    program
+    }
 }
 
 /// A uniform 5-term partition of `[lo, hi]` (feet at the neighbouring peaks).
 fn uniform_variable(name: &str, role: Role, lo: f64, hi: f64) -> Variable {
     let h = (hi - lo) / 4.0;
-    let terms = (0..5)
-        .map(|k| {
-            let p = lo + k as f64 * h;
-            Triangle { a: p - h, b: p, c: p + h }
-        })
-        .collect();
+    let t = |k: usize| {
+        let p = lo + k as f64 * h;
+        (p - h, p, p + h)
+    };
+    let terms = triangles([t(0), t(1), t(2), t(3), t(4)]);
     Variable { name: name.into(), role, lo, hi, unit: None, terms, uniform: true }
 }
 
@@ -172,18 +175,15 @@ pub fn uniform_mix() -> Program {
         ["NB", "-", "PB", "ZE", "NS"],
         ["NS", "NB", "PB", "NS", "-"],
     ];
-    let mut extend = map("hat_extend", [0, 1], 3, table, 0);
-    extend.out_of_range = OutOfRange::Extend;
-    let mixed = map("mixed", [2, 0], 3, table, 1);
-    let mut program = Program {
+    let vars = vec![u, v, x, out];
+    let extend = map(&vars, "hat_extend", [0, 1], 3, table, 0, false, None);
+    let mixed = map(&vars, "mixed", [2, 0], 3, table, 1, true, None);
+    Program {
         scale: SCALE.iter().map(|s| s.to_string()).collect(),
-        variables: vec![u, v, x, out],
+        variables: vars,
         maps: vec![extend, mixed],
         param_blocks: vec![],
         choices: vec![],
         variants: vec![],
-        systems: Vec::new(),
-    };
-    program.systems = program.faac_systems();
-    program
+    }
 }

@@ -2,8 +2,8 @@
 //! `faac_dsl::fuzzy::codegen` (generated into `$OUT_DIR/systems.rs` by `build.rs`, compared
 //! with the reference evaluator by `tests/tests/system_equivalence.rs`) and its benchmarks.
 
-use faac_dsl::fuzzy::formula::{BinaryOp, Builtin, Expr, Formula};
-use faac_dsl::fuzzy::*;
+use faac_dsl::ir::formula::{BinaryOp, Builtin, Expr, Formula};
+use faac_dsl::ir::*;
 
 fn t(name: &str, shape: Shape) -> Term {
     Term { name: name.into(), shape, height: 1.0 }
@@ -125,6 +125,7 @@ pub fn shapes() -> System {
         .collect();
     let rules = (0..n).map(|k| rule(p(I0, k), &[(k, 0)])).collect();
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "shapes".into(),
         inputs: vec![input("x", -2.0, 12.0, terms)],
         outputs,
@@ -187,6 +188,7 @@ pub fn norms() -> System {
         ));
     }
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "norms".into(),
         inputs: vec![input("a", 0.0, 1.0, unit_terms()), input("b", 0.0, 1.0, unit_terms())],
         outputs,
@@ -229,6 +231,7 @@ pub fn hedges() -> System {
     let mut disabled = input("b", 0.0, 1.0, unit_terms());
     disabled.enabled = false;
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "hedges".into(),
         inputs: vec![input("a", 0.0, 1.0, unit_terms()), disabled],
         outputs,
@@ -279,6 +282,7 @@ pub fn activations() -> System {
         blocks.push(b);
     }
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "activations".into(),
         inputs: vec![input("a", 0.0, 1.0, unit_terms()), input("b", 0.0, 1.0, unit_terms())],
         outputs,
@@ -376,7 +380,7 @@ pub fn mamdani() -> System {
     ));
     let o = outputs.len() - 1;
     blocks.push(block(Some(TNorm::Minimum), None, Some(TNorm::Minimum), mamdani_rules(&[o])));
-    System { name: "mamdani".into(), inputs: two_inputs(), outputs, blocks }
+    System { semantics: Semantics::FUZZYLITE, name: "mamdani".into(), inputs: two_inputs(), outputs, blocks }
 }
 
 /// Exact centroid and bisector: the uniform closed form, the general scheme (irregular
@@ -473,7 +477,7 @@ pub fn exact() -> System {
         }
     }
     blocks.push(block(Some(TNorm::Minimum), None, Some(TNorm::AlgebraicProduct), rules_prod));
-    System { name: "exact".into(), inputs: two_inputs(), outputs, blocks }
+    System { semantics: Semantics::FUZZYLITE, name: "exact".into(), inputs: two_inputs(), outputs, blocks }
 }
 
 /// Takagi–Sugeno: Constant, Linear (short, full and long coefficient lists) and Function
@@ -506,6 +510,7 @@ pub fn takagi_sugeno() -> System {
         }
     }
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "takagi_sugeno".into(),
         inputs: two_inputs(),
         outputs,
@@ -550,6 +555,7 @@ pub fn tsukamoto() -> System {
         }
     }
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "tsukamoto".into(),
         inputs: two_inputs(),
         outputs,
@@ -607,7 +613,13 @@ pub fn chaining() -> System {
     );
     let mut b3 = block(Some(TNorm::Minimum), None, Some(TNorm::Minimum), vec![rule(p(I0, 1), &[(0, 0)])]);
     b3.enabled = false;
-    System { name: "chaining".into(), inputs: two_inputs(), outputs, blocks: vec![b1, b2, b3] }
+    System {
+        semantics: Semantics::FUZZYLITE,
+        name: "chaining".into(),
+        inputs: two_inputs(),
+        outputs,
+        blocks: vec![b1, b2, b3],
+    }
 }
 
 /// Lock-previous (fuzzylite's value from two calls back), default, lock-range on inputs and
@@ -644,6 +656,7 @@ pub fn locks() -> System {
         rule(and(p(I0, 2), p(I1, 2)), &[(0, 2), (1, 1)]),
     ];
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "locks".into(),
         inputs,
         outputs,
@@ -675,6 +688,7 @@ pub fn pl5x5() -> System {
         i.lock_range = true;
     }
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "pl5x5".into(),
         inputs,
         outputs: vec![output(
@@ -704,6 +718,7 @@ pub fn gauss3() -> System {
         }
     }
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "gauss3".into(),
         inputs: vec![
             input("x", -1.5, 1.5, terms()),
@@ -738,6 +753,7 @@ pub fn ts_bench() -> System {
         }
     }
     System {
+        semantics: Semantics::FUZZYLITE,
         name: "ts_bench".into(),
         inputs: vec![input("x", -1.0, 1.0, terms()), input("y", -1.0, 1.0, terms())],
         outputs: vec![output("z", -5.0, 5.0, out_terms, None, wavg(WeightedMode::TakagiSugeno))],

@@ -4,8 +4,8 @@
 //! one documented constant-trip form of the sampled defuzzifiers,
 //! `for IDENT in 0..LITERAL { straight-line body }`. Run for every program and defuzzifier mode.
 
-use faac_dsl::codegen::{generate, CodegenOptions};
-use faac_dsl::ir::{Defuzz, Program};
+use faac_dsl::back::rust::{generate, CodegenOptions, Kernels};
+use faac_dsl::ir::{Program, Sampling};
 use faac_tests::handbuilt;
 use syn::visit::Visit;
 
@@ -66,13 +66,14 @@ impl<'ast> Visit<'ast> for Finder {
 
 /// Parses the generated module and checks every map function; returns the number of functions
 /// checked and of constant-trip loops seen.
-fn check(program: &Program, defuzz: Defuzz) -> (usize, usize) {
+fn check(program: &Program, defuzz: Sampling) -> (usize, usize) {
     let opts = CodegenOptions {
         module_name: "checked".into(),
         source_path: "checked.fz".into(),
         include_path: None,
-        defuzz: Some(defuzz),
+        sampling: Some(defuzz),
         intrinsics: true,
+        kernels: Kernels::Auto,
     };
     let file: syn::File =
         syn::parse2(generate(program, &opts)).expect("generated code parses as a Rust file");
@@ -101,9 +102,20 @@ fn check(program: &Program, defuzz: Defuzz) -> (usize, usize) {
 fn maps_are_branch_free_in_every_mode() {
     for program in [faac_tests::shipped_program(), handbuilt::shipped(), handbuilt::skewed()] {
         let maps = program.maps.len();
-        assert_eq!(check(&program, Defuzz::Exact), (maps, 0), "exact mode has no loop at all");
-        assert_eq!(check(&program, Defuzz::Samples(101)), (maps, maps), "one constant-trip loop per map");
-        assert_eq!(check(&program, Defuzz::Midpoint(100)), (maps, maps), "one constant-trip loop per map");
+        // Maps of the lattice kernel have one constant-trip loop in the sampled modes; the others
+        // are a call of their general module (checked in machine code by system_branch_free).
+        let lattice = program.maps.iter().filter(|m| faac_dsl::analysis::lattice::lattice(m).is_ok()).count();
+        assert_eq!(check(&program, Sampling::Exact), (maps, 0), "exact mode has no loop at all");
+        assert_eq!(
+            check(&program, Sampling::Endpoints(101)),
+            (maps, lattice),
+            "one constant-trip loop per map"
+        );
+        assert_eq!(
+            check(&program, Sampling::Midpoint(100)),
+            (maps, lattice),
+            "one constant-trip loop per map"
+        );
     }
 }
 

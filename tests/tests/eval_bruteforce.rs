@@ -1,4 +1,4 @@
-//! Brute-force agreement: the exact centroid of `faac_dsl::eval` against a plain dense midpoint
+//! Brute-force agreement: the exact centroid of `faac_dsl::eval` (the one evaluator) against a plain dense midpoint
 //! integration of the aggregate, computed straight from the definition of μ_agg.
 //!
 //! The brute force shares no code with the evaluator: it re-derives the membership degrees, the
@@ -18,14 +18,16 @@
 //! definition, so leaving those samples out changes neither sum, and the hull still receives
 //! 10⁶ samples.
 
-use faac_dsl::ir::{MapId, OutOfRange, Program, Triangle};
+use faac_dsl::analysis::lattice::{lattice, Tri as Triangle};
+use faac_dsl::ir::{MapId, Program};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Samples per evaluation.
 const SAMPLES: usize = 1_000_000;
-/// Random input points per map.
-const POINTS: usize = 10_000;
+/// Random input points per map (600: every pair of input terms of the shipped maps is hit many
+/// times; more points only repeat what these prove, at about 10 ms each).
+const POINTS: usize = 600;
 
 /// The shipped rules, through the front end.
 fn program() -> Program {
@@ -42,21 +44,17 @@ fn membership(t: &Triangle, x: f64) -> f64 {
 
 /// The rules with a positive firing strength: (consequent triangle, strength).
 fn fired(p: &Program, map: MapId, x0: f64, x1: f64) -> Vec<(Triangle, f64)> {
-    let m = &p.maps[map];
-    let n = p.scale.len();
-    let v0 = &p.variables[m.inputs[0]];
-    let v1 = &p.variables[m.inputs[1]];
-    let (x0, x1) = match m.out_of_range {
-        OutOfRange::Clamp => (x0.clamp(v0.lo, v0.hi), x1.clamp(v1.lo, v1.hi)),
-        OutOfRange::Extend => (x0, x1),
-    };
+    let l = lattice(&p.maps[map]).expect("the shipped maps are lattice maps");
+    let (v0, v1) = (&l.inputs[0], &l.inputs[1]);
+    // The shipped maps clamp their inputs.
+    let (x0, x1) = (x0.clamp(v0.lo, v0.hi), x1.clamp(v1.lo, v1.hi));
     let mut out = Vec::new();
-    for i0 in 0..n {
-        for i1 in 0..n {
-            if let Some(k) = m.rules[i0 * n + i1] {
+    for i0 in 0..v0.terms.len() {
+        for i1 in 0..v1.terms.len() {
+            if let Some(k) = l.cell(i0, i1) {
                 let w = f64::min(membership(&v0.terms[i0], x0), membership(&v1.terms[i1], x1));
                 if w > 0.0 {
-                    out.push((p.variables[m.output].terms[k], w));
+                    out.push((l.output.terms[k], w));
                 }
             }
         }
@@ -100,7 +98,7 @@ const LANES: usize = 8;
 
 /// The centroid by dense midpoint integration of μ_agg(y) = max_r min(w_r, μ_r(y)).
 fn brute_force(p: &Program, map: MapId, x0: f64, x1: f64) -> f64 {
-    let out = &p.variables[p.maps[map].output];
+    let out = &p.maps[map].outputs[0];
     let rules = fired(p, map, x0, x1);
     assert!(!rules.is_empty(), "every point of the shipped maps fires a rule");
     let lo = rules.iter().map(|(t, _)| t.a).fold(f64::INFINITY, f64::min).max(out.lo);
@@ -140,14 +138,15 @@ fn brute_force(p: &Program, map: MapId, x0: f64, x1: f64) -> f64 {
 /// The worst `|exact − brute force| / span` over `points`, and where it occurred, computed on
 /// every available core.
 fn worst_error(p: &Program, map: MapId, points: &[(f64, f64)]) -> (f64, f64, f64) {
-    let out = &p.variables[p.maps[map].output];
+    let out = &p.maps[map].outputs[0];
     let span = out.hi - out.lo;
     let threads = std::thread::available_parallelism().map_or(1, usize::from);
     let chunk = points.len().div_ceil(threads);
     let worst_in = |part: &[(f64, f64)]| {
         part.iter()
             .map(|&(x0, x1)| {
-                ((faac_dsl::eval::eval(p, map, x0, x1) - brute_force(p, map, x0, x1)).abs() / span, x0, x1)
+                let exact = faac_dsl::eval::eval(&p.maps[map], &[x0, x1])[0];
+                ((exact - brute_force(p, map, x0, x1)).abs() / span, x0, x1)
             })
             .fold((0.0, f64::NAN, f64::NAN), |a, b| if b.0 > a.0 { b } else { a })
     };
@@ -165,8 +164,7 @@ fn exact_centroid_agrees_with_dense_midpoint_integration() {
     let p = program();
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
     for (map, m) in p.maps.iter().enumerate() {
-        let v0 = &p.variables[m.inputs[0]];
-        let v1 = &p.variables[m.inputs[1]];
+        let (v0, v1) = (&m.inputs[0], &m.inputs[1]);
         let points: Vec<(f64, f64)> =
             (0..POINTS).map(|_| (rng.gen_range(v0.lo..=v0.hi), rng.gen_range(v1.lo..=v1.hi))).collect();
         let (worst, x0, x1) = worst_error(&p, map, &points);

@@ -3,7 +3,7 @@
 //! branch-free Rust, equal to the datasets pyfuzzylite and MATLAB's evalfis recorded and to the
 //! reference evaluator.
 
-use faac_dsl::fuzzy::eval::Evaluator;
+use faac_dsl::eval::Evaluator;
 
 faac_macros::include_fz!("fixtures/import/fz/tipper_fll.fz");
 faac_macros::include_fz!("fixtures/import/fz/tipper_fis.fz");
@@ -23,10 +23,10 @@ fn dataset(name: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
-fn system(fz: &str, map: &str) -> faac_dsl::fuzzy::System {
+fn system(fz: &str, map: &str) -> faac_dsl::ir::System {
     let text = std::fs::read_to_string(format!("{ROOT}/{fz}")).unwrap();
     let program = faac_dsl::compile(fz, &text).program.unwrap();
-    program.systems.into_iter().find(|s| s.name == map).unwrap()
+    program.maps.into_iter().find(|s| s.name == map).unwrap()
 }
 
 fn close(a: f64, b: f64, range: f64) -> bool {
@@ -93,7 +93,7 @@ fn imported_engines_compile_to_their_tools_values() {
 #[test]
 fn matlab_tipper_compiled_gives_the_documented_value() {
     // MATLAB's documentation: evalfis(tipper, [1 2]) = 5.5586.
-    let y = tipper_fis::tipper::tipper([1.0, 2.0])[0];
+    let y = tipper_fis::tipper::evaluate([1.0, 2.0])[0];
     assert!((y - 5.5586).abs() < 5e-5, "{y}");
 }
 

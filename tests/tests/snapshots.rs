@@ -3,7 +3,7 @@
 //! one map, pretty-printed with prettyplease.
 
 use faac_control::maps::faac as compiled;
-use faac_dsl::codegen::{generate, CodegenOptions};
+use faac_dsl::back::rust::{generate, CodegenOptions, Kernels};
 use faac_tests::handbuilt;
 
 /// One table cell, five decimals; a value that rounds to zero prints as `0.00000` whatever its
@@ -58,8 +58,9 @@ fn generated_code_of_mafm() {
         module_name: "faac".into(),
         source_path: "rules/faac.fz".into(),
         include_path: None,
-        defuzz: None,
+        sampling: None,
         intrinsics: true,
+        kernels: Kernels::Auto,
     };
     let file: syn::File = syn::parse2(generate(&program, &opts)).expect("generated code parses");
     let syn::Item::Mod(module) = &file.items[0] else { panic!("one module") };

@@ -1,11 +1,11 @@
-//! The code of `faac_dsl::fuzzy::codegen::generate_system` is branch-free at the source level:
+//! The code of `faac_dsl::back::rust::generate_system` is branch-free at the source level:
 //! for every hand-built system of `faac_tests::systems`, the generated module is parsed with syn
 //! and `process` (and every function except the helper `sel`, whose one `if` is
 //! `select_unpredictable`'s) is walked: no `if`, `match`, `while`, `loop`, `&&`, `||`, `?`,
 //! `return`, closures, `break`/`continue`, and no `for` other than `for i in 0..N` with a literal
 //! `N` (the sample loops over `const` tables). The machine code is discussed in docs/codegen.md.
 
-use faac_dsl::fuzzy::codegen::{generate_system, SystemCodegenOptions};
+use faac_dsl::back::rust::{generate_system, SystemCodegenOptions};
 use faac_tests::systems;
 use syn::visit::Visit;
 

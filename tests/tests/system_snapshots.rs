@@ -1,10 +1,10 @@
-//! Snapshots (insta) of the code that `faac_dsl::fuzzy::codegen::generate_system` emits for
+//! Snapshots (insta) of the code that `faac_dsl::back::rust::generate_system` emits for
 //! representative systems, pretty-printed with prettyplease: the 2-input 5×5 piecewise-linear
 //! map with the exact centroid, the 3-input Gaussian Mamdani map, a Takagi–Sugeno map and a
 //! Tsukamoto map (`faac_tests::systems`).
 
-use faac_dsl::fuzzy::codegen::{generate_system, SystemCodegenOptions};
-use faac_dsl::fuzzy::System;
+use faac_dsl::back::rust::{generate_system, SystemCodegenOptions};
+use faac_dsl::ir::System;
 use faac_tests::systems;
 
 fn pretty(system: &System) -> String {

@@ -57,21 +57,11 @@ fn summary(name: &str, p: &Program, warnings: usize) -> String {
     let _ = writeln!(
         out,
         "{name}: ok ({warnings} warning(s)); {} maps, {} variants",
-        p.systems.len(),
+        p.maps.len(),
         p.variants.len()
     );
-    for s in &p.systems {
-        match p.map(&s.name) {
-            Some(id) => {
-                let m = &p.maps[id];
-                let defuzz = m.defuzz;
-                let rules = m.rules.iter().filter(|r| r.is_some()).count();
-                let _ = writeln!(out, "map {}: {defuzz}, {rules} rules", p.signature(m));
-            }
-            None => {
-                let _ = writeln!(out, "{}", general_summary(s));
-            }
-        }
+    for s in &p.maps {
+        let _ = writeln!(out, "{}", general_summary(s));
     }
     for v in &p.variants {
         let slot = |s: Option<usize>| s.and_then(|m| p.maps.get(m)).map(|m| m.name.as_str());
@@ -183,7 +173,7 @@ fn wrap(text: &str, width: usize, max_lines: usize) -> Vec<String> {
 
 /// One line for a general map: `map tipper(service, food) -> tip: 3 rules in 1 block; tip:
 /// defuzzify centroid midpoint 1000`.
-fn general_summary(s: &faac_dsl::fuzzy::System) -> String {
+fn general_summary(s: &faac_dsl::ir::System) -> String {
     let names = |v: &mut dyn Iterator<Item = &str>| v.collect::<Vec<_>>().join(", ");
     let inputs = names(&mut s.inputs.iter().map(|v| v.name.as_str()));
     let outputs = names(&mut s.outputs.iter().map(|v| v.name.as_str()));
@@ -193,13 +183,14 @@ fn general_summary(s: &faac_dsl::fuzzy::System) -> String {
     let defuzz: Vec<String> = s
         .outputs
         .iter()
-        .map(|o| format!("{}: {}", o.name, faac_dsl::fuzzy::fz::defuzzifier(o.defuzzifier)))
+        .map(|o| format!("{}: {}", o.name, faac_dsl::back::fz::defuzzifier(o.defuzzifier)))
         .collect();
     format!(
-        "map {}({inputs}) -> {outputs}: {rules} rules in {blocks} block{}; {}",
+        "map {}({inputs}) -> {outputs}: {rules} rules in {blocks} block{}; {}; semantics {}",
         s.name,
         if blocks == 1 { "" } else { "s" },
-        defuzz.join("; ")
+        defuzz.join("; "),
+        s.semantics
     )
 }
 

@@ -1,6 +1,6 @@
 //! `faac eval --engine compiled`: a system through the code `include_fz!` generates for it.
 //!
-//! The generated module (`faac_dsl::fuzzy::codegen::generate_system`, the code the proc-macro
+//! The generated module (`faac_dsl::back::rust::generate_system`, the code the proc-macro
 //! emits) is wrapped in a small program that reads rows of inputs on stdin and writes the
 //! outputs of `Engine::process` on stdout, one line per row, every number in the shortest form
 //! that reads back exactly. The program is built once with `rustc -C opt-level=3` (the one from
@@ -13,8 +13,8 @@ use std::io::{BufRead as _, BufReader, Write as _};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-use faac_dsl::fuzzy::codegen::{generate_system, system_module_name, SystemCodegenOptions};
-use faac_dsl::fuzzy::System;
+use faac_dsl::back::rust::{generate_system, system_module_name, SystemCodegenOptions};
+use faac_dsl::ir::System;
 
 use crate::evaluate::{self, Check};
 use crate::table::{format_number, parse_number, Table};

@@ -12,7 +12,7 @@
 //!   output's worst error, relative to its range, is reported, and exceeding the tolerance is a
 //!   failure ([`Check::passed`]).
 
-use faac_dsl::fuzzy::System;
+use faac_dsl::ir::System;
 
 use crate::table::Table;
 

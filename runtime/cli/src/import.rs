@@ -1,14 +1,14 @@
 //! `faac import` without the I/O: a system read from FLL or FIS, written as `.fz`, and proven to
 //! read back as the same system before anything is written.
 
-use faac_dsl::fuzzy::{Defuzzifier, Sampling, Shape, System};
+use faac_dsl::ir::{Defuzzifier, Sampling, Shape, System};
 
 /// Why a system cannot be imported or evaluated.
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {
     /// The system uses something `.fz` cannot say.
     #[error("{0}")]
-    Inexpressible(#[from] faac_dsl::fuzzy::fz::WriteError),
+    Inexpressible(#[from] faac_dsl::back::fz::WriteError),
     /// The written `.fz` does not read back as the same system: a bug of ours, reported with the
     /// text so that it can be filed.
     #[error("internal error: the .fz written for `{name}` {problem} (please report this as a bug)\n{text}")]
@@ -35,7 +35,7 @@ pub enum ImportError {
 /// The `.fz` text for `system`, checked: it is compiled back, and the one map it holds must be
 /// `system` itself, but for the names the writer had to change (it lists them in the file).
 pub fn to_fz(system: &System) -> Result<String, ImportError> {
-    let text = faac_dsl::fuzzy::fz::write(system)?;
+    let text = faac_dsl::back::fz::write(system)?;
     let fail =
         |problem: String| ImportError::RoundTrip { name: system.name.clone(), problem, text: text.clone() };
     let compiled = faac_dsl::compile("import.fz", &text);
@@ -46,7 +46,7 @@ pub fn to_fz(system: &System) -> Result<String, ImportError> {
             faac_dsl::diag::render("import.fz", &text, &errors)
         )));
     };
-    match program.systems.as_slice() {
+    match program.maps.as_slice() {
         [back] if same_up_to_names(system, back) => Ok(text),
         [_] => Err(fail("reads back as a different system".into())),
         other => Err(fail(format!("holds {} maps instead of one", other.len()))),
@@ -83,7 +83,7 @@ pub fn same_up_to_names(a: &System, b: &System) -> bool {
 }
 
 /// Copies term names (and formula texts, which spell variable names) from `from` to `to`.
-fn rename_terms(from: &[faac_dsl::fuzzy::Term], to: &mut [faac_dsl::fuzzy::Term]) {
+fn rename_terms(from: &[faac_dsl::ir::Term], to: &mut [faac_dsl::ir::Term]) {
     for (x, y) in from.iter().zip(to) {
         y.name.clone_from(&x.name);
         if let (Shape::Function { formula: fx }, Shape::Function { formula: fy }) = (&x.shape, &mut y.shape) {
@@ -97,11 +97,11 @@ fn rename_terms(from: &[faac_dsl::fuzzy::Term], to: &mut [faac_dsl::fuzzy::Term]
 pub fn check_evaluable(system: &System) -> Result<(), ImportError> {
     for (o, out) in system.outputs.iter().enumerate() {
         if let Some(Defuzzifier::Integral { sampling: Sampling::Exact, .. }) = out.defuzzifier {
-            if !faac_dsl::fuzzy::eval::exact_supported(system, o) {
+            if let Err(why) = faac_dsl::analysis::exact::support(system, o) {
                 return Err(ImportError::NotExact {
                     map: system.name.clone(),
                     output: out.name.clone(),
-                    why: "its terms or operators do not keep the aggregate piecewise linear (exact needs triangle, trapezoid, rectangle, ramp or discrete terms, implication min or prod, aggregation max or a sum)".into(),
+                    why,
                 });
             }
         }

@@ -1,5 +1,6 @@
 //! Configuring the controller from a checked program with the reference evaluator as maps
-//! (`faac_dsl::eval`), for tooling and tests. It lives here, in the tooling package, because it
+//! (`faac_dsl::eval`, the one evaluator, under each map's declared semantics), for tooling and
+//! tests. It lives here, in the tooling package, because it
 //! links the compiler; the robot-side path is the generated `faac_control::maps` module. Both
 //! go through the one name-to-configuration function, `faac_control::variants::by_name`.
 
@@ -10,7 +11,8 @@ use faac_dsl::ir::{MapId, Program};
 use faac_control::config::{overridden, ControllerConfig, MapFn, Mechanisms};
 use faac_control::variants::{by_name, VariantError};
 
-/// The configuration of variant `name` of `program`, its maps evaluated by `faac_dsl::eval::eval`.
+/// The configuration of variant `name` of `program`, its maps evaluated by `faac_dsl::eval::eval`
+/// (a fresh evaluator per call: the maps are stateless functions of their two inputs).
 pub fn config_from_program(program: &Arc<Program>, name: &str) -> Result<ControllerConfig, VariantError> {
     config_from_program_with(program, name, &[])
 }
@@ -29,7 +31,7 @@ pub fn config_from_program_with(
             let map = |id: Option<MapId>| -> Option<MapFn> {
                 id.map(|id| {
                     let p = Arc::clone(program);
-                    Arc::new(move |a: f64, b: f64| faac_dsl::eval::eval(&p, id, a, b)) as MapFn
+                    Arc::new(move |a: f64, b: f64| faac_dsl::eval::eval(&p.maps[id], &[a, b])[0]) as MapFn
                 })
             };
             let m = v.mechanisms;

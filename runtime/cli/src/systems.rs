@@ -9,7 +9,7 @@
 use std::path::Path;
 
 use faac_dsl::diag::Diagnostic;
-use faac_dsl::fuzzy::System;
+use faac_dsl::ir::System;
 
 /// A file format we read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -119,7 +119,7 @@ pub fn read_bytes(name: String, bytes: &[u8], format: Format) -> Loaded {
     };
     if format == Format::Fz {
         let (text, compiled) = faac_dsl::compile_bytes(&name, bytes);
-        let systems = compiled.program.map(|p| p.systems).unwrap_or_default();
+        let systems = compiled.program.map(|p| p.maps).unwrap_or_default();
         return loaded(text.into_owned(), systems, compiled.diagnostics);
     }
     let text = match faac_dsl::decode(bytes) {
@@ -130,9 +130,9 @@ pub fn read_bytes(name: String, bytes: &[u8], format: Format) -> Loaded {
         }
     };
     let read = if format == Format::Fll {
-        faac_dsl::fuzzy::fll::read(text)
+        faac_dsl::front::fll::read(text)
     } else {
-        faac_dsl::fuzzy::fis::read(text)
+        faac_dsl::front::fis::read(text)
     };
     match read {
         Ok(system) => loaded(text.to_string(), vec![system], Vec::new()),

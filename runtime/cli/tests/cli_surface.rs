@@ -2,7 +2,7 @@
 
 use std::process::{Command, Output};
 
-use faac_dsl::ir::{Defuzz, Program};
+use faac_dsl::ir::{Defuzzifier, Program, Sampling};
 
 const RULES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../rules/faac.fz");
 
@@ -36,7 +36,7 @@ fn parse_csv(text: &str) -> (String, Vec<[f64; 3]>) {
     (header, rows)
 }
 
-fn check_surface(map_name: &str, n: usize, defuzz: Option<(&str, Defuzz)>) {
+fn check_surface(map_name: &str, n: usize, defuzz: Option<(&str, Sampling)>) {
     let p = shipped();
     let map = p.map(map_name).unwrap();
     let m = &p.maps[map];
@@ -48,8 +48,13 @@ fn check_surface(map_name: &str, n: usize, defuzz: Option<(&str, Defuzz)>) {
     let o = faac(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let (header, rows) = parse_csv(&stdout(&o));
-    let [v0, v1] = m.inputs.map(|v| &p.variables[v]);
-    assert_eq!(header, format!("{},{},{}", v0.name, v1.name, p.variables[m.output].name));
+    let (v0, v1) = (&m.inputs[0], &m.inputs[1]);
+    assert_eq!(header, format!("{},{},{}", v0.name, v1.name, m.outputs[0].name));
+    let mut system = m.clone();
+    if let Some((_, sampling)) = defuzz {
+        system.set_sampling(sampling);
+    }
+    assert!(matches!(system.outputs[0].defuzzifier, Some(Defuzzifier::Integral { .. })));
     assert_eq!(rows.len(), n * n);
     for (r, row) in rows.iter().enumerate() {
         let (i0, i1) = (r % n, r / n);
@@ -68,11 +73,10 @@ fn check_surface(map_name: &str, n: usize, defuzz: Option<(&str, Defuzz)>) {
         let expected_x1 =
             if i1 == n - 1 { v1.hi } else { v1.lo + i1 as f64 * (v1.hi - v1.lo) / (n - 1) as f64 };
         assert_eq!(row[1], expected_x1);
-        let d = defuzz.map_or(m.defuzz, |(_, d)| d);
         // Shortest round-trip printing: the value read back is the evaluated f64, bit for bit.
         assert_eq!(
             row[2].to_bits(),
-            faac_dsl::eval::eval_with(&p, map, d, row[0], row[1]).to_bits(),
+            faac_dsl::eval::eval(&system, &[row[0], row[1]])[0].to_bits(),
             "row {r}"
         );
     }
@@ -82,8 +86,8 @@ fn check_surface(map_name: &str, n: usize, defuzz: Option<(&str, Defuzz)>) {
 fn surface_rows_are_the_reference_evaluator() {
     check_surface("mafm", 7, None);
     check_surface("rqsfm", 4, None);
-    check_surface("dmrfm", 5, Some(("samples:101", Defuzz::Samples(101))));
-    check_surface("mafm", 3, Some(("midpoint:100", Defuzz::Midpoint(100))));
+    check_surface("dmrfm", 5, Some(("samples:101", Sampling::Endpoints(101))));
+    check_surface("mafm", 3, Some(("midpoint:100", Sampling::Midpoint(100))));
 }
 
 #[test]
@@ -154,7 +158,8 @@ fn surface_errors() {
 
 #[test]
 fn export_reads_back_as_the_same_maps() {
-    use faac_dsl::fuzzy::{fis, fll, from_map, System};
+    use faac_dsl::front::{fis, fll};
+    use faac_dsl::ir::System;
     let p = shipped();
     for (to, read) in [("fll", fll::read as fn(&str) -> _), ("fis", fis::read)] {
         // One map alone: a loadable file, read back by our own reader.
@@ -162,7 +167,7 @@ fn export_reads_back_as_the_same_maps() {
             let o = faac(&["export", RULES, "--to", to, "--map", &m.name]);
             assert!(o.status.success(), "{}", stderr(&o));
             let s: System = read(&stdout(&o)).unwrap();
-            let want = from_map(&p, m);
+            let want = m;
             assert_eq!(s.name, want.name);
             assert_eq!(
                 s.inputs.iter().map(|v| &v.name).collect::<Vec<_>>(),

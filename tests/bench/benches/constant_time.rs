@@ -43,7 +43,7 @@ fn main() {
     let program = shipped_program();
     println!("map    corners  peaks  random (median ns/evaluation over {rounds} interleaved rounds)  spread");
     for (id, m) in program.maps.iter().enumerate() {
-        let (v0, v1) = (&program.variables[m.inputs[0]], &program.variables[m.inputs[1]]);
+        let (v0, v1) = (&m.inputs[0], &m.inputs[1]);
         let classes = bench_classes(v0, v1);
         let f = exact::faac::MAPS[id].eval;
         assert_eq!(exact::faac::MAPS[id].name, m.name);

@@ -1,5 +1,5 @@
-//! Criterion benchmarks of general systems compiled by `faac_dsl::fuzzy::codegen` against the
-//! reference evaluator `faac_dsl::fuzzy::eval`, side by side in one run: the 2-input 5×5
+//! Criterion benchmarks of general systems compiled by `faac_dsl::back::rust` against the
+//! reference evaluator `faac_dsl::eval`, side by side in one run: the 2-input 5×5
 //! piecewise-linear map with the exact centroid (`pl5x5`), the 3-input Gaussian Mamdani map at
 //! resolution 100 (`gauss3`) and the Takagi–Sugeno map (`ts_bench`) of `faac_tests::systems`.
 //!
@@ -11,8 +11,8 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use faac_dsl::fuzzy::eval::eval;
-use faac_dsl::fuzzy::System;
+use faac_dsl::eval::eval;
+use faac_dsl::ir::System;
 use faac_tests::compiled_systems::{gauss3, pl5x5, ts_bench};
 use faac_tests::systems;
 
@@ -60,9 +60,9 @@ fn bench_one<const N: usize, const M: usize>(
 }
 
 fn bench_systems(c: &mut Criterion) {
-    bench_one(c, &systems::pl5x5(), pl5x5::pl5x5);
-    bench_one(c, &systems::gauss3(), gauss3::gauss3);
-    bench_one(c, &systems::ts_bench(), ts_bench::ts_bench);
+    bench_one(c, &systems::pl5x5(), pl5x5::evaluate);
+    bench_one(c, &systems::gauss3(), gauss3::evaluate);
+    bench_one(c, &systems::ts_bench(), ts_bench::evaluate);
 }
 
 criterion_group!(benches, bench_systems);

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use faac_dsl::codegen::{self, CodegenOptions};
+use faac_dsl::back::rust::{self as codegen, CodegenOptions, Kernels};
 
 /// Arguments of `faac emit`.
 #[derive(Debug, clap::Args)]
@@ -20,13 +20,20 @@ pub struct Args {
 /// rendered errors to stderr and exits with 1.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let name = args.file.display().to_string();
-    let defuzz = args.defuzz.as_deref().map(codegen::parse_defuzz).transpose()?;
+    let sampling = args.defuzz.as_deref().map(faac_dsl::front::parse_sampling).transpose()?;
     let Some(program) = super::source::load(&args.file)? else {
         return Ok(ExitCode::from(1));
     };
-    let module_name = codegen::module_name(args.file.file_stem().and_then(|s| s.to_str()).unwrap_or(""));
-    let opts =
-        CodegenOptions { module_name, source_path: name, include_path: None, defuzz, intrinsics: true };
+    let module_name =
+        faac_dsl::analysis::names::module_name(args.file.file_stem().and_then(|s| s.to_str()).unwrap_or(""));
+    let opts = CodegenOptions {
+        module_name,
+        source_path: name,
+        include_path: None,
+        sampling,
+        intrinsics: true,
+        kernels: Kernels::Auto,
+    };
     let file: syn::File =
         syn::parse2(codegen::generate(&program, &opts)).context("generated code does not parse")?;
     print!("{}", prettyplease::unparse(&file));

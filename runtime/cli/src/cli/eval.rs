@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use faac_cli::systems::{self, Format};
 use faac_cli::table::Table;
-use faac_dsl::fuzzy::Sampling;
+use faac_dsl::ir::{Sampling, Semantics};
 
 use super::source;
 
@@ -43,23 +43,22 @@ pub struct Args {
     /// more than this fraction of the output's range (the report goes to stderr).
     #[arg(long, value_name = "TOLERANCE")]
     pub check: Option<f64>,
+    /// Evaluate under other semantics than the map declares: `exact` (exact comparisons, NaN
+    /// propagates), `fuzzylite` (comparisons within 1e-6, NaN to the default) or `matlab` (as
+    /// exact). Default: the map's own (`faac check` shows it).
+    #[arg(long, value_parser = parse_semantics)]
+    pub semantics: Option<Semantics>,
 }
 
-/// `exact`, `samples:N`, `midpoint:N`.
+/// `exact`, `fuzzylite` or `matlab`.
+pub fn parse_semantics(s: &str) -> Result<Semantics, String> {
+    Semantics::named(s).ok_or_else(|| format!("`{s}`: expected `exact`, `fuzzylite` or `matlab`"))
+}
+
+/// `exact`, `samples:N` (N ≥ 2) or `midpoint:N` (N ≥ 1), N at most 1000000
+/// (`faac_dsl::front::parse_sampling`).
 pub fn parse_defuzz(s: &str) -> Result<Sampling, String> {
-    let count = |n: &str, min: u32| -> Result<u32, String> {
-        let v: u32 = n.parse().map_err(|_| format!("`{n}` is not a whole number"))?;
-        if v < min {
-            return Err(format!("needs at least {min} points, got {v}"));
-        }
-        Ok(v)
-    };
-    match s.split_once(':') {
-        None if s == "exact" => Ok(Sampling::Exact),
-        Some(("samples", n)) => count(n, 2).map(Sampling::Endpoints),
-        Some(("midpoint", n)) => count(n, 1).map(Sampling::Midpoint),
-        _ => Err(format!("`{s}`: expected `exact`, `samples:N` (N >= 2) or `midpoint:N` (N >= 1)")),
-    }
+    faac_dsl::front::parse_sampling(s).map_err(|e| e.to_string())
 }
 
 /// Runs `faac eval`.
@@ -76,13 +75,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(sampling) = args.defuzz {
         system.set_sampling(sampling);
     }
+    if let Some(semantics) = args.semantics {
+        system.semantics = semantics;
+    }
     faac_cli::import::check_evaluable(&system)?;
     let mut text = String::new();
     std::io::stdin().read_to_string(&mut text).context("cannot read the table from stdin")?;
     let mut table = Table::parse(&text).context("stdin")?;
     let check = match args.engine {
         EngineArg::Reference => {
-            let mut engine = faac_dsl::fuzzy::eval::Evaluator::new(&system);
+            let mut engine = faac_dsl::eval::Evaluator::new(&system);
             faac_cli::evaluate::evaluate(&system, &mut table, args.check, |x| engine.process(x))?
         }
         EngineArg::Compiled => faac_cli::compiled::evaluate(&system, &mut table, args.check)?,

@@ -2,8 +2,8 @@
 //!
 //! Both formats hold one system per file: with `--map NAME` the output is one loadable file;
 //! without it every map is written, one system after the other (split them at the `Engine:` or
-//! `[System]` lines before loading). The writers are `faac_dsl::fuzzy::fll` and
-//! `faac_dsl::fuzzy::fis`, the same that `faac import` reads back with.
+//! `[System]` lines before loading). The writers are `faac_dsl::front::fll` and
+//! `faac_dsl::front::fis`, the same that `faac import` reads back with.
 //!
 //! What FIS cannot say: a map's sampling and its inputs' `outside clamp`. MATLAB's `evalfis`
 //! samples 101 points and handles out-of-range inputs itself; a map that defuzzifies otherwise
@@ -15,7 +15,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use faac_cli::systems;
-use faac_dsl::fuzzy::{fis, fll, Defuzzifier, Sampling, System};
+use faac_dsl::back::{fis, fll};
+use faac_dsl::ir::{Defuzzifier, Sampling, System};
 
 use super::source;
 
@@ -76,16 +77,16 @@ fn to_fis(system: &System) -> anyhow::Result<String> {
         }
     }
     for o in &mut s.outputs {
-        let declared = faac_dsl::fuzzy::fz::defuzzifier(o.defuzzifier);
+        let declared = faac_dsl::back::fz::defuzzifier(o.defuzzifier);
         if let Some(Defuzzifier::Integral { sampling, .. }) = &mut o.defuzzifier {
-            if *sampling != Sampling::Endpoints(fis::MATLAB_SAMPLES) {
+            if *sampling != Sampling::Endpoints(faac_dsl::ir::names::FIS_SAMPLES) {
                 eprintln!(
                     "note: map `{}`, output `{}`: a .fis file cannot say `{declared}`; MATLAB samples {} points",
                     system.name,
                     o.name,
-                    fis::MATLAB_SAMPLES
+                    faac_dsl::ir::names::FIS_SAMPLES
                 );
-                *sampling = Sampling::Endpoints(fis::MATLAB_SAMPLES);
+                *sampling = Sampling::Endpoints(faac_dsl::ir::names::FIS_SAMPLES);
             }
         }
     }

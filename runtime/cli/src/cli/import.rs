@@ -22,6 +22,10 @@ pub struct Args {
     /// The file's format (default: from its extension).
     #[arg(long, value_enum)]
     pub from: Option<Format>,
+    /// The semantics the imported map declares: `exact`, `fuzzylite` or `matlab` (default: the
+    /// format's, fuzzylite's for FLL and MATLAB's for FIS).
+    #[arg(long, value_parser = super::eval::parse_semantics)]
+    pub semantics: Option<faac_dsl::ir::Semantics>,
 }
 
 /// Runs `faac import`.
@@ -31,7 +35,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if loaded.has_errors() {
         return Ok(ExitCode::from(1));
     }
-    let system = loaded.system(None).map_err(anyhow::Error::msg)?;
+    let mut system = loaded.system(None).map_err(anyhow::Error::msg)?.clone();
+    if let Some(semantics) = args.semantics {
+        system.semantics = semantics;
+    }
+    let system = &system;
     let text = faac_cli::import::to_fz(system)?;
     match &args.output {
         Some(path) => {

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use faac_dsl::ir::{Defuzz, MapId, Program};
+use faac_dsl::ir::{Defuzzifier, MapId, Program, Sampling};
 
 use super::source;
 
@@ -36,16 +36,11 @@ pub struct Args {
     #[arg(long, value_parser = clap::value_parser!(u32).range(2..=2001))]
     pub grid: u32,
     /// Replace the map's defuzzifier: `exact`, `samples:N` or `midpoint:N`.
-    #[arg(long, value_parser = parse_defuzz)]
-    pub defuzz: Option<Defuzz>,
+    #[arg(long, value_parser = super::eval::parse_defuzz)]
+    pub defuzz: Option<Sampling>,
     /// The evaluator.
     #[arg(long, value_enum, default_value_t = Engine::Reference)]
     pub engine: Engine,
-}
-
-/// Parses `exact`, `samples:N` (N ≥ 2) or `midpoint:N` (N ≥ 1); the error becomes a usage error.
-fn parse_defuzz(s: &str) -> Result<Defuzz, String> {
-    faac_dsl::codegen::parse_defuzz(s).map_err(|e| e.to_string())
 }
 
 /// Runs `faac surface`.
@@ -54,12 +49,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(1));
     };
     let map = source::find_map(&program, &args.file, &args.map)?;
-    let declared = program.maps[map].defuzz;
-    let defuzz = args.defuzz.unwrap_or(declared);
+    anyhow::ensure!(
+        program.maps[map].inputs.len() == 2 && program.maps[map].outputs.len() == 1,
+        "`faac surface` draws maps with two inputs and one output; `{}` is {}",
+        args.map,
+        Program::signature(&program.maps[map])
+    );
+    let declared = match program.maps[map].outputs[0].defuzzifier {
+        Some(Defuzzifier::Integral { sampling, .. }) => Some(sampling),
+        _ => None,
+    };
+    let mut system = program.maps[map].clone();
+    if let Some(s) = args.defuzz {
+        system.set_sampling(s);
+    }
     let csv = match args.engine {
-        Engine::Reference => surface_csv(&program, map, args.grid, &|x0, x1| {
-            faac_dsl::eval::eval_with(&program, map, defuzz, x0, x1)
-        }),
+        Engine::Reference => {
+            surface_csv(&program, map, args.grid, &|x0, x1| faac_dsl::eval::eval(&system, &[x0, x1])[0])
+        }
         Engine::Compiled => {
             let bytes = std::fs::read(&args.file)?;
             anyhow::ensure!(
@@ -70,7 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 args.file.display()
             );
             anyhow::ensure!(
-                defuzz == declared,
+                args.defuzz.is_none() || args.defuzz == declared,
                 "`--engine compiled` has only the declared defuzzifier of `{}`; use `--engine reference` with `--defuzz`",
                 args.map
             );
@@ -95,8 +102,7 @@ pub fn grid(lo: f64, hi: f64, n: u32) -> Vec<f64> {
 /// first input fastest.
 pub fn surface_csv(program: &Program, map: MapId, n: u32, eval: &dyn Fn(f64, f64) -> f64) -> String {
     let m = &program.maps[map];
-    let [v0, v1] = m.inputs.map(|v| &program.variables[v]);
-    let output = &program.variables[m.output];
+    let (v0, v1, output) = (&m.inputs[0], &m.inputs[1], &m.outputs[0]);
     let mut out = String::new();
     let _ = writeln!(out, "{},{},{}", v0.name, v1.name, output.name);
     let xs0 = grid(v0.lo, v0.hi, n);

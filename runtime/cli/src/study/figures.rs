@@ -167,8 +167,12 @@ fn map_surfaces(program: &Program, faac: &ControllerConfig, engine: &str) -> Vec
     {
         let (Some(f), Some(id)) = (f.clone(), program.map(name)) else { continue };
         let m = &program.maps[id];
-        let (vx, vy, vz) =
-            (&program.variables[m.inputs[0]], &program.variables[m.inputs[1]], &program.variables[m.output]);
+        let declared = |name: &str| program.variable_named(name);
+        let (Some(vx), Some(vy), Some(vz)) =
+            (declared(&m.inputs[0].name), declared(&m.inputs[1].name), declared(&m.outputs[0].name))
+        else {
+            continue;
+        };
         let hm = Heatmap {
             title: format!("{title} surface ({engine} engine)"),
             x_label: axis_label(vx),

@@ -421,8 +421,11 @@ fn input_field(map: &str, index: usize) -> Option<fn(&StepOutput) -> f64> {
 pub fn map_inputs(program: &Program) -> Vec<MapInput> {
     let mut out: Vec<MapInput> = Vec::new();
     for m in &program.maps {
-        for (i, &id) in m.inputs.iter().enumerate() {
-            let (Some(field), v) = (input_field(&m.name, i), &program.variables[id]) else { continue };
+        for (i, input) in m.inputs.iter().enumerate() {
+            let (Some(field), Some(v)) = (input_field(&m.name, i), program.variable_named(&input.name))
+            else {
+                continue;
+            };
             if let Some(e) = out.iter_mut().find(|e| e.name == v.name) {
                 e.maps.push(m.name.to_uppercase());
                 continue;

@@ -107,6 +107,7 @@ pub fn scenario_choices(setup: &Setup) -> Vec<Choice> {
         hi: hi.max(value),
         log: lo > 0.0 && hi / lo >= 10.0,
         unit: unit.into(),
+        unit_factor: faac_dsl::front::fz::parse::unit_text(unit).map_or(1.0, |u| u.factor),
         reason: reason.into(),
         line: 0,
     };

@@ -1,0 +1,451 @@
+//! The one reference evaluator: the executable specification of what a [`System`] computes,
+//! under its declared [`crate::ir::Semantics`]. Every other implementation (the generated kernels, the
+//! engines the writers' target tools run) is tested against it.
+//!
+//! It follows fuzzylite's C++ engine step by step and is written to be read, not to be fast:
+//! one small function per step, each named in its doc comment. Where fuzzylite 6.0 (Debian's
+//! `fuzzylite` package, the C++ this project can run and compares with) and 7.0 differ, it
+//! follows 6.0, and docs/import.md lists each difference; pyfuzzylite differs from both in the
+//! places docs/import.md lists too. The facts are those of `shared/notes/fuzzy-general.md`,
+//! whose sections are cited as (§n).
+//!
+//! # One call of [`Evaluator::process`] (§6)
+//! 1. **Set the inputs** ([`Evaluator::set_inputs`]): lock-range clamps into `[lo, hi]`, NaN passes.
+//!    Under [`NanInputs::Propagate`] a NaN in an enabled input makes every enabled output NaN and
+//!    the call ends there.
+//! 2. **Clear the output fuzzy sets** (crisp and previous values are kept).
+//! 3. **Run every enabled rule block** in file order ([`Evaluator::run_block`]) with its
+//!    activation method; a rule's degree is `weight × antecedent` ([`Evaluator::rule_degree`]);
+//!    propositions on inputs read μ(value), on outputs the term's degree in that output's fuzzy
+//!    set so far ([`Evaluator::proposition`]); a rule triggers only if its degree is `≻ 0`
+//!    ([`Evaluator::fires`]: `> 1e-6` under tolerant comparisons, `> 0` under exact ones),
+//!    appending `(term, degree, implication)` to each enabled concluded output (§4).
+//! 4. **Defuzzify every enabled output** in declaration order ([`Evaluator::defuzzify`]): an output
+//!    whose fuzzy set is empty takes its lock-previous value (the last finite value it had, if
+//!    lock-previous is on) or its default, without calling the defuzzifier; otherwise the
+//!    defuzzifier's value, NaN included; then lock-range clamps it (NaN is not clamped).
+//!
+//! # Where fuzzylite raises an exception
+//! A missing operator (`and` without a conjunction, `or` without a disjunction): the degree is
+//! NaN and the rule does not fire. An integral defuzzifier whose implication or aggregation is
+//! `none` on a non-empty set: as fuzzylite 6.0, the output takes its lock-previous value or its
+//! default. No [`System`] satisfying the IR invariants makes anything here panic.
+//!
+//! # Exact and sampled
+//! Integral defuzzifiers follow the output's [`Sampling`] ([`crate::analysis::sampling`]):
+//! `Midpoint(n)` is fuzzylite's scheme (`x_i = lo + (i + ½)·dx` computed afresh, sums left to
+//! right, no FMA), `Endpoints(n)` MATLAB's `linspace` points. `Exact` integrates the aggregate
+//! exactly ([`exact`]) where [`crate::analysis::exact::support`] allows it (the front ends
+//! refuse it elsewhere); on a system built by hand that asks for it elsewhere the evaluator
+//! falls back to `Midpoint(`[`EXACT_FALLBACK`]`)`.
+
+pub mod exact;
+pub mod integral;
+pub mod terms;
+
+use crate::analysis::compare::Cmp;
+use crate::analysis::{sampling, shapes};
+use crate::ir::{
+    Activation, Antecedent, Comparison, Defuzzifier, IntegralKind, NanInputs, Proposition, Rule, RuleBlock,
+    SNorm, Sampling, System, TNorm, Term, TermId, VarRef, WeightedKind, WeightedMode,
+};
+
+pub use terms::{apply_hedges, hedge, membership, snorm, tnorm, tsukamoto, Context};
+
+pub use crate::analysis::exact::EXACT_FALLBACK;
+
+/// One entry of an output's fuzzy set: a term activated to a degree (fuzzylite's `Activated`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Activated {
+    /// The output's term.
+    pub term: TermId,
+    /// The activation degree (after the conclusion's hedges).
+    pub degree: f64,
+    /// The implication of the block that triggered it (`None` in Takagi–Sugeno blocks).
+    pub implication: Option<TNorm>,
+}
+
+/// A stateful engine: current input values, every output's fuzzy set, current crisp values and
+/// the last finite value of each output (for lock-previous).
+#[derive(Debug, Clone)]
+pub struct Evaluator<'s> {
+    system: &'s System,
+    cmp: Cmp,
+    inputs: Vec<f64>,
+    values: Vec<f64>,
+    previous: Vec<f64>,
+    sets: Vec<Vec<Activated>>,
+}
+
+impl<'s> Evaluator<'s> {
+    /// A fresh engine: every value NaN, every fuzzy set empty.
+    pub fn new(system: &'s System) -> Self {
+        Evaluator {
+            system,
+            cmp: Cmp::of(system.semantics),
+            inputs: vec![f64::NAN; system.inputs.len()],
+            values: vec![f64::NAN; system.outputs.len()],
+            previous: vec![f64::NAN; system.outputs.len()],
+            sets: vec![Vec::new(); system.outputs.len()],
+        }
+    }
+
+    /// The system evaluated.
+    pub fn system(&self) -> &'s System {
+        self.system
+    }
+
+    /// fuzzylite's `restart()`: inputs, outputs and previous values NaN, fuzzy sets emptied.
+    pub fn restart(&mut self) {
+        *self = Evaluator::new(self.system);
+    }
+
+    /// One inference (§6): sets the inputs (missing ones are NaN, extra ones ignored), runs every
+    /// enabled block, defuzzifies every enabled output; returns the crisp outputs in declaration
+    /// order (a disabled output keeps its value).
+    pub fn process(&mut self, inputs: &[f64]) -> Vec<f64> {
+        self.set_inputs(inputs);
+        for set in &mut self.sets {
+            set.clear();
+        }
+        if self.propagates_nan() {
+            for (o, out) in self.system.outputs.iter().enumerate() {
+                if out.enabled {
+                    self.values[o] = f64::NAN;
+                }
+            }
+            return self.values.clone();
+        }
+        for block in self.system.blocks.iter().filter(|b| b.enabled) {
+            self.run_block(block);
+        }
+        for o in 0..self.system.outputs.len() {
+            if self.system.outputs[o].enabled {
+                self.defuzzify(o);
+            }
+        }
+        self.values.clone()
+    }
+
+    /// Whether this call ends at step 1: [`NanInputs::Propagate`] and an enabled input is NaN.
+    fn propagates_nan(&self) -> bool {
+        self.system.semantics.nan == NanInputs::Propagate
+            && self.system.inputs.iter().zip(&self.inputs).any(|(v, x)| v.enabled && x.is_nan())
+    }
+
+    /// Step 1: stores the input values; lock-range clamps into `[lo, hi]` (NaN passes).
+    pub fn set_inputs(&mut self, inputs: &[f64]) {
+        for (i, var) in self.system.inputs.iter().enumerate() {
+            let x = inputs.get(i).copied().unwrap_or(f64::NAN);
+            self.inputs[i] = if var.lock_range { clamp(x, var.lo, var.hi) } else { x };
+        }
+    }
+
+    /// The current crisp input values.
+    pub fn inputs(&self) -> &[f64] {
+        &self.inputs
+    }
+
+    /// The current crisp output values.
+    pub fn outputs(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The fuzzy set of output `o` as the last call left it.
+    pub fn fuzzy_set(&self, o: usize) -> &[Activated] {
+        &self.sets[o]
+    }
+
+    /// A variable's current crisp value (what `Function` terms read).
+    pub fn var_value(&self, v: VarRef) -> f64 {
+        match v {
+            VarRef::Input(i) => self.inputs[i],
+            VarRef::Output(i) => self.values[i],
+        }
+    }
+
+    /// μ of `term` at `x` with this engine's current variable values and comparisons.
+    pub fn membership(&self, term: &Term, x: f64) -> f64 {
+        let vars = |v: VarRef| self.var_value(v);
+        membership(term, x, &Context { inputs: &self.inputs, vars: &vars, cmp: self.cmp })
+    }
+
+    /// Whether a degree triggers its rule: `d ≻ 0` (NaN never).
+    pub fn fires(&self, d: f64) -> bool {
+        self.cmp.gt(d, 0.0)
+    }
+
+    /// Step 3: one rule block with its activation method (§4). General, First, Last and Threshold
+    /// compute and trigger rule by rule (a rule reads the outputs' fuzzy sets including earlier
+    /// rules of the block); Highest, Lowest and Proportional compute every degree first.
+    pub fn run_block(&mut self, block: &RuleBlock) {
+        let rules = &block.rules;
+        match block.activation {
+            Activation::General => {
+                for rule in rules {
+                    let d = self.rule_degree(block, rule);
+                    self.trigger(block, rule, d);
+                }
+            }
+            Activation::First { n, threshold } => self.first(block, rules.iter(), n, threshold),
+            Activation::Last { n, threshold } => self.first(block, rules.iter().rev(), n, threshold),
+            Activation::Highest { n } => self.ranked(block, n, true),
+            Activation::Lowest { n } => self.ranked(block, n, false),
+            // fuzzylite 6.0 sums every rule's degree (7.0 only those that fire).
+            Activation::Proportional => {
+                let degrees: Vec<f64> = rules.iter().map(|r| self.rule_degree(block, r)).collect();
+                let mut sum = 0.0;
+                for &d in &degrees {
+                    sum += d;
+                }
+                for (rule, d) in rules.iter().zip(degrees) {
+                    self.trigger(block, rule, d / sum);
+                }
+            }
+            Activation::Threshold { op, value } => {
+                for rule in rules {
+                    let d = self.rule_degree(block, rule);
+                    if self.compare(op, d, value) {
+                        self.trigger(block, rule, d);
+                    }
+                }
+            }
+        }
+    }
+
+    /// `d op value` with the system's comparisons (the `Threshold` activation).
+    pub fn compare(&self, op: Comparison, d: f64, value: f64) -> bool {
+        let c = self.cmp;
+        match op {
+            Comparison::Less => c.lt(d, value),
+            Comparison::LessOrEqual => c.le(d, value),
+            Comparison::Equal => c.eq(d, value),
+            Comparison::NotEqual => !c.eq(d, value),
+            Comparison::GreaterOrEqual => c.ge(d, value),
+            Comparison::Greater => c.gt(d, value),
+        }
+    }
+
+    /// `First` (rules in order) and `Last` (rules reversed): trigger at most `n` rules whose
+    /// degree is ≻ 0 and ≽ `threshold`.
+    fn first<'r>(
+        &mut self,
+        block: &RuleBlock,
+        rules: impl Iterator<Item = &'r Rule>,
+        n: u32,
+        threshold: f64,
+    ) {
+        let mut count = 0;
+        for rule in rules {
+            let d = self.rule_degree(block, rule);
+            if count < n && self.fires(d) && self.cmp.ge(d, threshold) {
+                self.trigger(block, rule, d);
+                count += 1;
+            }
+        }
+    }
+
+    /// `Highest` / `Lowest`: compute every degree, then trigger the `n` largest (smallest) among
+    /// those ≻ 0, in that order; ties go to the earlier rule (fuzzylite leaves ties to its heap).
+    fn ranked(&mut self, block: &RuleBlock, n: u32, highest: bool) {
+        let mut fired: Vec<(usize, f64)> = block
+            .rules
+            .iter()
+            .map(|r| self.rule_degree(block, r))
+            .enumerate()
+            .filter(|&(_, d)| self.fires(d))
+            .collect();
+        fired.sort_by(|a, b| if highest { b.1.total_cmp(&a.1) } else { a.1.total_cmp(&b.1) });
+        for &(i, d) in fired.iter().take(n as usize) {
+            self.trigger(block, &block.rules[i], d);
+        }
+    }
+
+    /// A rule's activation degree: `weight × antecedent` (§4 step 3).
+    pub fn rule_degree(&self, block: &RuleBlock, rule: &Rule) -> f64 {
+        rule.weight * self.antecedent(block, &rule.antecedent)
+    }
+
+    /// An antecedent's degree: `and` is the block's conjunction, `or` its disjunction (NaN if
+    /// the operator is not declared).
+    pub fn antecedent(&self, block: &RuleBlock, a: &Antecedent) -> f64 {
+        match a {
+            Antecedent::Prop(p) => self.proposition(p),
+            Antecedent::And(l, r) => match block.conjunction {
+                Some(t) => tnorm(t, self.antecedent(block, l), self.antecedent(block, r), self.cmp),
+                None => f64::NAN,
+            },
+            Antecedent::Or(l, r) => match block.disjunction {
+                Some(s) => snorm(s, self.antecedent(block, l), self.antecedent(block, r), self.cmp),
+                None => f64::NAN,
+            },
+        }
+    }
+
+    /// A proposition's degree (§4 step 1): 0 on a disabled variable (no hedges); `any` starts at
+    /// 1; an input gives μ(value); an output gives the term's degree in its fuzzy set so far
+    /// ([`Evaluator::output_degree`]); then the hedges right to left.
+    pub fn proposition(&self, p: &Proposition) -> f64 {
+        let enabled = match p.var {
+            VarRef::Input(i) => self.system.inputs[i].enabled,
+            VarRef::Output(o) => self.system.outputs[o].enabled,
+        };
+        if !enabled {
+            return 0.0;
+        }
+        let degree = match (p.term, p.var) {
+            (None, _) => 1.0,
+            (Some(t), VarRef::Input(i)) => self.membership(&self.system.inputs[i].terms[t], self.inputs[i]),
+            (Some(t), VarRef::Output(o)) => self.output_degree(o, t),
+        };
+        apply_hedges(&p.hedges, degree, self.cmp)
+    }
+
+    /// Chaining: the degree of term `t` in output `o`'s fuzzy set so far: the aggregation
+    /// S-norm folded from 0 over that term's entries (plain sum if the aggregation is `none`).
+    pub fn output_degree(&self, o: usize, t: TermId) -> f64 {
+        let agg = self.system.outputs[o].aggregation;
+        self.sets[o].iter().filter(|e| e.term == t).fold(0.0, |acc, e| self.accumulate(agg, acc, e.degree))
+    }
+
+    /// Fold of an aggregation operator (`None` = plain sum), as fuzzylite accumulates degrees.
+    fn accumulate(&self, aggregation: Option<SNorm>, acc: f64, d: f64) -> f64 {
+        match aggregation {
+            Some(s) => snorm(s, acc, d, self.cmp),
+            None => acc + d,
+        }
+    }
+
+    /// Triggering (§4 step 4): if the degree fires, for each conclusion on an enabled output,
+    /// apply its hedges to the degree (the hedged degree carries into the following conclusions,
+    /// as in fuzzylite) and append `(term, degree, implication)` to that output's fuzzy set.
+    pub fn trigger(&mut self, block: &RuleBlock, rule: &Rule, d: f64) {
+        if !self.fires(d) {
+            return;
+        }
+        let mut degree = d;
+        for c in &rule.conclusions {
+            if !self.system.outputs[c.output].enabled {
+                continue;
+            }
+            degree = apply_hedges(&c.hedges, degree, self.cmp);
+            self.sets[c.output].push(Activated { term: c.term, degree, implication: block.implication });
+        }
+    }
+
+    /// Step 4 for output `o` (fuzzylite 6.0's `OutputVariable::defuzzify`): the last value is kept
+    /// as the lock-previous value if it is finite; an empty fuzzy set, or a defuzzifier that
+    /// cannot run, gives the lock-previous value (if on and known) or the default; otherwise the
+    /// defuzzifier's value. Lock-range then clamps it (NaN is not clamped).
+    pub fn defuzzify(&mut self, o: usize) {
+        let out = &self.system.outputs[o];
+        if self.values[o].is_finite() {
+            self.previous[o] = self.values[o];
+        }
+        let computed = if self.sets[o].is_empty() {
+            None
+        } else {
+            match out.defuzzifier {
+                None => None,
+                Some(Defuzzifier::Integral { kind, sampling }) => self.integral(o, kind, sampling),
+                Some(Defuzzifier::Weighted { kind, mode }) => Some(self.weighted(o, kind, mode)),
+            }
+        };
+        let v = match computed {
+            Some(v) => v,
+            None if out.lock_previous && !self.previous[o].is_nan() => self.previous[o],
+            None => out.default,
+        };
+        self.values[o] = if out.lock_range { clamp(v, out.lo, out.hi) } else { v };
+    }
+
+    /// The aggregate of output `o` at `x` (§4): `S(…S(S(0, I(μ_1(x), d_1)), I(μ_2(x), d_2))…)`
+    /// in trigger order; 0 when empty; `None` if an entry has no implication or the output no
+    /// aggregation (fuzzylite raises an error there).
+    pub fn aggregate(&self, o: usize, x: f64) -> Option<f64> {
+        let out = &self.system.outputs[o];
+        let mut acc = 0.0;
+        for e in &self.sets[o] {
+            let (imp, agg) = (e.implication?, out.aggregation?);
+            acc = snorm(
+                agg,
+                acc,
+                tnorm(imp, self.membership(&out.terms[e.term], x), e.degree, self.cmp),
+                self.cmp,
+            );
+        }
+        Some(acc)
+    }
+
+    /// Integral defuzzifiers (§5): NaN unless `lo + hi` is finite; then the sampled or exact
+    /// computation the sampling names; `None` if the aggregate cannot be formed.
+    pub fn integral(&self, o: usize, kind: IntegralKind, sampling: Sampling) -> Option<f64> {
+        let out = &self.system.outputs[o];
+        if !(out.lo + out.hi).is_finite() {
+            return Some(f64::NAN);
+        }
+        let sampling = match sampling {
+            Sampling::Exact if crate::analysis::exact::supported(self.system, o) => {
+                return exact::defuzzify(self, o, kind);
+            }
+            Sampling::Exact => Sampling::Midpoint(EXACT_FALLBACK),
+            s => s,
+        };
+        let points = sampling::points(out.lo, out.hi, sampling);
+        let mut ys = Vec::with_capacity(points.len());
+        for &x in &points {
+            ys.push(self.aggregate(o, x)?);
+        }
+        Some(integral::sampled(kind, &points, &ys, self.cmp))
+    }
+
+    /// Weighted defuzzifiers (§5, fuzzylite 6.0 and MATLAB): one term per activation, no grouping;
+    /// `Automatic` reads the kind of the first activated term (Constant, Linear, Function:
+    /// Takagi–Sugeno; any other: Tsukamoto); `z` = μ_T(d) or the Tsukamoto value at `d`;
+    /// `Σ d z / Σ d` or `Σ d z`.
+    pub fn weighted(&self, o: usize, kind: WeightedKind, mode: WeightedMode) -> f64 {
+        let out = &self.system.outputs[o];
+        let set = &self.sets[o];
+        let tsukamoto_mode = match mode {
+            WeightedMode::TakagiSugeno => false,
+            WeightedMode::Tsukamoto => true,
+            WeightedMode::Automatic => {
+                set.first().is_some_and(|e| !shapes::is_takagi_sugeno(&out.terms[e.term].shape))
+            }
+        };
+        let vars = |v: VarRef| self.var_value(v);
+        let cx = Context { inputs: &self.inputs, vars: &vars, cmp: self.cmp };
+        let (mut sum, mut weights) = (0.0, 0.0);
+        for e in set {
+            let term = &out.terms[e.term];
+            let z = if tsukamoto_mode {
+                tsukamoto(term, e.degree, out.lo, out.hi, &cx)
+            } else {
+                membership(term, e.degree, &cx)
+            };
+            sum += e.degree * z;
+            weights += e.degree;
+        }
+        match kind {
+            WeightedKind::Average => sum / weights,
+            WeightedKind::Sum => sum,
+        }
+    }
+}
+
+/// `x` clamped into `[lo, hi]` (±∞ are clamped); NaN passes through.
+pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    if x.is_nan() {
+        x
+    } else {
+        x.max(lo).min(hi)
+    }
+}
+
+/// One evaluation on a fresh evaluator.
+pub fn eval(system: &System, inputs: &[f64]) -> Vec<f64> {
+    Evaluator::new(system).process(inputs)
+}
+
+#[cfg(test)]
+mod tests;
