@@ -46,7 +46,7 @@ fn main() {
         }
     }
     std::fs::write(std::path::Path::new(&out).join("generated.rs"), code).expect("OUT_DIR is writable");
-    // General systems (`faac_dsl::fuzzy::codegen`): one module each, and `stepper(name)`, a
+    // General systems (`faac_dsl::back::rust`): one module each, and `stepper(name)`, a
     // boxed stateful `process` over slices for the equivalence tests.
     let mut code = String::new();
     let mut arms = String::new();
@@ -68,7 +68,7 @@ fn main() {
          pub fn stepper(name: &str) -> Option<Stepper> {{ match name {{ {arms} _ => None }} }}\n"
     ));
     std::fs::write(std::path::Path::new(&out).join("systems.rs"), code).expect("OUT_DIR is writable");
-    // The shipped maps as the general systems `faac eval` reads (`Program.systems`), compiled as
+    // The shipped maps as the general systems `faac eval` reads (`Program.maps`), compiled as
     // `faac eval --engine compiled` compiles them: one module per map.
     let source = include_str!("../rules/faac.fz");
     let program = faac_dsl::compile("rules/faac.fz", source).program.expect("the shipped rules compile");

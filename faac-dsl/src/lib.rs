@@ -9,7 +9,7 @@
 //! What it is not: it does no I/O and knows nothing of `proc_macro`; the runtime controller
 //! never links it.
 //!
-//! The stages (each uses only lower ones; `tests/layout.rs` checks it):
+//! The stages (each uses only lower ones; `tests/it/layout.rs` checks it):
 //! 0. [`diag`]: diagnostics as data;
 //! 1. [`ir`]: the IR ([`ir::System`] with its [`ir::Semantics`], [`ir::Program`]);
 //! 2. [`analysis`]: what the evaluator and the generator both need (comparisons, classifiers,
