@@ -27,15 +27,14 @@ fn rules(table: [[&str; 5]; 5], rows_input: usize) -> Vec<Option<usize>> {
     out
 }
 
-/// A FAAC map of `vars` (inputs `inputs`, output `output`) from a table `rows \\ columns`, clamped
-/// or not, with `default` (else the middle of the output universe) when nothing fires.
+/// A FAAC map of `vars` (inputs `inputs`, output `output`) from a table `rows \\ columns` whose rows
+/// are input `rows_input` of the two, clamped or not, with `default` (else the middle of the output
+/// universe) when nothing fires.
 fn map(
     vars: &[Variable],
     name: &str,
-    inputs: [usize; 2],
-    output: usize,
-    table: [[&str; 5]; 5],
-    rows_input: usize,
+    (inputs, output): ([usize; 2], usize),
+    (table, rows_input): ([[&str; 5]; 5], usize),
     clamp: bool,
     default: Option<f64>,
 ) -> System {
@@ -134,8 +133,8 @@ pub fn skewed() -> Program {
         ["NS", "NB", "PB", "PS", "-"],
     ];
     let vars = vec![x, y, z];
-    let clamped = map(&vars, "skew", [0, 1], 2, table, 0, true, None);
-    let extended = map(&vars, "skew_extend", [1, 0], 2, table, 1, false, Some(0.25));
+    let clamped = map(&vars, "skew", ([0, 1], 2), (table, 0), true, None);
+    let extended = map(&vars, "skew_extend", ([1, 0], 2), (table, 1), false, Some(0.25));
     Program {
         scale: SCALE.iter().map(|s| s.to_string()).collect(),
         variables: vars,
@@ -176,8 +175,8 @@ pub fn uniform_mix() -> Program {
         ["NS", "NB", "PB", "NS", "-"],
     ];
     let vars = vec![u, v, x, out];
-    let extend = map(&vars, "hat_extend", [0, 1], 3, table, 0, false, None);
-    let mixed = map(&vars, "mixed", [2, 0], 3, table, 1, true, None);
+    let extend = map(&vars, "hat_extend", ([0, 1], 3), (table, 0), false, None);
+    let mixed = map(&vars, "mixed", ([2, 0], 3), (table, 1), true, None);
     Program {
         scale: SCALE.iter().map(|s| s.to_string()).collect(),
         variables: vars,

@@ -102,16 +102,20 @@ impl Cell {
 }
 
 type MapFn = Box<dyn Fn(f64, f64) -> f64>;
+/// A compiled map function.
+type Compiled = fn(f64, f64) -> f64;
+/// A generated engine module's `evaluate`.
+type Evaluate = fn([f64; 2]) -> [f64; 1];
 
 /// The compiled function of map `name` in a table of `(name, fn)`.
-fn find(table: &[(&str, fn(f64, f64) -> f64)], name: &str) -> MapFn {
+fn find(table: &[(&str, Compiled)], name: &str) -> MapFn {
     let f = table.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("no compiled `{name}`")).1;
     Box::new(f)
 }
 
 /// The engine modules `build.rs` generated for map `name`: (auto kernel, general kernel,
 /// fuzzylite's semantics).
-fn modules(name: &str) -> [fn([f64; 2]) -> [f64; 1]; 3] {
+fn modules(name: &str) -> [Evaluate; 3] {
     use faac_tests::faac_systems as m;
     match name {
         "mafm" => [m::mafm::evaluate, m::general::mafm::evaluate, m::fuzzylite::mafm::evaluate],
@@ -123,9 +127,9 @@ fn modules(name: &str) -> [fn([f64; 2]) -> [f64; 1]; 3] {
 
 /// The table of one map: `(semantics, engines)`, each engine `(name, reference, engine)`.
 fn engines(system: &System) -> Vec<(&'static str, MapFn, MapFn)> {
-    let controller: Vec<(&str, fn(f64, f64) -> f64)> =
+    let controller: Vec<(&str, Compiled)> =
         faac_control::maps::MAPS.iter().map(|m| (m.name, m.eval)).collect();
-    let general: Vec<(&str, fn(f64, f64) -> f64)> =
+    let general: Vec<(&str, Compiled)> =
         faac_tests::general::faac::MAPS.iter().map(|m| (m.name, m.eval)).collect();
     let [auto, _, fuzzylite] = modules(&system.name);
     let evaluator = |s: System| -> MapFn { Box::new(move |a, b| Evaluator::new(&s).process(&[a, b])[0]) };

@@ -38,7 +38,7 @@ pub enum Kernels {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Kernel<'s> {
     /// The lattice kernel, with the map's data.
-    Lattice(Lattice<'s>),
+    Lattice(Box<Lattice<'s>>),
     /// The general kernel.
     General,
 }
@@ -50,7 +50,7 @@ pub fn select(system: &System, kernels: Kernels) -> (Kernel<'_>, Vec<String>) {
     let mut why_not = Vec::new();
     if kernels == Kernels::Auto {
         match crate::analysis::lattice::lattice(system) {
-            Ok(l) => return (Kernel::Lattice(l), why_not),
+            Ok(l) => return (Kernel::Lattice(Box::new(l)), why_not),
             Err(why) => why_not.push(format!("lattice kernel: {why}")),
         }
     } else {
