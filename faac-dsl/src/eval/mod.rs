@@ -75,6 +75,9 @@ pub struct Evaluator<'s> {
     values: Vec<f64>,
     previous: Vec<f64>,
     sets: Vec<Vec<Activated>>,
+    /// Every rule's degree as the last [`Evaluator::process`] computed it, per block (NaN: not
+    /// computed, as in a disabled block).
+    degrees: Vec<Vec<f64>>,
 }
 
 impl<'s> Evaluator<'s> {
@@ -87,6 +90,7 @@ impl<'s> Evaluator<'s> {
             values: vec![f64::NAN; system.outputs.len()],
             previous: vec![f64::NAN; system.outputs.len()],
             sets: vec![Vec::new(); system.outputs.len()],
+            degrees: system.blocks.iter().map(|b| vec![f64::NAN; b.rules.len()]).collect(),
         }
     }
 
@@ -107,6 +111,9 @@ impl<'s> Evaluator<'s> {
         self.set_inputs(inputs);
         for set in &mut self.sets {
             set.clear();
+        }
+        for degrees in &mut self.degrees {
+            degrees.fill(f64::NAN);
         }
         if self.propagates_nan() {
             for (o, out) in self.system.outputs.iter().enumerate() {
@@ -182,18 +189,18 @@ impl<'s> Evaluator<'s> {
         let rules = &block.rules;
         match block.activation {
             Activation::General => {
-                for rule in rules {
-                    let d = self.rule_degree(block, rule);
+                for (r, rule) in rules.iter().enumerate() {
+                    let d = self.degree_of(block, r);
                     self.trigger(block, rule, d);
                 }
             }
-            Activation::First { n, threshold } => self.first(block, rules.iter(), n, threshold),
-            Activation::Last { n, threshold } => self.first(block, rules.iter().rev(), n, threshold),
+            Activation::First { n, threshold } => self.first(block, 0..rules.len(), n, threshold),
+            Activation::Last { n, threshold } => self.first(block, (0..rules.len()).rev(), n, threshold),
             Activation::Highest { n } => self.ranked(block, n, true),
             Activation::Lowest { n } => self.ranked(block, n, false),
             // fuzzylite 6.0 sums every rule's degree (7.0 only those that fire).
             Activation::Proportional => {
-                let degrees: Vec<f64> = rules.iter().map(|r| self.rule_degree(block, r)).collect();
+                let degrees: Vec<f64> = (0..rules.len()).map(|r| self.degree_of(block, r)).collect();
                 let mut sum = 0.0;
                 for &d in &degrees {
                     sum += d;
@@ -203,8 +210,8 @@ impl<'s> Evaluator<'s> {
                 }
             }
             Activation::Threshold { op, value } => {
-                for rule in rules {
-                    let d = self.rule_degree(block, rule);
+                for (r, rule) in rules.iter().enumerate() {
+                    let d = self.degree_of(block, r);
                     if self.compare(op, d, value) {
                         self.trigger(block, rule, d);
                     }
@@ -228,18 +235,12 @@ impl<'s> Evaluator<'s> {
 
     /// `First` (rules in order) and `Last` (rules reversed): trigger at most `n` rules whose
     /// degree is ≻ 0 and ≽ `threshold`.
-    fn first<'r>(
-        &mut self,
-        block: &RuleBlock,
-        rules: impl Iterator<Item = &'r Rule>,
-        n: u32,
-        threshold: f64,
-    ) {
+    fn first(&mut self, block: &RuleBlock, rules: impl Iterator<Item = usize>, n: u32, threshold: f64) {
         let mut count = 0;
-        for rule in rules {
-            let d = self.rule_degree(block, rule);
+        for r in rules {
+            let d = self.degree_of(block, r);
             if count < n && self.fires(d) && self.cmp.ge(d, threshold) {
-                self.trigger(block, rule, d);
+                self.trigger(block, &block.rules[r], d);
                 count += 1;
             }
         }
@@ -248,17 +249,33 @@ impl<'s> Evaluator<'s> {
     /// `Highest` / `Lowest`: compute every degree, then trigger the `n` largest (smallest) among
     /// those ≻ 0, in that order; ties go to the earlier rule (fuzzylite leaves ties to its heap).
     fn ranked(&mut self, block: &RuleBlock, n: u32, highest: bool) {
-        let mut fired: Vec<(usize, f64)> = block
-            .rules
-            .iter()
-            .map(|r| self.rule_degree(block, r))
-            .enumerate()
-            .filter(|&(_, d)| self.fires(d))
-            .collect();
+        let degrees: Vec<(usize, f64)> =
+            (0..block.rules.len()).map(|r| (r, self.degree_of(block, r))).collect();
+        let mut fired: Vec<(usize, f64)> = degrees.into_iter().filter(|&(_, d)| self.fires(d)).collect();
         fired.sort_by(|a, b| if highest { b.1.total_cmp(&a.1) } else { a.1.total_cmp(&b.1) });
         for &(i, d) in fired.iter().take(n as usize) {
             self.trigger(block, &block.rules[i], d);
         }
+    }
+
+    /// The degree of every rule of block `b` (`weight × antecedent`, before the activation
+    /// method chose which rules trigger) as the last [`Evaluator::process`] computed it, in rule
+    /// order; NaN for a rule it did not compute (a disabled block, or a NaN input that the
+    /// system's semantics propagates). What `faac eval --explain` shows: the degrees are recorded
+    /// where the block computes them, so a rule that reads an output's fuzzy set sees it as it
+    /// was at that point.
+    pub fn rule_degrees(&self, b: usize) -> &[f64] {
+        &self.degrees[b]
+    }
+
+    /// Rule `r`'s degree in `block`, recorded for [`Evaluator::rule_degrees`] when `block` is
+    /// one of the system's blocks.
+    fn degree_of(&mut self, block: &RuleBlock, r: usize) -> f64 {
+        let d = self.rule_degree(block, &block.rules[r]);
+        if let Some(b) = self.system.blocks.iter().position(|x| std::ptr::eq(x, block)) {
+            self.degrees[b][r] = d;
+        }
+        d
     }
 
     /// A rule's activation degree: `weight × antecedent` (§4 step 3).

@@ -54,6 +54,8 @@ pub enum Writer {
     Shard,
     /// `faac study merge`: the study, from its parts.
     Merge,
+    /// `faac plot`: a system's figures.
+    Plot,
 }
 
 impl Writer {
@@ -64,15 +66,17 @@ impl Writer {
             Writer::Study => "faac study",
             Writer::Shard => "faac study --shard",
             Writer::Merge => "faac study merge",
+            Writer::Plot => "faac plot",
         }
     }
 
     /// Whether this writer may replace what `other` wrote without `--force`: the study's
-    /// three forms replace each other's output (a study folder is a study folder); a run folder
-    /// is never replaced without `--force`.
+    /// three forms replace each other's output (a study folder is a study folder), `faac plot`
+    /// its own figures; a run folder is never replaced without `--force`.
     fn replaces(self, other: &str) -> bool {
         let study = [Writer::Study, Writer::Shard, Writer::Merge];
-        study.contains(&self) && study.iter().any(|w| w.name() == other)
+        let own = self == Writer::Plot && self.name() == other;
+        own || (study.contains(&self) && study.iter().any(|w| w.name() == other))
     }
 }
 

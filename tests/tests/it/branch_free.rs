@@ -1,4 +1,4 @@
-//! The generated map functions are branch-free: the output of `faac_dsl::codegen::generate` is
+//! The generated map functions are branch-free: the output of `faac_dsl::back::rust::generate` is
 //! parsed with syn and every map function is walked with `syn::visit::Visit`, failing on `if`,
 //! `match`, `while`, `loop`, `&&`, `||`, `?`, `return`, closures and on any `for` other than the
 //! one documented constant-trip form of the sampled defuzzifiers,

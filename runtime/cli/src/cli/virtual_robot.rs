@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::Context;
-use faac_control::plant::InnerLoopParams;
+use faac_control::plant::PlantParams;
 use faac_ur::rtde::netft_server::{NetFtServerConfig, SensorFault, VirtualNetFt};
 use faac_ur::rtde::plant::{PaperPlant, TrackingContactPlant, VirtualPlant};
 use faac_ur::rtde::server::{Fault, Listen, Model, ServerConfig, VirtualRobot, HOME_POSE};
@@ -26,7 +26,8 @@ pub struct Args {
     /// Dashboard port.
     #[arg(long, default_value_t = 29999)]
     dashboard_port: u16,
-    /// Robot model: ur10 (CB3, 3.15, 125 Hz) or ur10e (e-Series, 5.15, 500 Hz).
+    /// Robot model: ur3, ur5, ur10 (CB3, software 3.15, 125 Hz), ur3e, ur5e, ur10e, ur16e, ur20,
+    /// ur30 (e-Series, software 5.15, 500 Hz); docs/deploy.md tables their reach and payload.
     #[arg(long, default_value = "ur10e", value_parser = parse_model)]
     model: Model,
     /// Faults to inject, KIND@SECONDS of controller time (drop, stall, protective-stop,
@@ -121,7 +122,7 @@ fn netft(args: &Args, robot: &VirtualRobot) -> anyhow::Result<Option<VirtualNetF
 }
 
 fn parse_model(s: &str) -> Result<Model, String> {
-    Model::from_name(s).ok_or_else(|| format!("unknown model `{s}` (known: ur10, ur10e)"))
+    Model::from_name(s).ok_or_else(|| format!("unknown model `{s}` (known: {})", Model::names()))
 }
 
 /// The motion model named `name` at [`HOME_POSE`].
@@ -129,13 +130,7 @@ pub fn plant(name: &str, model: Model, surface_z: f64, stiffness: f64) -> Box<dy
     if name == "simple" {
         Box::new(TrackingContactPlant::new(HOME_POSE, 20.0, surface_z, stiffness))
     } else {
-        Box::new(PaperPlant::new(
-            HOME_POSE,
-            1.0 / model.rate(),
-            InnerLoopParams::paper(),
-            surface_z,
-            stiffness,
-        ))
+        Box::new(PaperPlant::new(HOME_POSE, 1.0 / model.rate(), PlantParams::paper(), surface_z, stiffness))
     }
 }
 

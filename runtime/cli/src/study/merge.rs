@@ -22,12 +22,11 @@ use std::time::Instant;
 use crate::engine::{Engine, Rules};
 use crate::study::analysis::scenario_map::{map_jobs, scenario_map, Axes, Cell as MapCell};
 use crate::study::analysis::sensitivity::{
-    factors, finish, independent_points, run_points, Design, Kind, PointResult,
+    factors, finish, independent_points, run_points, values_at, Design, Kind, PointResult,
 };
 use crate::study::experiments::sweep::{sweep_jobs, sweep_rows, Sweep, SweepRow};
-use crate::study::report::files::{
-    parse_map_cells, parse_point, parse_sweep_row, write_scenario_map, OutDir,
-};
+use crate::study::report::evidence::parse_point;
+use crate::study::report::files::{parse_map_cells, parse_sweep_row, write_scenario_map, OutDir};
 use crate::study::report::sections::Timing;
 use crate::study::run::{assemble, unsharded, write_outputs, Outcome};
 use crate::study::setup::bench::{Bench, CLAIM_CONTROLLERS};
@@ -61,7 +60,7 @@ pub fn run_shard(opts: &Options, shard: Shard) -> Result<Vec<PathBuf>, StudyErro
     let prov = bench.provenance.clone();
     let rows = sweep_rows(&bench, opts, Some(shard));
     dir.metrics_csv("sweep.csv", &rows, &prov)?;
-    if let Some(design) = Design::of(opts.sensitivity) {
+    if let Some(design) = Design::of(opts.sensitivity, opts.quick) {
         let factors = factors(&bench);
         let points = run_points(
             &bench,
@@ -253,7 +252,7 @@ fn verify(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Verified, St
     let (manifest, dirs) = check_parts(dirs).map_err(options_error)?;
     let sensitivity = level(&manifest.sensitivity).map_err(options_error)?;
     let mut names = vec![MANIFEST, "rules.fz", "sweep.csv"];
-    if Design::of(sensitivity).is_some() {
+    if Design::of(sensitivity, manifest.quick).is_some() {
         names.push("sensitivity.csv");
     }
     if Axes::of(sensitivity).is_some() {
@@ -288,14 +287,16 @@ fn verify(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Verified, St
         .collect();
     let parse = |rows: &[Vec<String>]| rows.iter().map(|r| parse_sweep_row(r)).collect();
     let sweep_rows = merged(&dirs, &files, 2, "sweep.csv", parse, sweep_key, &jobs)?;
-    let points = match Design::of(sensitivity) {
+    let points = match Design::of(sensitivity, manifest.quick) {
         Some(design) => {
             let factors = factors(&bench);
             let key = |kind: &Kind, values: &[f64]| {
                 format!("{kind:?} {}", values.iter().map(|v| fkey(*v)).collect::<Vec<_>>().join(" "))
             };
-            let jobs: Vec<String> =
-                independent_points(&factors, design).iter().map(|(k, v)| key(k, v)).collect();
+            let jobs: Vec<String> = independent_points(&factors, design)
+                .iter()
+                .map(|(k, u)| key(k, &values_at(&factors, u)))
+                .collect();
             let parse = |rows: &[Vec<String>]| rows.iter().map(|r| parse_point(&factors, r)).collect();
             let pkey = |p: &PointResult| key(&p.kind, &p.values);
             Some(merged(&dirs, &files, 3, "sensitivity.csv", parse, pkey, &jobs)?)
@@ -304,18 +305,26 @@ fn verify(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Verified, St
     };
     let cells = match Axes::of(sensitivity) {
         Some(axes) => {
-            let names =
-                bench.with_setup(bench.setup.clone(), &CLAIM_CONTROLLERS).polish_controllers().join(",");
+            // Each cell holds every polishing controller at every seed, controllers in order.
+            let seeds = bench.setup.seeds();
+            let names: Vec<String> = bench
+                .with_setup(bench.setup.clone(), &CLAIM_CONTROLLERS)
+                .polish_controllers()
+                .iter()
+                .flat_map(|c| seeds.iter().map(move |s| format!("{c}@{s}")))
+                .collect();
+            let names = names.join(",");
             let key = |feed: f64, crown: f64, lip: bool, c: &str| {
                 format!("feed {} crown {} lip {lip}: {c}", fkey(feed), fkey(crown))
             };
             let jobs: Vec<String> =
                 map_jobs(&axes).into_iter().map(|(f, c, l)| key(f, c, l, &names)).collect();
             let ckey = |c: &MapCell| {
-                let names: Vec<&str> = c.rows.iter().map(|r| r.controller.as_str()).collect();
+                let names: Vec<String> =
+                    c.rows.iter().map(|r| format!("{}@{}", r.controller, r.seed)).collect();
                 key(c.feed, c.crown, c.lip, &names.join(","))
             };
-            let index = names_index(sensitivity);
+            let index = names_index(sensitivity, manifest.quick);
             Some(merged(&dirs, &files, index, "scenario_map.csv", parse_map_cells, ckey, &jobs)?)
         }
         None => None,
@@ -325,8 +334,8 @@ fn verify(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Verified, St
 
 /// Where `scenario_map.csv` is in the verified files of a shard (after the sensitivity
 /// points, when there are any).
-fn names_index(s: SensitivityRun) -> usize {
-    if Design::of(s).is_some() {
+fn names_index(s: SensitivityRun, quick: bool) -> usize {
+    if Design::of(s, quick).is_some() {
         4
     } else {
         3
@@ -342,7 +351,7 @@ pub fn merge(dirs: &[PathBuf], out: PathBuf, progress: bool) -> Result<Outcome, 
     let u = unsharded(&bench, &opts);
     let sweep = Sweep::from_rows(sweep_rows, bench.variants());
     let t_sens = Instant::now();
-    let sensitivity = match (Design::of(opts.sensitivity), points) {
+    let sensitivity = match (Design::of(opts.sensitivity, opts.quick), points) {
         (Some(design), Some(points)) => Some(finish(&bench, &opts, factors(&bench), design, points)),
         _ => None,
     };

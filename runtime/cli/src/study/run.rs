@@ -15,18 +15,21 @@ use crate::study::analysis::fairness::{fairness, Fairness};
 use crate::study::analysis::mechanisms::{findings, Mechanisms};
 use crate::study::analysis::scenario_map::{scenario_map, Axes, Cell};
 use crate::study::analysis::sensitivity::{sensitivity, Design, Sensitivity};
+use crate::study::analysis::tuning::{tuned_arm, Tuned};
 use crate::study::analysis::Analyses;
 use crate::study::experiments::figs::{fig_cases, FigCases, FigRow};
 use crate::study::experiments::mechanisms::{mechanisms, MechRuns};
 use crate::study::experiments::polishing::{polishing, PolishRow, Polishing};
+use crate::study::experiments::regime::{regime, RegimeRuns};
 use crate::study::experiments::sweep::{ablation_sweep, Sweep, SweepSummary};
 use crate::study::experiments::Results;
+use crate::study::report::evidence::write_evidence;
 use crate::study::report::figures::draw;
 use crate::study::report::files::{write_data, write_report, OutDir};
 use crate::study::report::sections::{build_report, Timing};
 use crate::study::report::sensitivity::{grid_figure, scenario_figure};
 use crate::study::setup::bench::Bench;
-use crate::study::setup::options::{Options, StudyError};
+use crate::study::setup::options::{Options, SensitivityRun, StudyError};
 
 /// Everything a study run produced.
 #[derive(Debug, Clone)]
@@ -60,7 +63,7 @@ pub fn run(opts: &Options) -> Result<Outcome, StudyError> {
     let sweep = ablation_sweep(&bench, opts);
     let sweep_time = t_sweep.elapsed().as_secs_f64();
     let t_sens = Instant::now();
-    let sensitivity = Design::of(opts.sensitivity).map(|d| sensitivity(&bench, opts, d));
+    let sensitivity = Design::of(opts.sensitivity, opts.quick).map(|d| sensitivity(&bench, opts, d));
     let scenario_map = Axes::of(opts.sensitivity).map(|a| scenario_map(&bench, opts, &a, None));
     let sensitivity_time = t_sens.elapsed().as_secs_f64();
     let timing = Timing {
@@ -84,7 +87,9 @@ pub(super) struct Unsharded {
     pub figs: FigCases,
     pub polish: Polishing,
     pub fairness: Fairness,
+    pub tuning: Vec<Tuned>,
     pub mechanisms: MechRuns,
+    pub regime: RegimeRuns,
     pub findings: Mechanisms,
     pub simulation: f64,
     pub mechanisms_time: f64,
@@ -96,13 +101,20 @@ pub(super) fn unsharded(bench: &Bench, opts: &Options) -> Unsharded {
     let t_sim = Instant::now();
     let figs = fig_cases(bench, opts);
     let polish = polishing(bench);
-    let fairness = fairness(bench, opts, &figs.rows, &polish.rows);
+    let mut fairness = fairness(bench, opts, &figs.rows, &polish.rows);
+    let mut tuning = Vec::new();
+    if opts.sensitivity == SensitivityRun::Full {
+        let (setting, tuned) = tuned_arm(bench, opts);
+        fairness.settings.push(setting);
+        tuning = tuned;
+    }
     let simulation = t_sim.elapsed().as_secs_f64();
     let t_mech = Instant::now();
     let mechanisms = mechanisms(bench, opts.quick);
+    let regime = regime(bench, &mechanisms);
     let findings = findings(&mechanisms, bench.variants());
     let mechanisms_time = t_mech.elapsed().as_secs_f64();
-    Unsharded { figs, polish, fairness, mechanisms, findings, simulation, mechanisms_time }
+    Unsharded { figs, polish, fairness, tuning, mechanisms, regime, findings, simulation, mechanisms_time }
 }
 
 /// The experiments' [`Results`] and the [`Analyses`] of a run, from its unsharded parts, its
@@ -114,11 +126,25 @@ pub(super) fn assemble(
     sensitivity: Option<Sensitivity>,
     scenario_map: Option<Vec<Cell>>,
 ) -> (Results, Analyses) {
-    let Unsharded { figs, polish, fairness, mechanisms, findings, .. } = u;
+    let Unsharded { figs, polish, fairness, tuning, mechanisms, regime, findings, .. } = u;
     let claims = claims::evaluate(&figs.rows, &polish.rows);
+    let settings: Vec<(&'static str, &[claims::Outcome])> =
+        fairness.settings.iter().map(|s| (s.arm.id, s.outcomes.as_slice())).collect();
+    let claim_rows = claims::rows(&settings);
     let demands = demands(&bench, &fairness, &mechanisms.setup);
-    let res = Results { bench, figs, polish, sweep, mechanisms };
-    let an = Analyses { claims, fairness, demands, mechanisms: findings, sensitivity, scenario_map };
+    let regime_found = crate::study::analysis::regime::findings(&bench, &mechanisms, &regime);
+    let res = Results { bench, figs, polish, sweep, mechanisms, regime };
+    let an = Analyses {
+        claims,
+        claim_rows,
+        fairness,
+        tuning,
+        demands,
+        mechanisms: findings,
+        regime: regime_found,
+        sensitivity,
+        scenario_map,
+    };
     (res, an)
 }
 
@@ -138,12 +164,13 @@ pub(super) fn write_outputs(
         dir.files.extend(grid_figure(s, dir.root)?.unwrap_or_default());
     }
     if let Some(cells) = &an.scenario_map {
-        dir.files.extend(scenario_figure(cells, dir.root)?);
+        dir.files.extend(scenario_figure(cells, res.bench.variants(), dir.root)?);
     }
     timing.plotting = t_plot.elapsed().as_secs_f64();
 
     let t_write = Instant::now();
     write_data(&res, an, &opts.controllers, &mut dir)?;
+    write_evidence(an, &res.bench.provenance, &mut dir)?;
     let (report_md, report_html) = write_report(&build_report(&res, an, opts, &timing), &mut dir)?;
     timing.writing = t_write.elapsed().as_secs_f64();
     timing.total = t_all.elapsed().as_secs_f64();

@@ -46,9 +46,8 @@ fn the_check_finds_repeats() {
     assert!(repeated_segments("a: b: c").is_empty());
 }
 
-/// A cached compiled engine that is no program (here: what a fake rustc left) names the file
-/// once and its cause once; it printed `compiled engine: Exec format error (os error 8): Exec
-/// format error (os error 8)`, without a path.
+/// A cached compiled engine that is no library (here: what a fake rustc left) names the file
+/// once and its cause once (the loader's message repeats the path; it is shown once).
 #[cfg(unix)]
 #[test]
 fn a_broken_compiled_engine_names_its_path_and_cause_once() {
@@ -78,8 +77,8 @@ fn a_broken_compiled_engine_names_its_path_and_cause_once() {
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     let line = err.lines().find(|l| l.starts_with("error: ")).unwrap_or_else(|| panic!("{err}"));
-    assert!(line.contains("compiled engine: cannot run ") && line.contains("/engine: "), "{line}");
-    assert_eq!(line.matches("os error").count(), 1, "{line}");
+    assert!(line.contains("compiled engine: cannot load ") && line.contains("/libengine.so: "), "{line}");
+    assert_eq!(line.matches("libengine.so").count(), 1, "the path once: {line}");
     assert_eq!(repeated_segments(line), Vec::<&str>::new(), "{line}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -47,8 +47,10 @@ fn dataset(name: &str) -> Vec<u8> {
 fn worst_errors(stderr: &str) -> Vec<f64> {
     stderr
         .lines()
-        .filter_map(|l| l.split("worst error ").nth(1))
-        .map(|rest| rest.split_whitespace().next().unwrap().parse().unwrap())
+        .filter_map(|l| match l.split("worst error ").nth(1) {
+            Some(rest) => Some(rest.split_whitespace().next().unwrap().parse().unwrap()),
+            None => l.contains("(every row exact)").then_some(0.0),
+        })
         .collect()
 }
 
@@ -83,31 +85,45 @@ fn matlab_tipper_fis_evaluates_as_matlab_does() {
     // MATLAB's own semantics: 101 points including both ends.
     let worst = import_then_eval("tipper.fis", "tipper.matlab.fld", "1e-12", &[]);
     assert!(worst[0] <= 1e-12, "{worst:?}");
-    // With fuzzylite's sampling the same file gives pyfuzzylite's values, but for the NaN row:
-    // a FIS output's default is MATLAB's range midpoint, an FLL output's is NaN.
+    // With fuzzylite's sampling and semantics the same file gives fuzzylite's values (the dataset, made by
+    // fuzzylite's C++ tool, has no NaN row: tests/scripts/gen_cpp_datasets.py); at a NaN input a
+    // FIS output's default is MATLAB's range midpoint, where an FLL output's is NaN.
     let fz = tmp("tipper_fis_mid.fz");
     let out = faac(&["import", &format!("{FIXTURES}/tipper.fis"), "-o", fz.to_str().unwrap()], b"");
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let data = text(&dataset("tipper.fld"));
     let (numbers, nan_row): (Vec<&str>, Vec<&str>) = data.lines().skip(1).partition(|l| !l.contains("nan"));
-    assert_eq!(nan_row, ["nan nan nan"]);
+    assert!(nan_row.is_empty(), "{nan_row:?}");
     let table = format!("service food tip\n{}\n", numbers.join("\n"));
-    let args = ["eval", fz.to_str().unwrap(), "--defuzz", "midpoint:1000", "--check", "1e-12"];
+    let args = [
+        "eval",
+        fz.to_str().unwrap(),
+        "--defuzz",
+        "midpoint:1000",
+        "--semantics",
+        "fuzzylite",
+        "--check",
+        "1e-12",
+    ];
     let out = faac(&args, table.as_bytes());
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    // At a NaN input: MATLAB's semantics (exact, NaN propagates: `ir::Semantics::MATLAB`, a
+    // documented choice, since MATLAB documents none) give NaN; fuzzylite's give the default.
     let out = faac(&["eval", fz.to_str().unwrap()], b"service food\nnan nan\n");
+    assert_eq!(text(&out.stdout), "service food tip\nnan nan nan\n");
+    let out = faac(&["eval", fz.to_str().unwrap(), "--semantics", "fuzzylite"], b"service food\nnan nan\n");
     assert_eq!(text(&out.stdout), "service food tip\nnan nan 15\n");
 }
 
 #[test]
 fn a_failed_check_exits_1_and_names_the_row() {
     let mut data = text(&dataset("tipper.fld"));
-    data = data.replacen("5.00698169352002", "5.1", 1);
+    data = data.replacen("5.006981693432684", "5.1", 1);
     let out = faac(&["eval", &format!("{FIXTURES}/tipper.fll"), "--check", "1e-9"], data.as_bytes());
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("FAILED: tip: worst error"), "{stderr}");
-    assert!(stderr.contains("(row 1)"), "{stderr}");
+    assert!(stderr.contains("(row 1, line 2); 1 of 754 rows beyond tolerance"), "{stderr}");
 }
 
 #[test]

@@ -109,7 +109,7 @@ fn metric_values(m: &SegmentMetrics) -> [(&'static str, f64); 10] {
 }
 
 /// The largest relative difference between two metric sets: (metric, a, b, relative size).
-fn largest_difference(a: &SegmentMetrics, b: &SegmentMetrics) -> Option<(&'static str, f64, f64, f64)> {
+pub fn largest_difference(a: &SegmentMetrics, b: &SegmentMetrics) -> Option<(&'static str, f64, f64, f64)> {
     let mut best: Option<(&'static str, f64, f64, f64)> = None;
     for ((name, x), (_, y)) in metric_values(a).into_iter().zip(metric_values(b)) {
         let rel = if x.is_nan() && y.is_nan() {
@@ -187,6 +187,18 @@ fn why_identical(variant: &str, rows: &[ActivityRow], coverage: &[CoverageRow]) 
                 std_share
             )
         }
+        "faac_eps_x" => {
+            let mine: Vec<&Activity> =
+                rows.iter().filter(|r| r.controller == variant).map(|r| &r.activity).collect();
+            let lo = mine.iter().map(|a| a.lambda_s.0).fold(f64::INFINITY, f64::min);
+            let hi = mine.iter().map(|a| a.lambda_s.1).fold(f64::NEG_INFINITY, f64::max);
+            let up = mine.iter().map(|a| a.rqsfm_up).fold(0.0, f64::max);
+            format!(
+                "ε reaches only RQ-SFM; in faac_eps_x λ_s stays in [{lo}, {hi}] kg and RQ-SFM's output is positive in at \
+                 most {:.2} % of in-contact samples, so the run is faac's",
+                100.0 * up
+            )
+        }
         "faac_no_recovery" => format!(
             "in faac, recovery runs in at most {:.2} % of any scenario's samples",
             100.0 * max(|a| a.recovery)
@@ -237,24 +249,11 @@ fn coverage_warnings(rows: &[CoverageRow]) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::Engine;
     use crate::study::experiments::mechanisms::{coverage, mechanisms};
-    use crate::study::setup::bench::{Bench, FIG_CONTROLLERS};
-    use crate::study::setup::options::{Options, SensitivityRun};
-    use faac_control::plant::SensingCase;
 
     /// The `--quick` experiment on the compiled maps.
     fn quick() -> (MechRuns, Mechanisms) {
-        let opts = Options {
-            out: std::env::temp_dir(),
-            cases: vec![SensingCase::Ideal],
-            controllers: FIG_CONTROLLERS.iter().map(|s| (*s).to_string()).collect(),
-            quick: true,
-            engine: Engine::Compiled,
-            progress: false,
-            sensitivity: SensitivityRun::Off,
-        };
-        let bench = Bench::new(&opts).expect("the bench builds");
+        let bench = crate::study::setup::bench::quick_test_bench();
         let runs = mechanisms(&bench, true);
         let found = findings(&runs, bench.variants());
         (runs, found)
@@ -288,11 +287,15 @@ mod tests {
             .all(|a| a.eta_below_one == 0.0 && a.gate_closed == 0.0));
         assert!(of("faac_no_dmrfm").chain(of("faac_m")).all(|a| a.dmrfm == 0.0));
         for diff in &found.diffs {
-            if diff.controller == "faac_no_rqsfm" {
+            if diff.controller == "faac_no_rqsfm" || diff.controller == "faac_eps_x" {
                 continue;
             }
             assert!(diff.largest.is_some() && diff.why_not.is_none(), "{diff:?}");
         }
+        // ε from x acts only through RQ-SFM: faac_eps_x differs exactly when its λ_s moved.
+        let moved_x = of("faac_eps_x").any(|a| a.lambda_s.1 > a.lambda_s.0);
+        let x = found.diffs.iter().find(|d| d.controller == "faac_eps_x").expect("compared");
+        assert_eq!(x.largest.is_some(), moved_x, "{x:?}");
         // RQ-SFM: its ablation differs exactly when λ_s moved in some faac run.
         let moved = m
             .activity

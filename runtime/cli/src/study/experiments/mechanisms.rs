@@ -2,7 +2,8 @@
 //! per run the mechanism activity (how often each map's output is non-zero, a tank gate closed,
 //! η_T < 1, recovery running) and, for `faac`, how the map inputs cover their universes. What
 //! these say across runs (does an ablation differ, pooled coverage, warnings) is
-//! `analysis::mechanisms`.
+//! `analysis::mechanisms`. The scenarios include the regime ones on a UR-like plant
+//! (`setup::regime`); `faac` under each ε combination on them is `experiments::regime`.
 
 use std::ops::Range;
 
@@ -11,7 +12,8 @@ use serde::Serialize;
 
 use crate::metrics::{segment, SegmentMetrics};
 use crate::study::setup::bench::Bench;
-use crate::study::setup::mechanisms::{mech_scenarios, MechScenario, MechSetup};
+use crate::study::setup::mechanisms::{MechScenario, MechSetup};
+use crate::study::setup::regime::{all_scenarios, RegimeSetup};
 use crate::study::setup::scenarios::spec;
 use faac_control::controller::StepOutput;
 use faac_control::sim::{simulate, Trace};
@@ -20,6 +22,39 @@ use faac_dsl::ir::Program;
 /// Bins of each coverage histogram over the universe.
 pub const BINS: usize = 40;
 
+/// A map output counts as non-zero when its magnitude exceeds this share of its output
+/// universe's width (1e-12: far above rounding of an exact centroid, 3.5·10⁻¹⁸ kg under the
+/// reference engine, far below any output that moves a parameter).
+pub const ZERO_SHARE: f64 = 1e-12;
+
+/// The non-zero thresholds of the three maps' outputs: [`ZERO_SHARE`] of each output universe's
+/// width (0 for a map the rules lack: exact comparison).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerances {
+    /// MAFM (kg).
+    pub mafm: f64,
+    /// DMRFM.
+    pub dmrfm: f64,
+    /// RQ-SFM (kg).
+    pub rqsfm: f64,
+}
+
+impl Tolerances {
+    /// From the output universes of the maps the rules' variants put in each slot (the first
+    /// variant that fills it).
+    pub fn of(program: &Program) -> Self {
+        let width = |slot: fn(&faac_dsl::ir::Variant) -> Option<usize>| {
+            program
+                .variants
+                .iter()
+                .find_map(slot)
+                .and_then(|m| program.maps.get(m))
+                .map_or(0.0, |m| m.outputs.first().map_or(0.0, |v| ZERO_SHARE * (v.hi - v.lo)))
+        };
+        Tolerances { mafm: width(|v| v.mafm), dmrfm: width(|v| v.dmrfm), rqsfm: width(|v| v.rqsfm) }
+    }
+}
+
 /// How often each mechanism acted in one run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Activity {
@@ -27,15 +62,20 @@ pub struct Activity {
     pub samples: usize,
     /// Samples in contact (‖F'_ext,3‖ > F_contact).
     pub in_contact: usize,
-    /// Share of in-contact samples with MAFM's output non-zero.
+    /// Samples in which the controller adapts: a force is commanded or recovery runs. The tank
+    /// gates act in every one of them, in contact or not.
+    pub adaptive: usize,
+    /// Share of in-contact samples with MAFM's output non-zero (beyond [`Tolerances`]).
     pub mafm: f64,
     /// Share of in-contact samples with DMRFM's output non-zero.
     pub dmrfm: f64,
     /// Share of in-contact samples with RQ-SFM's output non-zero.
     pub rqsfm: f64,
-    /// Share of in-contact samples with a tank gate closed (β'_r, β'_f or β_m below 1).
+    /// Share of in-contact samples with RQ-SFM's output above its tolerance (raising λ_s).
+    pub rqsfm_up: f64,
+    /// Share of adaptive samples with a tank gate closed (β'_r, β'_f or β_m below 1).
     pub gate_closed: f64,
-    /// Share of in-contact samples with η_T < 1.
+    /// Share of adaptive samples with η_T < 1.
     pub eta_below_one: f64,
     /// Share of in-contact samples with recovery running.
     pub recovery_in_contact: f64,
@@ -57,11 +97,17 @@ pub fn share_of(count: usize, of: usize) -> f64 {
     }
 }
 
-/// The activity of a run, from its controller outputs.
-pub fn activity(out: &[StepOutput]) -> Activity {
+/// The activity of a run, from its controller outputs and desired forces; a map output counts
+/// as non-zero beyond `tol`.
+pub fn activity(tr: &Trace, tol: &Tolerances) -> Activity {
+    let out = &tr.out;
     let contact: Vec<&StepOutput> = out.iter().filter(|o| o.in_contact).collect();
+    let adaptive: Vec<&StepOutput> =
+        out.iter().zip(&tr.f_d).filter(|(o, &fd)| fd > 0.0 || o.recovering).map(|(o, _)| o).collect();
     let n = contact.len();
     let count = |f: &dyn Fn(&StepOutput) -> bool| contact.iter().filter(|o| f(o)).count();
+    let in_adaptive =
+        |f: &dyn Fn(&StepOutput) -> bool| share_of(adaptive.iter().filter(|o| f(o)).count(), adaptive.len());
     let gate = |o: &StepOutput| o.beta_r < 1.0 || o.beta_f < 1.0 || o.beta_m < 1.0;
     let (lo, hi) = out
         .iter()
@@ -69,11 +115,13 @@ pub fn activity(out: &[StepOutput]) -> Activity {
     Activity {
         samples: out.len(),
         in_contact: n,
-        mafm: share_of(count(&|o| o.d_lambda_m3 != 0.0), n),
-        dmrfm: share_of(count(&|o| o.d_r_md != 0.0), n),
-        rqsfm: share_of(count(&|o| o.d_lambda_s != 0.0), n),
-        gate_closed: share_of(count(&gate), n),
-        eta_below_one: share_of(count(&|o| o.eta_t < 1.0), n),
+        adaptive: adaptive.len(),
+        mafm: share_of(count(&|o| o.d_lambda_m3.abs() > tol.mafm), n),
+        dmrfm: share_of(count(&|o| o.d_r_md.abs() > tol.dmrfm), n),
+        rqsfm: share_of(count(&|o| o.d_lambda_s.abs() > tol.rqsfm), n),
+        rqsfm_up: share_of(count(&|o| o.d_lambda_s > tol.rqsfm), n),
+        gate_closed: in_adaptive(&gate),
+        eta_below_one: in_adaptive(&|o| o.eta_t < 1.0),
         recovery_in_contact: share_of(count(&|o| o.recovering), n),
         recovery: share_of(out.iter().filter(|o| o.recovering).count(), out.len()),
         max_d_lambda_s: out.iter().filter(|o| o.maps_ran).map(|o| o.d_lambda_s).fold(0.0, f64::max),
@@ -154,6 +202,8 @@ pub struct MapInput {
     pub hi: f64,
     /// Unit as written.
     pub unit: Option<String>,
+    /// The map reads this input times the controller's κ_ε (`eps_scale`): ε.
+    pub scaled: bool,
     #[serde(skip)]
     field: fn(&StepOutput) -> f64,
 }
@@ -189,6 +239,7 @@ pub fn map_inputs(program: &Program) -> Vec<MapInput> {
                 lo: v.lo,
                 hi: v.hi,
                 unit: v.unit.clone(),
+                scaled: m.name == "rqsfm" && i == 0,
                 field,
             });
         }
@@ -237,6 +288,10 @@ pub struct MechRuns {
     pub activity: Vec<ActivityRow>,
     /// One row per scenario and map input, for `faac`.
     pub coverage: Vec<CoverageRow>,
+    /// The non-zero thresholds of the map outputs.
+    pub tolerances: Tolerances,
+    /// The values of the regime scenarios (UR-like plant).
+    pub regime: RegimeSetup,
 }
 
 /// Runs the experiment: every scenario × every variant of the rules in use (each at its own
@@ -244,9 +299,11 @@ pub struct MechRuns {
 /// coverage of each map input.
 pub fn mechanisms(bench: &Bench, quick: bool) -> MechRuns {
     let ms = MechSetup::new(quick);
+    let rs = RegimeSetup::new();
+    let tol = Tolerances::of(&bench.program);
     let variants: Vec<&str> = bench.variants().iter().map(String::as_str).collect();
     let per_variant: Vec<Vec<MechScenario>> =
-        variants.iter().map(|v| mech_scenarios(&ms, bench.ts(v))).collect();
+        variants.iter().map(|v| all_scenarios(&ms, &rs, &bench.setup, bench.ts(v))).collect();
     let scs = &per_variant[0];
     let inputs = map_inputs(&bench.program);
     let jobs: Vec<(usize, usize)> =
@@ -259,20 +316,22 @@ pub fn mechanisms(bench: &Bench, quick: bool) -> MechRuns {
             let row = ActivityRow {
                 scenario: s.name.clone(),
                 controller: v.to_string(),
-                activity: activity(&tr.out),
+                activity: activity(&tr, &tol),
                 m: window_metrics(bench, v, &ms, &tr, s.window.clone()),
             };
-            let cov = if v == "faac" { coverage_rows(&s.name, &inputs, &tr) } else { Vec::new() };
+            let kappa = bench.config(v).params.eps_scale;
+            let cov = if v == "faac" { coverage_rows(&s.name, &inputs, &tr, kappa) } else { Vec::new() };
             (row, cov)
         })
         .collect();
     let (activity, coverage): (Vec<ActivityRow>, Vec<Vec<CoverageRow>>) = runs.into_iter().unzip();
     let coverage: Vec<CoverageRow> = coverage.into_iter().flatten().collect();
     let scenarios = scs.iter().map(|s| (s.name.clone(), s.description.clone())).collect();
-    MechRuns { setup: ms, scenarios, inputs, activity, coverage }
+    MechRuns { setup: ms, scenarios, inputs, activity, coverage, tolerances: tol, regime: rs }
 }
 
-fn window_metrics(
+/// The force metrics of a run over the scenario's window.
+pub fn window_metrics(
     bench: &Bench,
     variant: &str,
     ms: &MechSetup,
@@ -283,16 +342,21 @@ fn window_metrics(
         .with_state(tr.finite_over(w))
 }
 
-/// The coverage of each map input over the steps in which the maps ran.
-fn coverage_rows(scenario: &str, inputs: &[MapInput], tr: &Trace) -> Vec<CoverageRow> {
+/// The coverage of each map input, as the map reads it (ε times `kappa`, κ_ε), over the steps in
+/// which the maps ran.
+fn coverage_rows(scenario: &str, inputs: &[MapInput], tr: &Trace, kappa: f64) -> Vec<CoverageRow> {
     inputs
         .iter()
-        .map(|inp| CoverageRow {
-            scenario: scenario.to_string(),
-            input: inp.name.clone(),
-            lo: inp.lo,
-            hi: inp.hi,
-            c: coverage(tr.out.iter().filter(|o| o.maps_ran).map(inp.field), inp.lo, inp.hi, BINS),
+        .map(|inp| {
+            let k = if inp.scaled { kappa } else { 1.0 };
+            let values = tr.out.iter().filter(|o| o.maps_ran).map(|o| k * (inp.field)(o));
+            CoverageRow {
+                scenario: scenario.to_string(),
+                input: inp.name.clone(),
+                lo: inp.lo,
+                hi: inp.hi,
+                c: coverage(values, inp.lo, inp.hi, BINS),
+            }
         })
         .collect()
 }
@@ -300,6 +364,36 @@ fn coverage_rows(scenario: &str, inputs: &[MapInput], tr: &Trace) -> Vec<Coverag
 #[cfg(test)]
 mod tests {
     use super::*;
+    use faac_control::plant::SensingCase;
+    use faac_control::sim::Scenario;
+
+    /// A map output counts as non-zero only beyond 10⁻¹² of its universe's width, and a closed
+    /// gate counts in every adaptive sample (force command or recovery), in contact or not.
+    #[test]
+    fn activity_counts_beyond_the_tolerance_and_gates_in_every_adaptive_sample() {
+        let cfg = faac_control::variants::config("faac").expect("faac");
+        let sc = Scenario::flat(10, 1e4, 1e-3, vec![(0.0, 20.0), (0.012, 0.0)], SensingCase::Ideal, 0);
+        let mut tr = simulate(&cfg, &sc);
+        let tol = Tolerances::of(&crate::reference::shipped());
+        for (got, want) in [(tol.mafm, 1e-12), (tol.dmrfm, 5e-12), (tol.rqsfm, 1e-13)] {
+            assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
+        }
+        for (k, o) in tr.out.iter_mut().enumerate() {
+            o.in_contact = k >= 4;
+            o.recovering = false;
+            o.d_lambda_s = if k % 2 == 0 { 3.5e-18 } else { 2e-13 };
+            o.d_lambda_m3 = -0.2;
+            o.d_r_md = 4e-12;
+            (o.beta_r, o.beta_f, o.beta_m) = (1.0, if k < 2 { 0.5 } else { 1.0 }, 1.0);
+        }
+        // F_d = 20 N for 6 samples, then 0 with no recovery: 6 adaptive samples, 2 gates closed
+        // (both before contact), 6 in-contact samples.
+        let a = activity(&tr, &tol);
+        assert_eq!((a.samples, a.in_contact, a.adaptive), (10, 6, 6));
+        assert!((a.gate_closed - 2.0 / 6.0).abs() < 1e-12, "{}", a.gate_closed);
+        assert!((a.rqsfm - 0.5).abs() < 1e-12 && (a.rqsfm_up - 0.5).abs() < 1e-12, "{a:?}");
+        assert_eq!((a.mafm, a.dmrfm), (1.0, 0.0));
+    }
 
     #[test]
     fn coverage_counts_edges_range_and_bins() {

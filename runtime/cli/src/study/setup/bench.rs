@@ -98,6 +98,14 @@ impl Bench {
         }
     }
 
+    /// Fixes the contact-axis damping λ_D,3 of variant `name` at `d` (N·s/m), if it runs: for a
+    /// fairness arm that replaces a damping the rules fix (AAC's stated D).
+    pub fn set_fixed_damping(&mut self, name: &str, d: f64) {
+        if let Some((_, c)) = self.configs.iter_mut().find(|(n, _)| n == name) {
+            c.fixed.lambda_d3 = Some(d);
+        }
+    }
+
     /// The claim controllers ([`CLAIM_CONTROLLERS`]) these rules declare, in claim order.
     pub fn claim_controllers(&self) -> Vec<&'static str> {
         CLAIM_CONTROLLERS.iter().copied().filter(|n| self.variants.iter().any(|v| v == n)).collect()
@@ -134,4 +142,20 @@ impl Bench {
         names.extend(self.variants().iter().filter(|v| !POLISH_CONTROLLERS.contains(&v.as_str())).cloned());
         names
     }
+}
+
+/// The bench of the `--quick` study on the compiled maps, Case A only, the Figs. 4–6 controllers
+/// and no sensitivity: what the mechanisms and regime tests run on.
+#[cfg(test)]
+pub(crate) fn quick_test_bench() -> Bench {
+    let opts = Options {
+        out: std::env::temp_dir(),
+        cases: vec![faac_control::plant::SensingCase::Ideal],
+        controllers: FIG_CONTROLLERS.iter().map(|s| (*s).to_string()).collect(),
+        quick: true,
+        engine: Engine::Compiled,
+        progress: false,
+        sensitivity: crate::study::setup::options::SensitivityRun::Off,
+    };
+    Bench::new(&opts).expect("the bench builds")
 }
