@@ -5,12 +5,13 @@ For each source below, `faac export SOURCE --to fll -o DIR/` and `--to fis -o DI
 per map into tests/fixtures/export/<source stem>/ (committed: the test checks that an export still
 writes them byte for byte). Then, for each map NAME:
 
-- NAME.fll.fld: pyfuzzylite 8.0.6 reads NAME.fll (a `# faac-sampling:` comment is a comment to it)
-  and evaluates it on a grid over the inputs (every term parameter in range, evenly spaced
-  points, points outside the range, a NaN row);
-- NAME.fis.fll: fuzzylite's C++ console (Debian's `fuzzylite` 6.0) reads NAME.fis and writes it
-  as FLL with 17 decimals (pyfuzzylite has no FIS reader; this is the route the fuzzylite notes
-  give), and NAME.fis.fld: pyfuzzylite's values on that FLL, on the same grid.
+- NAME.fll.fld: pyfuzzylite 8.0.6 reads NAME.fll (a `# faac-...` comment is a comment to it) and
+  gives the grid over the inputs (every term parameter in range, evenly spaced points, points
+  outside the range); fuzzylite's C++ console (Debian's `fuzzylite` 6.0, the oracle of
+  fuzzylite's semantics) evaluates NAME.fll on it; pyfuzzylite's worst difference is printed;
+- NAME.fis.fll: fuzzylite's C++ console reads NAME.fis and writes it as FLL with 17 decimals
+  (pyfuzzylite has no FIS reader; this is the route the fuzzylite notes give), and NAME.fis.fld:
+  the C++ console's values on that FLL, on the same kind of grid.
 
 The grid keeps every point at least 1e-5 of the span away from a breakpoint unless it is the
 breakpoint itself, so that fuzzylite's tolerant comparisons (1e-6) and pyfuzzylite's exact ones
@@ -77,23 +78,43 @@ def fmt(v):
     return repr(v)
 
 
-def dataset(engine, path):
+def dataset(engine, fll, path):
+    """The grid's rows with fuzzylite C++'s outputs (Debian's `fuzzylite` 6.0, the oracle of
+    fuzzylite's semantics: docs/import.md) for the FLL file `fll` that pyfuzzylite read as
+    `engine`. No NaN row: fuzzylite 6.0's min and max drop a NaN operand, so no tool we can run
+    computes our NaN rule (gen_cpp_datasets.py says the same). pyfuzzylite's own values on the
+    grid are compared and the worst difference printed: pyfuzzylite and the C++ differ, and we
+    follow the C++."""
     n_in = len(engine.input_variables)
     per_axis = {1: 101, 2: 17, 3: 7}.get(n_in, 4)
     axes = [axis(v, per_axis) for v in engine.input_variables]
     points = list(itertools.product(*axes))
-    points.append(tuple(float("nan") for _ in axes))
-    header = [v.name for v in engine.input_variables] + [v.name for v in engine.output_variables]
+    names_in = [v.name for v in engine.input_variables]
+    header = names_in + [v.name for v in engine.output_variables]
+    with tempfile.TemporaryDirectory() as tmp:
+        table, out = os.path.join(tmp, "in.fld"), os.path.join(tmp, "out.fld")
+        with open(table, "w") as f:
+            f.write(" ".join(names_in) + "\n" + "".join(" ".join(fmt(x) for x in p) + "\n" for p in points))
+        subprocess.run(["fuzzylite", "-i", fll, "-of", "fld", "-d", table, "-o", out, "-decimals", "17"],
+                       check=True, stdout=subprocess.DEVNULL)
+        cpp = [l.split() for l in open(out).read().splitlines() if l.strip()][1:]
+    assert len(cpp) == len(points), (fll, len(cpp), len(points))
     engine.restart()
+    worst = 0.0
     with open(path, "w") as f:
         f.write(" ".join(header) + "\n")
-        for p in points:
+        for p, row in zip(points, cpp):
+            outs = [float(x) for x in row[n_in:]]
             for v, x in zip(engine.input_variables, p):
                 v.value = x
             engine.process()
-            outs = [float(np.asarray(o.value).reshape(-1)[0]) for o in engine.output_variables]
+            for o, y in zip(engine.output_variables, outs):
+                py = float(np.asarray(o.value).reshape(-1)[0])
+                span = o.maximum - o.minimum
+                if math.isfinite(py) and math.isfinite(y) and span > 0:
+                    worst = max(worst, abs(py - y) / span)
             f.write(" ".join(fmt(x) for x in list(p) + outs) + "\n")
-    return len(points)
+    return len(points), worst
 
 
 def export(source, to, dest):
@@ -114,8 +135,8 @@ def main():
             path = os.path.join(dest, name)
             if name.endswith(".fll"):
                 engine = fl.FllImporter().from_file(path)
-                rows = dataset(engine, path + ".fld")
-                print(f"{path}: pyfuzzylite, {rows} rows")
+                rows, worst = dataset(engine, path, path + ".fld")
+                print(f"{path}: pyfuzzylite read it, fuzzylite 6 evaluated it, {rows} rows; pyfuzzylite within {worst:.2e} of range")
             elif name.endswith(".fis"):
                 with tempfile.TemporaryDirectory() as tmp:
                     converted = os.path.join(tmp, "c.fll")
@@ -126,8 +147,8 @@ def main():
                     )
                     shutil.copy(converted, path + ".fll")
                 engine = fl.FllImporter().from_file(path + ".fll")
-                rows = dataset(engine, path + ".fld")
-                print(f"{path}: fuzzylite 6 read it, pyfuzzylite evaluated it, {rows} rows")
+                rows, worst = dataset(engine, path + ".fll", path + ".fld")
+                print(f"{path}: fuzzylite 6 read and evaluated it, {rows} rows; pyfuzzylite within {worst:.2e} of range")
 
 
 if __name__ == "__main__":

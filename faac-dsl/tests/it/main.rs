@@ -4,5 +4,6 @@
 //! `tests/*.rs` file is a module here, so the package's tests link once.
 
 mod fuzzy_io;
+mod layout;
 mod no_panic;
 mod shipped;

@@ -1,7 +1,7 @@
 //! `faac emit --c-lib DIR FILE...`: fuzzy systems as a C library, built from the generated Rust.
 //!
 //! Every system of the files (each map of a `.fz` file, the engine of an FLL or FIS file) is
-//! compiled by the one code generator (`faac_dsl::fuzzy::codegen::generate_system`, as
+//! compiled by the one code generator (`faac_dsl::back::rust::generate_system`, as
 //! `include_fz!` and `faac eval --engine compiled` do) into its module; this module writes a small
 //! crate around them: `Cargo.toml` (a `staticlib` and a `cdylib`, no dependencies), `src/lib.rs`
 //! (the generated modules, then one `extern "C"` wrapper per function below) and
@@ -28,8 +28,8 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use faac_dsl::fuzzy::codegen::{generate_system, system_module_name, SystemCodegenOptions};
-use faac_dsl::fuzzy::System;
+use faac_dsl::back::rust::{generate_system, system_module_name, SystemCodegenOptions};
+use faac_dsl::ir::System;
 
 /// Why a C library cannot be written.
 #[derive(Debug, thiserror::Error)]
@@ -460,7 +460,7 @@ fn rust_source(lib: &str, parts: &[Part], from: &str) -> Result<String, CLibErro
         "//! `{lib}`: fuzzy systems compiled by `faac emit --c-lib` from {from}, behind a C ABI\n\
          //! (`include/{lib}.h`). Generated: do not edit.\n\
          #![allow(non_camel_case_types, reason = \"the engines' C names\")]\n\n\
-         /// The generated modules, one per system (`faac_dsl::fuzzy::codegen`).\n",
+         /// The generated modules, one per system (`faac_dsl::back::rust`).\n",
         from = from.replace('\n', " ")
     );
     s.push_str(&prettyplease::unparse(&modules));

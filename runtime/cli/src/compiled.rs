@@ -1,7 +1,7 @@
 //! `faac eval --engine compiled` (and `faac surface --engine compiled`): a system through the
 //! code `include_fz!` generates for it, evaluated in this process.
 //!
-//! The generated module (`faac_dsl::fuzzy::codegen::generate_system`, the code the proc-macro
+//! The generated module (`faac_dsl::back::rust::generate_system`, the code the proc-macro
 //! emits, under the fixed module name `system`) is wrapped in a shared library with an
 //! `extern "C"` batch entry ([`library_source`]): `faac_engine_batch` runs a block of rows
 //! through one `Engine` in order, as the reference does. The library is built once per source
@@ -37,8 +37,8 @@ use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use faac_dsl::fuzzy::codegen::{generate_system, SystemCodegenOptions};
-use faac_dsl::fuzzy::System;
+use faac_dsl::back::rust::{generate_system, Kernels, SystemCodegenOptions};
+use faac_dsl::ir::System;
 use sha2::{Digest as _, Sha256};
 
 use crate::evaluate::Batch;
@@ -143,7 +143,7 @@ fn hex(bytes: &[u8]) -> String {
 /// The generated module of `system` (module `system`), and the SHA-256 of its text and [`ABI`]:
 /// the key the library reports.
 fn module(system: &System) -> Result<(String, [u8; 32]), CompiledError> {
-    let opts = SystemCodegenOptions { module_name: Some("system".to_string()) };
+    let opts = SystemCodegenOptions { module_name: Some("system".to_string()), kernels: Kernels::Auto };
     let tokens = generate_system(system, &opts).to_string();
     if let Some(at) = tokens.find("compile_error !") {
         let message: String =
@@ -169,7 +169,7 @@ fn entry_points(tokens: &str, key: &[u8; 32], n: usize, m: usize) -> String {
     let key: Vec<String> = key.iter().map(|b| b.to_string()).collect();
     format!(
         "// The compiled engine of `faac eval --engine compiled` (faac-cli's compiled.rs): the module\n\
-         // faac_dsl::fuzzy::codegen generates, and extern \"C\" entry points around it.\n\
+         // faac_dsl::back::rust generates, and extern \"C\" entry points around it.\n\
          {tokens}\n\
          const N: usize = {n};\n\
          const M: usize = {m};\n\

@@ -19,7 +19,7 @@
 
 use std::io::{BufRead, Write};
 
-use faac_dsl::fuzzy::System;
+use faac_dsl::ir::System;
 
 use crate::table::{Row, TableError, TableReader, TableWriter};
 
@@ -35,7 +35,7 @@ pub trait Batch {
 
 /// The reference evaluator as a [`Batch`].
 pub struct Reference<'s> {
-    engine: faac_dsl::fuzzy::eval::Evaluator<'s>,
+    engine: faac_dsl::eval::Evaluator<'s>,
     n: usize,
     m: usize,
 }
@@ -44,7 +44,7 @@ impl<'s> Reference<'s> {
     /// A fresh reference engine for `system`.
     pub fn new(system: &'s System) -> Self {
         Reference {
-            engine: faac_dsl::fuzzy::eval::Evaluator::new(system),
+            engine: faac_dsl::eval::Evaluator::new(system),
             n: system.inputs.len(),
             m: system.outputs.len(),
         }
@@ -411,7 +411,7 @@ mod tests {
         let text = "Engine: e\nInputVariable: a\n  range: 0 1\n  term: t Triangle 0 0.5 1\n\
                     OutputVariable: y\n  range: 0 1\n  aggregation: Maximum\n  defuzzifier: Centroid 100\n  \
                     term: u Triangle 0 0.5 1\nRuleBlock: r\n  implication: Minimum\n  rule: if a is t then y is u\n";
-        faac_dsl::fuzzy::fll::read(text).unwrap()
+        faac_dsl::front::fll::read(text).unwrap()
     }
 
     /// A batch engine that doubles the first input, counting its calls.
@@ -495,7 +495,7 @@ mod tests {
         let mut engine = Reference::new(&s);
         let mut y = [0.0; 2];
         engine.process(&[0.5, f64::NAN], &mut y, 2).unwrap();
-        assert_eq!(y[0], faac_dsl::fuzzy::eval::eval(&s, &[0.5])[0]);
+        assert_eq!(y[0], faac_dsl::eval::eval(&s, &[0.5])[0]);
         assert!(y[1].is_nan());
     }
 }

@@ -19,8 +19,9 @@
 use std::fmt::Write as _;
 use std::io::{BufRead, Write};
 
-use faac_dsl::fuzzy::eval::{endpoints, membership, midpoints, Evaluator};
-use faac_dsl::fuzzy::{Defuzzifier, Sampling, System, VarRef};
+use faac_dsl::analysis::sampling::points;
+use faac_dsl::eval::Evaluator;
+use faac_dsl::ir::{Defuzzifier, Sampling, System};
 
 use crate::evaluate::{EvalError, Layout};
 use crate::table::{format_number, Row, TableReader};
@@ -87,14 +88,10 @@ pub fn explain(system: &System, engine: &Evaluator, data_row: usize, line: usize
 
 /// Each input's terms at its value.
 fn memberships(system: &System, engine: &Evaluator, s: &mut String) {
-    let vars = |v: VarRef| engine.var_value(v);
     for (i, input) in system.inputs.iter().enumerate() {
         let x = engine.inputs()[i];
-        let terms: Vec<String> = input
-            .terms
-            .iter()
-            .map(|t| format!("{} {}", t.name, degree(membership(t, x, engine.inputs(), &vars))))
-            .collect();
+        let terms: Vec<String> =
+            input.terms.iter().map(|t| format!("{} {}", t.name, degree(engine.membership(t, x)))).collect();
         let off = if input.enabled { "" } else { " (disabled: every proposition on it is 0)" };
         let _ = writeln!(s, "  {} = {}{off}: {}", input.name, format_number(x), terms.join(", "));
     }
@@ -122,7 +119,7 @@ fn rules(system: &System, engine: &Evaluator, s: &mut String) {
                 s,
                 "    rule {:>2}: {shown:>6}  {}",
                 r + 1,
-                faac_dsl::fuzzy::fll::rule_text(system, rule)
+                faac_dsl::back::fll::rule_text(system, rule)
             );
         }
     }
@@ -131,7 +128,7 @@ fn rules(system: &System, engine: &Evaluator, s: &mut String) {
 /// Each output: value, defuzzifier, fuzzy set, aggregate.
 fn outputs(system: &System, engine: &Evaluator, s: &mut String) {
     for (o, out) in system.outputs.iter().enumerate() {
-        let how = faac_dsl::fuzzy::fz::defuzzifier(out.defuzzifier);
+        let how = faac_dsl::back::fz::defuzzifier(out.defuzzifier);
         let _ = writeln!(s, "  {} = {} ({how})", out.name, format_number(engine.outputs()[o]));
         let set = engine.fuzzy_set(o);
         if set.is_empty() {
@@ -151,20 +148,22 @@ fn outputs(system: &System, engine: &Evaluator, s: &mut String) {
 /// each bar the highest of the points in its stretch of the range: the points the defuzzifier
 /// samples (or [`EXACT_POINTS`] midpoints for an exact one), so that the maximum shown is the
 /// one the defuzzifier sees.
-fn sparkline(engine: &Evaluator, o: usize, out: &faac_dsl::fuzzy::Output) -> String {
+fn sparkline(engine: &Evaluator, o: usize, out: &faac_dsl::ir::Output) -> String {
     const BARS: [char; 9] = [' ', '▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
     let (lo, hi) = (out.lo, out.hi);
     let xs = match out.defuzzifier {
-        Some(Defuzzifier::Integral { sampling: Sampling::Midpoint(n), .. }) => midpoints(lo, hi, n),
-        Some(Defuzzifier::Integral { sampling: Sampling::Endpoints(n), .. }) => endpoints(lo, hi, n),
-        _ => midpoints(lo, hi, EXACT_POINTS),
+        Some(Defuzzifier::Integral {
+            sampling: s @ (Sampling::Midpoint(_) | Sampling::Endpoints(_)),
+            ..
+        }) => points(lo, hi, s),
+        _ => points(lo, hi, Sampling::Midpoint(EXACT_POINTS)),
     };
     let mut bins = [f64::NEG_INFINITY; SPARK_POINTS];
     let mut nan = [false; SPARK_POINTS];
     for &x in &xs {
         let b = (((x - lo) / (hi - lo)) * SPARK_POINTS as f64).floor().clamp(0.0, SPARK_POINTS as f64 - 1.0)
             as usize;
-        let y = engine.aggregate(o, x);
+        let y = engine.aggregate(o, x).unwrap_or(f64::NAN);
         if y.is_nan() {
             nan[b] = true;
         } else {
@@ -201,12 +200,12 @@ mod tests {
             "/../../tests/fixtures/import/tipper.fll"
         ))
         .unwrap();
-        let system = faac_dsl::fuzzy::fll::read(&text).unwrap();
+        let system = faac_dsl::front::fll::read(&text).unwrap();
         let mut reader = TableReader::new("service food\n5 9\n".as_bytes(), None).unwrap();
         let mut out = Vec::new();
         stream(&system, &mut reader, &mut out).unwrap();
         let out = String::from_utf8(out).unwrap();
-        let y = faac_dsl::fuzzy::eval::eval(&system, &[5.0, 9.0])[0];
+        let y = faac_dsl::eval::eval(&system, &[5.0, 9.0])[0];
         let lines: Vec<&str> = out.lines().collect();
         assert_eq!(lines[0], "row 1 (line 2): service = 5, food = 9");
         assert_eq!(lines[1], "  service = 5: poor 0.0039, good 1, excellent 0.0039");

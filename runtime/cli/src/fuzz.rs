@@ -137,7 +137,7 @@ fn system_reader(name: &str, data: &[u8], format: Format) {
             panic!("{e}");
         }
         if crate::import::check_evaluable(system).is_ok() && samples_at_most(system, MAX_EVAL_SAMPLES) {
-            let mut engine = faac_dsl::fuzzy::eval::Evaluator::new(system);
+            let mut engine = faac_dsl::eval::Evaluator::new(system);
             for point in probe_points(system) {
                 assert_eq!(engine.process(&point).len(), system.outputs.len(), "one value per output");
             }
@@ -146,8 +146,8 @@ fn system_reader(name: &str, data: &[u8], format: Format) {
 }
 
 /// True if no integral defuzzifier of `system` samples more than `limit` points.
-fn samples_at_most(system: &faac_dsl::fuzzy::System, limit: u32) -> bool {
-    use faac_dsl::fuzzy::{Defuzzifier, Sampling};
+fn samples_at_most(system: &faac_dsl::ir::System, limit: u32) -> bool {
+    use faac_dsl::ir::{Defuzzifier, Sampling};
     system.outputs.iter().all(|o| match o.defuzzifier {
         Some(Defuzzifier::Integral { sampling: Sampling::Midpoint(n) | Sampling::Endpoints(n), .. }) => {
             n <= limit
@@ -158,7 +158,7 @@ fn samples_at_most(system: &faac_dsl::fuzzy::System, limit: u32) -> bool {
 
 /// Input vectors that probe `system`: every input at the same one of its range's low end,
 /// middle and high end, a value beyond each end, ±infinity and NaN.
-fn probe_points(system: &faac_dsl::fuzzy::System) -> Vec<Vec<f64>> {
+fn probe_points(system: &faac_dsl::ir::System) -> Vec<Vec<f64>> {
     let at = |f: &dyn Fn(f64, f64) -> f64| system.inputs.iter().map(|i| f(i.lo, i.hi)).collect::<Vec<f64>>();
     vec![
         at(&|lo, _| lo),

@@ -13,7 +13,7 @@
 //! point is `hi` exactly); `x` varies fastest. Numbers use Rust's shortest round-trip
 //! formatting, so reading a row back gives the exact `f64` values that were evaluated.
 
-use faac_dsl::fuzzy::System;
+use faac_dsl::ir::System;
 
 use crate::evaluate::{Batch, CHUNK};
 use crate::table::{format_number, TableFormat, TableWriter};

@@ -11,8 +11,9 @@
 //!   cells by the evaluator given; cells where the output is NaN are grey. A map of one input
 //!   gets a line per output instead.
 
-use faac_dsl::fuzzy::eval::membership;
-use faac_dsl::fuzzy::{Shape, System, Term, VarRef};
+use faac_dsl::analysis::compare::Cmp;
+use faac_dsl::eval::{membership, Context};
+use faac_dsl::ir::{Shape, System, Term, VarRef};
 
 use crate::evaluate::Batch;
 use crate::plot::{CurvePanel, Curves, Heatmap};
@@ -35,7 +36,7 @@ fn breakpoints(shape: &Shape) -> Vec<f64> {
 
 /// `term`'s membership over `[lo, hi]`: uniform points and its breakpoints inside the range
 /// (each breakpoint twice, approached from both sides, so that a vertical side is drawn).
-fn curve(term: &Term, (lo, hi): (f64, f64), inputs: &[f64], vars: &dyn Fn(VarRef) -> f64) -> Vec<(f64, f64)> {
+fn curve(term: &Term, (lo, hi): (f64, f64), cx: &Context<'_>) -> Vec<(f64, f64)> {
     let mut xs: Vec<f64> =
         (0..=CURVE_POINTS).map(|i| lo + (hi - lo) * i as f64 / CURVE_POINTS as f64).collect();
     let eps = (hi - lo) * 1e-9;
@@ -44,7 +45,7 @@ fn curve(term: &Term, (lo, hi): (f64, f64), inputs: &[f64], vars: &dyn Fn(VarRef
     }
     xs.sort_by(f64::total_cmp);
     xs.dedup();
-    xs.into_iter().map(|x| (x, membership(term, x, inputs, vars))).collect()
+    xs.into_iter().map(|x| (x, membership(term, x, cx))).collect()
 }
 
 /// The terms figure of `system`, its inputs spanning `plane`'s axes and ranges.
@@ -54,6 +55,7 @@ pub fn terms(system: &System, plane: &Plane) -> Result<Curves, String> {
         VarRef::Input(i) => inputs.get(i).copied().unwrap_or(f64::NAN),
         VarRef::Output(_) => f64::NAN,
     };
+    let cx = Context { inputs: &inputs, vars: &vars, cmp: Cmp::of(system.semantics) };
     let mut panels = Vec::new();
     for (i, v) in system.inputs.iter().enumerate() {
         let span = if i == plane.x.0 {
@@ -64,7 +66,7 @@ pub fn terms(system: &System, plane: &Plane) -> Result<Curves, String> {
         } else {
             finite_span(&v.name, v.lo, v.hi)?
         };
-        let curves = v.terms.iter().map(|t| (t.name.clone(), curve(t, span, &inputs, &vars))).collect();
+        let curves = v.terms.iter().map(|t| (t.name.clone(), curve(t, span, &cx))).collect();
         let held = plane.base.get(i).copied().filter(|x| x.is_finite());
         let marks = held.map(|x| (format!("held at {}", format_number(x)), x)).into_iter().collect();
         panels.push(CurvePanel {
@@ -78,7 +80,7 @@ pub fn terms(system: &System, plane: &Plane) -> Result<Curves, String> {
         });
     }
     for o in &system.outputs {
-        panels.push(output_panel(o, &inputs, &vars)?);
+        panels.push(output_panel(o, &cx)?);
     }
     Ok(Curves { title: format!("{}: terms", system.name), y_label: "membership".into(), panels })
 }
@@ -101,11 +103,7 @@ fn finite_span(name: &str, lo: f64, hi: f64) -> Result<(f64, f64), String> {
 }
 
 /// One output's panel: shaped terms as curves, constants as marks, the rest named.
-fn output_panel(
-    o: &faac_dsl::fuzzy::Output,
-    inputs: &[f64],
-    vars: &dyn Fn(VarRef) -> f64,
-) -> Result<CurvePanel, String> {
+fn output_panel(o: &faac_dsl::ir::Output, cx: &Context<'_>) -> Result<CurvePanel, String> {
     let span = finite_span(&o.name, o.lo, o.hi)?;
     let mut curves = Vec::new();
     let mut marks = Vec::new();
@@ -116,7 +114,7 @@ fn output_panel(
                 marks.push((format!("{} = {}", t.name, format_number(*value)), *value))
             }
             Shape::Linear { .. } | Shape::Function { .. } => not_drawn.push(t.name.as_str()),
-            _ => curves.push((t.name.clone(), curve(t, span, inputs, vars))),
+            _ => curves.push((t.name.clone(), curve(t, span, cx))),
         }
     }
     let note = (!not_drawn.is_empty())

@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use faac_dsl::diag::Diagnostic;
-use faac_dsl::fuzzy::System;
+use faac_dsl::ir::System;
 
 /// A file format we read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -138,7 +138,7 @@ pub fn read_bytes(name: String, bytes: &[u8], format: Format) -> Loaded {
     };
     if format == Format::Fz {
         let (text, compiled) = faac_dsl::compile_bytes(&name, bytes);
-        let systems = compiled.program.map(|p| p.systems).unwrap_or_default();
+        let systems = compiled.program.map(|p| p.maps).unwrap_or_default();
         return loaded(text.into_owned(), systems, compiled.diagnostics);
     }
     let text = match faac_dsl::decode(bytes) {
@@ -149,9 +149,9 @@ pub fn read_bytes(name: String, bytes: &[u8], format: Format) -> Loaded {
         }
     };
     let read = if format == Format::Fll {
-        faac_dsl::fuzzy::fll::read_with_warnings(text)
+        faac_dsl::front::fll::read_with_warnings(text)
     } else {
-        faac_dsl::fuzzy::fis::read_with_warnings(text)
+        faac_dsl::front::fis::read_with_warnings(text)
     };
     match read {
         Ok((system, warnings)) => loaded(text.to_string(), vec![system], warnings),

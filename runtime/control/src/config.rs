@@ -104,7 +104,10 @@ pub struct Fixed {
 
 /// Every number the controller uses, by its schema name (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[allow(missing_docs, reason = "fields are the schema entries of faac-dsl/src/schema.rs, documented there")]
+#[allow(
+    missing_docs,
+    reason = "fields are the schema entries of faac-dsl/src/ir/schema.rs, documented there"
+)]
 pub struct Params {
     pub lambda_m3: Range,
     pub r_md: Range,

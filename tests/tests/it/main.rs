@@ -9,6 +9,7 @@ mod equivalence;
 mod eval_bruteforce;
 mod include_general;
 mod large_file;
+mod semantics_equivalence;
 mod snapshots;
 mod system_branch_free;
 mod system_equivalence;

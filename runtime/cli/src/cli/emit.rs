@@ -9,9 +9,7 @@ use std::process::{Command, ExitCode};
 use anyhow::Context;
 use faac_cli::c_lib::{self, Source};
 use faac_cli::systems::Format;
-use faac_dsl::codegen::{self, CodegenOptions};
-use faac_dsl::fuzzy::codegen::{generate_system, SystemCodegenOptions};
-use faac_dsl::fuzzy::Sampling;
+use faac_dsl::back::rust::{self as codegen, generate_system, CodegenOptions, Kernels, SystemCodegenOptions};
 
 use super::source;
 
@@ -53,27 +51,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     };
     let name = file.display().to_string();
-    let defuzz = args.defuzz.as_deref().map(codegen::parse_defuzz).transpose()?;
+    let sampling = args.defuzz.as_deref().map(faac_dsl::front::parse_sampling).transpose()?;
     let format = args
         .from
         .or_else(|| Format::of(file))
         .ok_or_else(|| faac_cli::systems::LoadError::UnknownFormat(name.clone()))?;
-    let module_name = codegen::module_name(file.file_stem().and_then(|s| s.to_str()).unwrap_or(""));
+    let module_name =
+        faac_dsl::analysis::names::module_name(file.file_stem().and_then(|s| s.to_str()).unwrap_or(""));
     let tokens = if format == Format::Fz {
         let Some(program) = source::load_program(file)? else {
             return Ok(ExitCode::from(1));
         };
-        let opts =
-            CodegenOptions { module_name, source_path: name, include_path: None, defuzz, intrinsics: true };
+        let opts = CodegenOptions {
+            module_name,
+            source_path: name,
+            include_path: None,
+            sampling,
+            intrinsics: true,
+            kernels: Kernels::Auto,
+        };
         codegen::generate(&program, &opts)
     } else {
         let Some(mut system) = source::load_system(file, Some(format), None)? else {
             return Ok(ExitCode::from(1));
         };
-        if let Some(d) = defuzz {
-            system.set_sampling(Sampling::from(d));
+        if let Some(d) = sampling {
+            system.set_sampling(d);
         }
-        generate_system(&system, &SystemCodegenOptions { module_name: Some(module_name) })
+        generate_system(
+            &system,
+            &SystemCodegenOptions { module_name: Some(module_name), kernels: Kernels::Auto },
+        )
     };
     let parsed: syn::File = syn::parse2(tokens).context("generated code does not parse")?;
     source::print_stdout(&prettyplease::unparse(&parsed))?;

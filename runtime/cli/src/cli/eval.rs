@@ -11,7 +11,7 @@ use anyhow::Context as _;
 use faac_cli::evaluate::{self, Batch, EvalError};
 use faac_cli::systems::Format;
 use faac_cli::table::{TableFormat, TableReader, TableWriter};
-use faac_dsl::fuzzy::Sampling;
+use faac_dsl::ir::Sampling;
 
 use super::source;
 
@@ -57,6 +57,17 @@ pub struct Args {
     /// evaluator).
     #[arg(long)]
     pub explain: bool,
+    /// Evaluate under other semantics than the map declares: `exact` (exact comparisons, NaN
+    /// propagates), `fuzzylite` (comparisons within 1e-6, NaN to the default) or `matlab` (as
+    /// exact). Default: the map's own (`faac check` shows it).
+    #[arg(long, value_parser = parse_semantics)]
+    pub semantics: Option<faac_dsl::ir::Semantics>,
+}
+
+/// `exact`, `fuzzylite` or `matlab`.
+pub fn parse_semantics(s: &str) -> Result<faac_dsl::ir::Semantics, String> {
+    faac_dsl::ir::Semantics::named(s)
+        .ok_or_else(|| format!("`{s}`: expected `exact`, `fuzzylite` or `matlab`"))
 }
 
 /// Runs `faac eval`.
@@ -73,6 +84,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     if let Some(sampling) = args.defuzz {
         system.set_sampling(sampling);
+    }
+    if let Some(semantics) = args.semantics {
+        system.semantics = semantics;
     }
     faac_cli::import::check_evaluable(&system)?;
     let (name, input) = open_table(args.table.as_ref())?;

@@ -11,8 +11,8 @@
 //! Files are written through [`faac_cli::out_dir::write_file`]: a file that exists is replaced
 //! only with `--force`, never the input, never through a symbolic link; each is written to a
 //! temporary file and renamed. With several maps every name is checked before the first is
-//! written. The writers are `faac_dsl::fuzzy::fll`
-//! and `faac_dsl::fuzzy::fis`, the same that `faac import` reads back with.
+//! written. The writers are `faac_dsl::back::fll`
+//! and `faac_dsl::back::fis`, the same that `faac import` reads back with.
 //!
 //! What FIS cannot say: a map's sampling and its inputs' `outside clamp`. MATLAB's `evalfis`
 //! samples 101 points and handles out-of-range inputs itself; a map that defuzzifies otherwise
@@ -27,7 +27,8 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 
 use faac_cli::systems::Format as InFormat;
-use faac_dsl::fuzzy::{fis, fll, Defuzzifier, Sampling, System};
+use faac_dsl::back::{fis, fll};
+use faac_dsl::ir::{Defuzzifier, Sampling, System};
 
 use super::source;
 
@@ -173,16 +174,16 @@ fn to_fis(system: &System) -> anyhow::Result<String> {
         }
     }
     for o in &mut s.outputs {
-        let declared = faac_dsl::fuzzy::fz::defuzzifier(o.defuzzifier);
+        let declared = faac_dsl::back::fz::defuzzifier(o.defuzzifier);
         if let Some(Defuzzifier::Integral { sampling, .. }) = &mut o.defuzzifier {
-            if *sampling != Sampling::Endpoints(fis::MATLAB_SAMPLES) {
+            if *sampling != Sampling::Endpoints(faac_dsl::ir::names::FIS_SAMPLES) {
                 faac_cli::stderrln!(
                     "note: map `{}`, output `{}`: a .fis file cannot say `{declared}`; MATLAB samples {} points",
                     system.name,
                     o.name,
-                    fis::MATLAB_SAMPLES
+                    faac_dsl::ir::names::FIS_SAMPLES
                 )?;
-                *sampling = Sampling::Endpoints(fis::MATLAB_SAMPLES);
+                *sampling = Sampling::Endpoints(faac_dsl::ir::names::FIS_SAMPLES);
             }
         }
     }

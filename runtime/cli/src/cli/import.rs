@@ -30,6 +30,10 @@ pub struct Args {
     /// The file's format (default: from its extension).
     #[arg(long, value_enum)]
     pub from: Option<Format>,
+    /// The semantics the imported map declares: `exact`, `fuzzylite` or `matlab` (default: the
+    /// format's, fuzzylite's for FLL and MATLAB's for FIS).
+    #[arg(long, value_parser = super::eval::parse_semantics)]
+    pub semantics: Option<faac_dsl::ir::Semantics>,
 }
 
 /// Runs `faac import`.

@@ -19,7 +19,7 @@ use faac_cli::out_dir::{OutDir, Writer};
 use faac_cli::surface::{parse_at, parse_range, plane};
 use faac_cli::system_figures::{self, SurfaceFigure};
 use faac_cli::systems::Format;
-use faac_dsl::fuzzy::{Sampling, System};
+use faac_dsl::ir::{Sampling, System};
 
 use super::source;
 

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::Context as _;
 use faac_cli::systems::{self, Format, Loaded};
-use faac_dsl::fuzzy::System;
+use faac_dsl::ir::System;
 
 /// Reads `path` in `format` (or its extension's). If the file has an error, the errors (and a
 /// count of the warnings) are printed to stderr and `Ok(None)` returned (the caller exits with
@@ -42,10 +42,10 @@ pub fn compiled_engine(system: &System) -> anyhow::Result<faac_cli::compiled::Co
 }
 
 /// A `--defuzz` value: `exact`, `samples:N` (N points, both ends) or `midpoint:N` (fuzzylite's
-/// N midpoints), with the bounds a file has ([`faac_dsl::codegen::parse_defuzz`]); the error
+/// N midpoints), with the bounds a file has ([`faac_dsl::front::parse_sampling`]); the error
 /// becomes a usage error.
-pub fn parse_sampling(s: &str) -> Result<faac_dsl::fuzzy::Sampling, String> {
-    faac_dsl::codegen::parse_defuzz(s).map(faac_dsl::fuzzy::Sampling::from).map_err(|e| e.to_string())
+pub fn parse_sampling(s: &str) -> Result<faac_dsl::ir::Sampling, String> {
+    faac_dsl::front::parse_sampling(s).map_err(|e| e.to_string())
 }
 
 /// A write error on stdout as the command reports it: a closed pipe is

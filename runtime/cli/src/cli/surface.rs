@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use faac_cli::evaluate::{Batch, Reference};
 use faac_cli::surface::{parse_at, parse_range, plane, write_surface};
 use faac_cli::systems::Format;
-use faac_dsl::fuzzy::{Sampling, System};
+use faac_dsl::ir::{Sampling, System};
 
 use super::source;
 

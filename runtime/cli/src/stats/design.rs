@@ -344,6 +344,7 @@ mod tests {
             hi: 1000.0,
             log: true,
             unit: String::new(),
+            unit_factor: 1.0,
             reason: String::new(),
             line: 1,
         };

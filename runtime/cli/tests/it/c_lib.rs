@@ -9,8 +9,8 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use faac_dsl::fuzzy::eval::Evaluator;
-use faac_dsl::fuzzy::System;
+use faac_dsl::eval::Evaluator;
+use faac_dsl::ir::System;
 
 const FILES: [&str; 3] =
     ["rules/faac.fz", "tests/fixtures/import/tipper.fis", "tests/fixtures/import/hybrid_blocks.fll"];
@@ -84,7 +84,7 @@ fn check_line(line: &str, s: &System, fresh: &[f64], seq: &[f64]) -> usize {
 }
 
 fn codegen_name(s: &System) -> String {
-    faac_dsl::codegen::module_name(&s.name)
+    faac_dsl::analysis::names::module_name(&s.name)
 }
 
 #[test]

@@ -16,7 +16,13 @@ fn shipped_rules_check_clean_with_a_summary() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
-    assert!(stdout.contains("map mafm(fe, dfe) -> d_lambda_m3: centroid exact, 25 rules"), "{stdout}");
+    assert!(
+        stdout.contains(
+            "map mafm(fe, dfe) -> d_lambda_m3: 25 rules in 1 block; d_lambda_m3: defuzzify centroid exact; \
+             semantics exact (exact comparisons, NaN propagates)"
+        ),
+        "{stdout}"
+    );
     assert!(stdout.contains("variant faac: mafm, dmrfm, rqsfm, tank, recovery"), "{stdout}");
     // The open choices, in the units as written, each followed by its reason.
     assert!(stdout.contains("12 open choices"), "{stdout}");

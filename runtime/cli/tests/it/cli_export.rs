@@ -1,7 +1,7 @@
 //! `faac export`: one valid file per map, read back by `faac import` and meaning what fuzzylite
 //! computes on it. The datasets were made offline by `tests/scripts/gen_export_fixtures.py`
-//! (pyfuzzylite 8.0.6 on each exported FLL; Debian's fuzzylite 6.0 reading each exported FIS,
-//! then pyfuzzylite evaluating its reading), so this test needs neither tool.
+//! (pyfuzzylite 8.0.6 reading each exported FLL, Debian's fuzzylite 6.0 evaluating it; fuzzylite
+//! 6.0 reading each exported FIS and evaluating its reading), so this test needs neither tool.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -86,19 +86,20 @@ fn check(file: &Path, dataset: &Path, extra: &[&str]) -> String {
 }
 
 #[test]
-fn exported_fll_files_compute_what_pyfuzzylite_computes_on_them() {
+fn exported_fll_files_compute_what_fuzzylite_computes_on_them() {
     let mut checked = 0;
     for (_, fixture, _) in SOURCES {
         let dir = root().join("tests/fixtures/export").join(fixture);
         for fll in files(&dir, "fll").into_iter().filter(|p| !p.to_str().unwrap().ends_with(".fis.fll")) {
-            // As fuzzylite reads the file: the `# faac-sampling:` comment that `faac import`
-            // honours is a comment to it, so the centroid is its midpoint rule.
+            // As fuzzylite reads the file: the `# faac-sampling:` and `# faac-semantics:` comments
+            // that `faac import` honours are comments to it, so the centroid is its midpoint rule
+            // and the semantics its own.
             let as_fuzzylite = tmp("as_fuzzylite").with_extension("fll");
             std::fs::create_dir_all(as_fuzzylite.parent().unwrap()).unwrap();
             let plain: String = std::fs::read_to_string(&fll)
                 .unwrap()
                 .lines()
-                .map(|l| l.split(" # faac-sampling:").next().unwrap().to_string() + "\n")
+                .map(|l| l.split(" # faac-").next().unwrap().to_string() + "\n")
                 .collect();
             std::fs::write(&as_fuzzylite, plain).unwrap();
             let report = check(&as_fuzzylite, &fll.with_extension("fll.fld"), &[]);
@@ -115,9 +116,11 @@ fn exported_fis_files_are_read_by_fuzzylite_as_the_same_system() {
         let dir = root().join("tests/fixtures/export").join(fixture);
         for fis in files(&dir, "fis") {
             // fuzzylite reads a FIS file with its own default resolution (its reading is
-            // committed beside it); evaluated with that sampling, our reading gives its values.
-            // The NaN row is left out: a FIS output's default is MATLAB's range midpoint, and
-            // fuzzylite's reading of a FIS has none (NaN).
+            // committed beside it); evaluated with that sampling and fuzzylite's semantics, our
+            // reading gives its values.
+            // The datasets have no NaN row (fuzzylite 6.0 computes no NaN rule of ours); a FIS
+            // output's default is MATLAB's range midpoint besides, where fuzzylite's reading of a
+            // FIS has none.
             let reading = std::fs::read_to_string(fis.with_extension("fis.fll")).unwrap();
             let resolution = reading
                 .lines()
@@ -128,10 +131,14 @@ fn exported_fis_files_are_read_by_fuzzylite_as_the_same_system() {
             let data = std::fs::read_to_string(fis.with_extension("fis.fld")).unwrap();
             let numbers: String =
                 data.lines().filter(|l| !l.contains("nan")).map(|l| format!("{l}\n")).collect();
-            assert_eq!(data.lines().count() - numbers.lines().count(), 1, "one NaN row");
+            assert_eq!(data.lines().count(), numbers.lines().count(), "no NaN row");
             let table = tmp("fis_numbers").with_extension("fld");
             std::fs::write(&table, numbers).unwrap();
-            let report = check(&fis, &table, &["--defuzz", &format!("midpoint:{resolution}")]);
+            // Read as fuzzylite reads it: its resolution and its semantics (ours for a FIS is
+            // MATLAB's, exact comparisons; fuzzylite's are within 1e-6, which moves the tipper's
+            // output by up to 5.4e-7 of its range).
+            let midpoint = format!("midpoint:{resolution}");
+            let report = check(&fis, &table, &["--defuzz", &midpoint, "--semantics", "fuzzylite"]);
             eprintln!("{}: {report}", fis.display());
         }
     }

@@ -179,7 +179,7 @@ fn eval_reads_csv_or_fld_from_a_file_or_stdin_and_writes_what_it_read() {
     let o = run(&["eval", TIPPER_FLL, "tests/fixtures/import/tipper.fld", "--check", "1e-9"], b"");
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(
-        text(&o.stderr).starts_with("ok: tip: all 755 rows within tolerance 1.0e-9"),
+        text(&o.stderr).starts_with("ok: tip: all 754 rows within tolerance 1.0e-9"),
         "{}",
         text(&o.stderr)
     );

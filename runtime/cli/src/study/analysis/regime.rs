@@ -94,10 +94,21 @@ pub struct Table6 {
     pub grid: Vec<(f64, f64, f64)>,
 }
 
-/// The triangle of term `name` of variable `var`.
-fn term(program: &Program, var: usize, name: &str) -> Option<faac_dsl::ir::Triangle> {
-    let k = program.scale.iter().position(|t| t == name)?;
-    program.variables.get(var)?.terms.get(k).copied()
+/// A triangle's feet and peak `(a, b, c)`.
+#[derive(Debug, Clone, Copy)]
+struct Triangle {
+    a: f64,
+    b: f64,
+    c: f64,
+}
+
+/// The triangle of term `name` of input `input` of `map`; `None` if it is not a triangle.
+fn term(map: &faac_dsl::ir::System, input: usize, name: &str) -> Option<Triangle> {
+    let t = map.inputs.get(input)?.terms.iter().find(|t| t.name == name)?;
+    match t.shape {
+        faac_dsl::ir::Shape::Triangle { a, b, c } => Some(Triangle { a, b, c }),
+        _ => None,
+    }
 }
 
 /// The contact force bound of the Table 6 argument (N): above every force of the study.
@@ -107,12 +118,10 @@ const FORCE_BOUND: f64 = 25.0;
 /// terms; `None` when the rules have no map called `rqsfm` on the scale NB … PB.
 fn table6(program: &Program, map: &MapFn) -> Option<Table6> {
     let m = program.maps.iter().find(|m| m.name == "rqsfm")?;
-    let (eps, std) = (m.inputs[0], m.inputs[1]);
-    let (ps, pb) = (term(program, eps, "PS")?, term(program, eps, "PB")?);
-    let (std_ze, e) = (term(program, std, "ZE")?, &program.variables[eps]);
-    let mu =
-        |t: faac_dsl::ir::Triangle, x: f64| ((x - t.a) / (t.b - t.a)).min((t.c - x) / (t.c - t.b)).max(0.0);
-    let (s_lo, s_hi) = (program.variables[std].lo, program.variables[std].hi);
+    let (ps, pb) = (term(m, 0, "PS")?, term(m, 0, "PB")?);
+    let (std_ze, e, std) = (term(m, 1, "ZE")?, m.inputs.first()?, m.inputs.get(1)?);
+    let mu = |t: Triangle, x: f64| ((x - t.a) / (t.b - t.a)).min((t.c - x) / (t.c - t.b)).max(0.0);
+    let (s_lo, s_hi) = (std.lo, std.hi);
     let mut max_up = f64::NEG_INFINITY;
     for i in 0..=100 {
         let x = -FORCE_BOUND + 2.0 * FORCE_BOUND * f64::from(i) / 100.0;

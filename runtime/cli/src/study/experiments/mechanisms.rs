@@ -44,10 +44,12 @@ impl Tolerances {
     /// variant that fills it).
     pub fn of(program: &Program) -> Self {
         let width = |slot: fn(&faac_dsl::ir::Variant) -> Option<usize>| {
-            program.variants.iter().find_map(slot).and_then(|m| program.maps.get(m)).map_or(0.0, |m| {
-                let v = &program.variables[m.output];
-                ZERO_SHARE * (v.hi - v.lo)
-            })
+            program
+                .variants
+                .iter()
+                .find_map(slot)
+                .and_then(|m| program.maps.get(m))
+                .map_or(0.0, |m| m.outputs.first().map_or(0.0, |v| ZERO_SHARE * (v.hi - v.lo)))
         };
         Tolerances { mafm: width(|v| v.mafm), dmrfm: width(|v| v.dmrfm), rqsfm: width(|v| v.rqsfm) }
     }
@@ -222,8 +224,11 @@ fn input_field(map: &str, index: usize) -> Option<fn(&StepOutput) -> f64> {
 pub fn map_inputs(program: &Program) -> Vec<MapInput> {
     let mut out: Vec<MapInput> = Vec::new();
     for m in &program.maps {
-        for (i, &id) in m.inputs.iter().enumerate() {
-            let (Some(field), v) = (input_field(&m.name, i), &program.variables[id]) else { continue };
+        for (i, input) in m.inputs.iter().enumerate() {
+            let (Some(field), Some(v)) = (input_field(&m.name, i), program.variable_named(&input.name))
+            else {
+                continue;
+            };
             if let Some(e) = out.iter_mut().find(|e| e.name == v.name) {
                 e.maps.push(m.name.to_uppercase());
                 continue;

@@ -52,7 +52,7 @@ pub struct RegimeRuns {
 /// The half-width of the ε universe of the rules' map called `rqsfm`.
 pub fn eps_half_width(program: &Program) -> Option<f64> {
     let m = program.maps.iter().find(|m| m.name == "rqsfm")?;
-    let v = program.variables.get(m.inputs[0])?;
+    let v = m.inputs.first()?;
     Some(v.lo.abs().max(v.hi.abs()))
 }
 
