@@ -10,6 +10,7 @@ use faac_cli::study::run::run;
 use faac_cli::study::setup::bench::FIG_CONTROLLERS;
 use faac_cli::study::setup::options::{Options, SensitivityRun};
 use faac_cli::study::setup::provenance::sha256_hex;
+use faac_cli::study::setup::scenarios::Setup;
 use faac_control::plant::SensingCase;
 
 fn temp_dir(tag: &str) -> PathBuf {
@@ -54,19 +55,37 @@ fn quick_study_writes_every_file_and_labels_table_9() {
             assert!(out.join(format!("plots/{stem}.{ext}")).is_file(), "{stem}.{ext} missing");
         }
     }
-    for f in
-        ["mechanisms_activity.csv", "mechanisms_coverage.csv", "mechanisms_combos.csv", "mechanisms.json"]
-    {
+    for f in [
+        "mechanisms_activity.csv",
+        "mechanisms_activity_summary.csv",
+        "mechanisms_coverage.csv",
+        "mechanisms_combos.csv",
+        "mechanisms_combos_summary.csv",
+        "mechanisms.json",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    let activity = std::fs::read_to_string(out.join("mechanisms_activity.csv")).unwrap();
-    assert_eq!(activity.lines().count(), 1 + o.mechanisms.activity.len(), "header + one line per run");
+    let lines = |f: &str| std::fs::read_to_string(out.join(f)).unwrap().lines().count();
+    let m = &o.mechanisms;
+    assert_eq!(lines("mechanisms_activity.csv"), 1 + m.activity.len(), "header + one line per run");
+    assert_eq!(m.activity.len(), m.scenarios.len() * 10 * m.seeds.len(), "every scenario × variant × seed");
+    assert_eq!(m.seeds, Setup::new(true).seeds(), "the mechanisms runs use the study's paired seeds");
+    assert_eq!(
+        lines("mechanisms_activity_summary.csv"),
+        1 + m.scenarios.len() * 10,
+        "one per scenario × variant"
+    );
+    assert_eq!(
+        lines("mechanisms_combos_summary.csv"),
+        1 + m.scenarios.len() * 7,
+        "one per scenario × combination"
+    );
     for f in ["metrics.csv", "metrics.json", "polishing.csv", "sweep.csv", "sweep_summary.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let variants = faac_control::variants::names();
     assert_eq!(variants.len(), 10, "{variants:?}");
-    let seeds = faac_cli::study::setup::scenarios::Setup::new(true).seeds().len();
+    let seeds = Setup::new(true).seeds().len();
     assert!(seeds >= 2, "the noisy runs repeat on several seeds");
     // Case A is noise-free and runs once; Cases B and C on every seed.
     let runs = 1 + 2 * seeds;

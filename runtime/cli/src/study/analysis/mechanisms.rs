@@ -5,8 +5,10 @@
 use serde::Serialize;
 
 use crate::metrics::SegmentMetrics;
+use crate::stats::Estimate;
+use crate::study::analysis::claims::estimate;
 use crate::study::experiments::mechanisms::{
-    range_share, Activity, ActivityRow, Coverage, CoverageRow, MapInput, MechRuns, BINS,
+    pooled, share_of, Activity, ActivityRow, Coverage, CoverageRow, MapInput, MechRuns,
 };
 
 /// Share of a universe's samples at one edge above which the report warns.
@@ -19,10 +21,11 @@ pub const RANGE_WARN: f64 = 0.01;
 pub struct AblationDiff {
     /// The ablation.
     pub controller: String,
-    /// The scenario with the largest difference, its metric, faac's and the ablation's values;
+    /// The scenario (and seed) with the largest difference, its metric, faac's and the ablation's
+    /// values at that seed;
     /// `None` when every metric of every scenario is equal (up to [`SAME`]).
     pub largest: Option<(String, String, f64, f64)>,
-    /// Scenarios in which at least one metric differs.
+    /// Scenarios in which at least one metric differs at some seed.
     pub scenarios_differing: usize,
     /// Why the metrics cannot differ, computed from `faac`'s runs, when none differs.
     pub why_not: Option<String>,
@@ -32,9 +35,93 @@ pub struct AblationDiff {
 /// magnitude (and at least 1): rounding, not behaviour.
 pub const SAME: f64 = 1e-9;
 
+/// A quantity's mean over the seeds with its 95 % Student-t interval (`claims::estimate`; one
+/// seed is its own zero-width interval), over the seeds at which it is finite; `None` when it
+/// is finite at none.
+pub fn over_seeds(values: impl Iterator<Item = f64>) -> Option<Estimate> {
+    let xs: Vec<f64> = values.filter(|v| v.is_finite()).collect();
+    estimate(&xs)
+}
+
+/// The items of `rows` grouped by `key`, groups in order of first appearance, items in order.
+pub fn groups<T, K: PartialEq>(rows: &[T], key: impl Fn(&T) -> K) -> Vec<Vec<&T>> {
+    let mut keys: Vec<K> = Vec::new();
+    let mut out: Vec<Vec<&T>> = Vec::new();
+    for r in rows {
+        let k = key(r);
+        if let Some(i) = keys.iter().position(|x| *x == k) {
+            out[i].push(r);
+        } else {
+            keys.push(k);
+            out.push(vec![r]);
+        }
+    }
+    out
+}
+
+/// A quantity of one run of the experiment.
+pub type RunValue = fn(&ActivityRow) -> f64;
+
+/// The quantities of an activity row summarised over the seeds, in the report's column order:
+/// name, whether it is a share (shown in %), its value in a run.
+pub const SUMMARY_COLUMNS: &[(&str, bool, RunValue)] = &[
+    ("in contact %", true, |r| share_of(r.activity.in_contact, r.activity.samples)),
+    ("MAFM ≠ 0 %", true, |r| r.activity.mafm),
+    ("DMRFM ≠ 0 %", true, |r| r.activity.dmrfm),
+    ("RQ-SFM ≠ 0 %", true, |r| r.activity.rqsfm),
+    ("RQ-SFM > 0 %", true, |r| r.activity.rqsfm_up),
+    ("adaptive % (all)", true, |r| share_of(r.activity.adaptive, r.activity.samples)),
+    ("gate closed % (adaptive)", true, |r| r.activity.gate_closed),
+    ("η_T < 1 % (adaptive)", true, |r| r.activity.eta_below_one),
+    ("recovery % (in contact)", true, |r| r.activity.recovery_in_contact),
+    ("recovery % (all)", true, |r| r.activity.recovery),
+    ("max force (N)", false, |r| if r.m.diverged { f64::NAN } else { r.m.max_force }),
+    ("ss STD (N)", false, |r| if r.m.diverged { f64::NAN } else { r.m.ss_std }),
+    ("contact losses", false, |r| f64::from(r.m.contact_losses)),
+];
+
+/// One scenario and variant of the mechanisms experiment over its seeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct ActivitySummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Variant.
+    pub controller: String,
+    /// Seeds run.
+    pub seeds: usize,
+    /// Seeds at which the run diverged.
+    pub diverged: usize,
+    /// Mean over the seeds with its 95 % interval of each of [`SUMMARY_COLUMNS`], in order.
+    pub values: Vec<Option<Estimate>>,
+    /// Range of the applied λ_s over every seed's run (kg).
+    pub lambda_s: (f64, f64),
+}
+
+/// The smallest low and the largest high of `ranges`.
+pub fn union(ranges: impl Iterator<Item = (f64, f64)>) -> (f64, f64) {
+    ranges.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (lo, hi)| (a.min(lo), b.max(hi)))
+}
+
+/// One summary per scenario and variant of `rows`, in the rows' order.
+pub fn summarise(rows: &[ActivityRow]) -> Vec<ActivitySummary> {
+    groups(rows, |r| (r.scenario.clone(), r.controller.clone()))
+        .into_iter()
+        .map(|g| ActivitySummary {
+            scenario: g[0].scenario.clone(),
+            controller: g[0].controller.clone(),
+            seeds: g.len(),
+            diverged: g.iter().filter(|r| r.m.diverged).count(),
+            values: SUMMARY_COLUMNS.iter().map(|(_, _, f)| over_seeds(g.iter().map(|r| f(r)))).collect(),
+            lambda_s: union(g.iter().map(|r| r.activity.lambda_s)),
+        })
+        .collect()
+}
+
 /// The mechanisms experiment's findings.
 #[derive(Debug, Clone, Serialize)]
 pub struct Mechanisms {
+    /// One entry per scenario and variant: the activity over the seeds.
+    pub summary: Vec<ActivitySummary>,
     /// Per map input, the coverage pooled over every scenario (for the histograms).
     pub pooled: Vec<Coverage>,
     /// One entry per ablation.
@@ -57,37 +144,16 @@ pub fn findings(runs: &MechRuns, variants: &[String]) -> Mechanisms {
         Vec::new()
     };
     let warnings = coverage_warnings(&runs.coverage);
-    Mechanisms { pooled, diffs, warnings }
+    Mechanisms { summary: summarise(&runs.activity), pooled, diffs, warnings }
 }
 
-/// Per input, the scenarios' coverages summed (counts, shares weighted by samples).
+/// Per input, the scenarios' coverages pooled (`experiments::mechanisms::pooled`).
 fn pool(inputs: &[MapInput], rows: &[CoverageRow]) -> Vec<Coverage> {
     inputs
         .iter()
         .map(|inp| {
             let mine: Vec<&Coverage> = rows.iter().filter(|r| r.input == inp.name).map(|r| &r.c).collect();
-            let n: usize = mine.iter().map(|c| c.samples).sum();
-            #[allow(clippy::cast_precision_loss, reason = "sample counts")]
-            let weighted = |f: fn(&Coverage) -> f64| {
-                if n == 0 {
-                    0.0
-                } else {
-                    mine.iter().map(|c| f(c) * c.samples as f64).sum::<f64>() / n as f64
-                }
-            };
-            let min = mine.iter().map(|c| c.min).filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
-            let max = mine.iter().map(|c| c.max).filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
-            let hist = (0..BINS).map(|b| mine.iter().map(|c| c.hist[b]).sum()).collect();
-            let range_share = range_share(n, min, max, inp.lo, inp.hi);
-            Coverage {
-                samples: n,
-                below: weighted(|c| c.below),
-                above: weighted(|c| c.above),
-                min,
-                max,
-                range_share,
-                hist,
-            }
+            pooled(&mine, inp.lo, inp.hi)
         })
         .collect()
 }
@@ -126,12 +192,14 @@ pub fn largest_difference(a: &SegmentMetrics, b: &SegmentMetrics) -> Option<(&'s
     best
 }
 
-/// Compares an ablation's metrics with `faac`'s in every scenario.
+/// Compares an ablation's metrics with `faac`'s in every scenario, at each seed (paired).
 fn ablation_diff(variant: &str, rows: &[ActivityRow], coverage: &[CoverageRow]) -> AblationDiff {
     let mut largest: Option<(String, String, f64, f64, f64)> = None;
-    let mut differing = 0;
+    let mut differing: Vec<&str> = Vec::new();
     for r in rows.iter().filter(|r| r.controller == variant) {
-        let Some(f) = rows.iter().find(|f| f.controller == "faac" && f.scenario == r.scenario) else {
+        let Some(f) =
+            rows.iter().find(|f| f.controller == "faac" && f.scenario == r.scenario && f.seed == r.seed)
+        else {
             continue;
         };
         let diverged = f.m.diverged != r.m.diverged;
@@ -142,9 +210,11 @@ fn ablation_diff(variant: &str, rows: &[ActivityRow], coverage: &[CoverageRow]) 
             1.0,
         )));
         if let Some((name, x, y, rel)) = d {
-            differing += 1;
+            if !differing.contains(&r.scenario.as_str()) {
+                differing.push(&r.scenario);
+            }
             if largest.as_ref().is_none_or(|l| rel > l.4) {
-                largest = Some((r.scenario.clone(), name.to_string(), x, y, rel));
+                largest = Some((format!("{} (seed {})", r.scenario, r.seed), name.to_string(), x, y, rel));
             }
         }
     }
@@ -152,7 +222,7 @@ fn ablation_diff(variant: &str, rows: &[ActivityRow], coverage: &[CoverageRow]) 
     AblationDiff {
         controller: variant.to_string(),
         largest: largest.map(|(s, n, x, y, _)| (s, n, x, y)),
-        scenarios_differing: differing,
+        scenarios_differing: differing.len(),
         why_not,
     }
 }
@@ -260,7 +330,10 @@ mod tests {
     }
 
     fn row<'a>(m: &'a MechRuns, scenario: &str, variant: &str) -> &'a ActivityRow {
-        m.activity.iter().find(|r| r.scenario == scenario && r.controller == variant).expect("row")
+        m.activity
+            .iter()
+            .find(|r| r.scenario == scenario && r.controller == variant && r.seed == 1)
+            .expect("row")
     }
 
     /// The scenarios exercise the mechanisms, and every ablation but one that cannot (with its
@@ -268,7 +341,13 @@ mod tests {
     #[test]
     fn the_scenarios_exercise_every_mechanism() {
         let (m, found) = quick();
-        assert_eq!(m.activity.len(), m.scenarios.len() * faac_control::variants::names().len());
+        assert_eq!(
+            m.activity.len(),
+            m.scenarios.len() * faac_control::variants::names().len() * m.seeds.len()
+        );
+        assert_eq!(m.seeds, [1, 2, 3], "the quick study's paired seeds");
+        assert_eq!(found.summary.len(), m.scenarios.len() * faac_control::variants::names().len());
+        assert!(found.summary.iter().all(|s| s.seeds == 3));
         // Recovery runs while F_d = 0 for faac, never without it, and the tool touches again.
         let (f, n) = (row(&m, "release", "faac"), row(&m, "release", "faac_no_recovery"));
         assert!(f.activity.recovery > 0.1, "{:?}", f.activity);

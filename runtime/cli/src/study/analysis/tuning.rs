@@ -13,12 +13,13 @@
 //!   [`BUDGET`] − 1 points of a scrambled Sobol' sequence (seed [`SEARCH_SEED`]) over the
 //!   controller's unit cube; the best objective wins (ties: the earlier point).
 //! - **Budget**: [`BUDGET`] = 64 runs of the tuning scenario per controller.
-//! - **Objective**: the force STD after the dwell (N) + 10 N per contact loss + 20 N when the
-//!   controller does not track (no contact, or mean steady error beyond 5 % of F_d) + 1000 N when
-//!   it diverges.
+//! - **Objective**: the mean over the tuning seeds of the force STD after the dwell (N) + 10 N
+//!   per contact loss + 20 N when the controller does not track (no contact, or mean steady error
+//!   beyond 5 % of F_d) + 1000 N when it diverges.
 //! - **Tuning scenario**: the polishing pass on another panel: 0.4 m at 20 mm/s, crown 20 mm, no
-//!   wheel-arch lip, k_e = 10⁴ N/m (the hardware notes' nominal panel), Case C sensing, noise
-//!   seed [`TUNING_SEED`] (none of the judging seeds).
+//!   wheel-arch lip, k_e = 10⁴ N/m (the hardware notes' nominal panel), Case C sensing, on as
+//!   many noise seeds as the study judges on (10; 3 under `--quick`) from [`TUNING_SEED`] (none of
+//!   the judging seeds), every candidate on the same seeds.
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -40,7 +41,7 @@ use faac_control::sim::simulate;
 pub const BUDGET: usize = 64;
 /// Seed of the search's Sobol' sequence.
 pub const SEARCH_SEED: u32 = 31;
-/// Noise seed of the tuning scenario (the judging seeds start at 1).
+/// First noise seed of the tuning scenario (the judging seeds are 1 to `replicates`).
 pub const TUNING_SEED: u64 = 101;
 
 /// (e) The equal tuning budget.
@@ -72,8 +73,10 @@ pub struct Tuned {
     pub declared_objective: f64,
     /// See `declared_objective`.
     pub objective: f64,
-    /// Runs spent (the budget).
+    /// Candidates evaluated (the budget).
     pub runs: usize,
+    /// Noise seeds each candidate ran on (its objective is the mean over them).
+    pub seeds: usize,
 }
 
 /// The tuning scenario's setup, from the study's (no longer than the study's own pass, so that
@@ -86,12 +89,12 @@ pub fn tuning_setup(base: &Setup) -> Setup {
         polish_lip: (0.0, base.polish_lip.1, base.polish_lip.2),
         polish_stiffness: 1e4,
         seed: TUNING_SEED,
-        replicates: 1,
         ..base.clone()
     }
 }
 
-/// The objective of one tuning run; `None` when the controller refuses the values.
+/// The objective of one candidate: its mean over the tuning seeds (`setup.seeds()`); `None`
+/// when the controller refuses the values.
 fn objective(
     base: &Bench,
     opts: &Options,
@@ -100,18 +103,27 @@ fn objective(
     setup: &Setup,
 ) -> Option<f64> {
     let b = base.for_point(&opts.engine, overrides, setup.clone(), &[name]).ok()?;
+    let seeds = setup.seeds();
+    let total: f64 = seeds.iter().map(|&seed| run_objective(&b, name, setup, seed)).sum();
+    #[allow(clippy::cast_precision_loss, reason = "a few seeds")]
+    let mean = total / seeds.len() as f64;
+    Some(mean)
+}
+
+/// The objective of one run of the tuning scenario at `seed`.
+fn run_objective(b: &Bench, name: &str, setup: &Setup, seed: u64) -> f64 {
     let ts = b.ts(name);
-    let tr = simulate(b.config(name), &polish_scenario(setup, ts, setup.seed));
+    let tr = simulate(b.config(name), &polish_scenario(setup, ts, seed));
     let range = steps(setup.polish_dwell, ts).min(tr.f_true.len())..tr.f_true.len();
     let m = segment(&tr.f_true[range.clone()], ts, &spec(setup, setup.polish_force, b.f_contact(name)))
         .with_state(tr.finite_over(range));
     if m.diverged {
-        return Some(1000.0 + 1000.0);
+        return 1000.0 + 1000.0;
     }
     let tracks =
         m.first_contact.is_some() && m.ss_mean_error.abs() <= TRACKING_TOLERANCE * setup.polish_force;
     let std = if m.force_std.is_finite() { m.force_std } else { 0.0 };
-    Some(std + 10.0 * f64::from(m.contact_losses) + if tracks { 0.0 } else { 20.0 })
+    std + 10.0 * f64::from(m.contact_losses) + if tracks { 0.0 } else { 20.0 }
 }
 
 /// The factors of `name`'s free parameters, from the rules' choices.
@@ -162,6 +174,7 @@ fn tune(base: &Bench, opts: &Options, name: &str, setup: &Setup, bar: &Progress)
         declared_objective: scores[0],
         objective: scores[best],
         runs: candidates.len(),
+        seeds: setup.seeds().len(),
     }
 }
 
@@ -200,6 +213,7 @@ mod tests {
         assert!(FREE[0].1.iter().all(|p| p.starts_with("aac_")));
         let s = tuning_setup(&Setup::new(false));
         assert!(s.seed > Setup::new(false).seeds().into_iter().max().unwrap());
+        assert_eq!(s.seeds().len(), 10, "the objective is a mean over as many seeds as a judged cell");
         assert_eq!(s.polish_lip.0, 0.0);
     }
 }

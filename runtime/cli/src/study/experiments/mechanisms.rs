@@ -1,5 +1,6 @@
-//! The mechanisms experiment: every scenario of `setup::mechanisms` run for every variant, and
-//! per run the mechanism activity (how often each map's output is non-zero, a tank gate closed,
+//! The mechanisms experiment: every scenario of `setup::mechanisms` run for every variant on
+//! each of the study's paired noise seeds (`Setup::seeds`: every variant at a seed sees the same
+//! noise sequence), and per run the mechanism activity (how often each map's output is non-zero, a tank gate closed,
 //! η_T < 1, recovery running) and, for `faac`, how the map inputs cover their universes. What
 //! these say across runs (does an ablation differ, pooled coverage, warnings) is
 //! `analysis::mechanisms`. The scenarios include the regime ones on a UR-like plant
@@ -16,7 +17,7 @@ use crate::study::setup::mechanisms::{MechScenario, MechSetup};
 use crate::study::setup::regime::{all_scenarios, RegimeSetup};
 use crate::study::setup::scenarios::spec;
 use faac_control::controller::StepOutput;
-use faac_control::sim::{simulate, Trace};
+use faac_control::sim::{simulate, Scenario, Trace};
 use faac_dsl::ir::Program;
 
 /// Bins of each coverage histogram over the universe.
@@ -249,13 +250,15 @@ pub struct ActivityRow {
     pub scenario: String,
     /// Variant.
     pub controller: String,
+    /// Noise seed of the run.
+    pub seed: u64,
     /// Mechanism activity.
     pub activity: Activity,
     /// Force metrics over the scenario's window.
     pub m: SegmentMetrics,
 }
 
-/// Coverage of one map input in one scenario, for `faac`.
+/// Coverage of one map input in one scenario, for `faac`, pooled over the seeds.
 #[derive(Debug, Clone, Serialize)]
 pub struct CoverageRow {
     /// Scenario name.
@@ -279,9 +282,11 @@ pub struct MechRuns {
     pub scenarios: Vec<(String, String)>,
     /// The map inputs and their universes.
     pub inputs: Vec<MapInput>,
-    /// One row per scenario and variant.
+    /// The noise seeds every scenario repeats on, in order (paired over the variants).
+    pub seeds: Vec<u64>,
+    /// One row per scenario, variant and seed (seeds innermost).
     pub activity: Vec<ActivityRow>,
-    /// One row per scenario and map input, for `faac`.
+    /// One row per scenario and map input, for `faac`, pooled over the seeds.
     pub coverage: Vec<CoverageRow>,
     /// The non-zero thresholds of the map outputs.
     pub tolerances: Tolerances,
@@ -290,27 +295,33 @@ pub struct MechRuns {
 }
 
 /// Runs the experiment: every scenario × every variant of the rules in use (each at its own
-/// sample time), in parallel; per run its activity and force metrics, and for `faac` the
-/// coverage of each map input.
+/// sample time) × every seed of the study (`Setup::seeds`), in parallel; per run its activity
+/// and force metrics, and for `faac` the coverage of each map input, pooled over the seeds.
 pub fn mechanisms(bench: &Bench, quick: bool) -> MechRuns {
     let ms = MechSetup::new(quick);
     let rs = RegimeSetup::new();
     let tol = Tolerances::of(&bench.program);
+    let seeds = bench.setup.seeds();
     let variants: Vec<&str> = bench.variants().iter().map(String::as_str).collect();
     let per_variant: Vec<Vec<MechScenario>> =
         variants.iter().map(|v| all_scenarios(&ms, &rs, &bench.setup, bench.ts(v))).collect();
     let scs = &per_variant[0];
     let inputs = map_inputs(&bench.program);
-    let jobs: Vec<(usize, usize)> =
-        (0..scs.len()).flat_map(|i| (0..variants.len()).map(move |j| (i, j))).collect();
+    let mut jobs: Vec<(usize, usize, u64)> = Vec::new();
+    for i in 0..scs.len() {
+        for j in 0..variants.len() {
+            jobs.extend(seeds.iter().map(|&s| (i, j, s)));
+        }
+    }
     let runs: Vec<(ActivityRow, Vec<CoverageRow>)> = jobs
         .par_iter()
-        .map(|&(i, j)| {
+        .map(|&(i, j, seed)| {
             let (s, v) = (&per_variant[j][i], variants[j]);
-            let tr = simulate(bench.config(v), &s.scenario);
+            let tr = simulate(bench.config(v), &reseeded(&s.scenario, seed));
             let row = ActivityRow {
                 scenario: s.name.clone(),
                 controller: v.to_string(),
+                seed,
                 activity: activity(&tr, &tol),
                 m: window_metrics(bench, v, &ms, &tr, s.window.clone()),
             };
@@ -320,9 +331,65 @@ pub fn mechanisms(bench: &Bench, quick: bool) -> MechRuns {
         })
         .collect();
     let (activity, coverage): (Vec<ActivityRow>, Vec<Vec<CoverageRow>>) = runs.into_iter().unzip();
-    let coverage: Vec<CoverageRow> = coverage.into_iter().flatten().collect();
+    let coverage = pool_seeds(scs, &inputs, &coverage.concat());
     let scenarios = scs.iter().map(|s| (s.name.clone(), s.description.clone())).collect();
-    MechRuns { setup: ms, scenarios, inputs, activity, coverage, tolerances: tol, regime: rs }
+    MechRuns { setup: ms, scenarios, inputs, seeds, activity, coverage, tolerances: tol, regime: rs }
+}
+
+/// `sc` with its noise seed replaced by `seed` (the sensor's noise is the only random draw).
+pub fn reseeded(sc: &Scenario, seed: u64) -> Scenario {
+    Scenario { seed, ..sc.clone() }
+}
+
+/// One coverage row per scenario and input: the seeds' rows of it pooled ([`pooled`]).
+fn pool_seeds(scs: &[MechScenario], inputs: &[MapInput], rows: &[CoverageRow]) -> Vec<CoverageRow> {
+    let mut out = Vec::new();
+    for s in scs {
+        for inp in inputs {
+            let mine: Vec<&Coverage> =
+                rows.iter().filter(|r| r.scenario == s.name && r.input == inp.name).map(|r| &r.c).collect();
+            if mine.is_empty() {
+                continue;
+            }
+            out.push(CoverageRow {
+                scenario: s.name.clone(),
+                input: inp.name.clone(),
+                lo: inp.lo,
+                hi: inp.hi,
+                c: pooled(&mine, inp.lo, inp.hi),
+            });
+        }
+    }
+    out
+}
+
+/// Coverages of one input on `[lo, hi]` pooled: counts summed, shares weighted by samples,
+/// the observed range the union of the parts'.
+pub fn pooled(parts: &[&Coverage], lo: f64, hi: f64) -> Coverage {
+    let n: usize = parts.iter().map(|c| c.samples).sum();
+    #[allow(clippy::cast_precision_loss, reason = "sample counts")]
+    let weighted = |f: fn(&Coverage) -> f64| {
+        if n == 0 {
+            0.0
+        } else {
+            parts.iter().map(|c| f(c) * c.samples as f64).sum::<f64>() / n as f64
+        }
+    };
+    let min = parts.iter().map(|c| c.min).filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
+    let max = parts.iter().map(|c| c.max).filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+    let bins = parts.first().map_or(BINS, |c| c.hist.len());
+    let hist = (0..bins).map(|b| parts.iter().map(|c| c.hist.get(b).copied().unwrap_or(0)).sum()).collect();
+    let range_share = range_share(n, min, max, lo, hi);
+    let (min, max) = if n == 0 { (f64::NAN, f64::NAN) } else { (min, max) };
+    Coverage {
+        samples: n,
+        below: weighted(|c| c.below),
+        above: weighted(|c| c.above),
+        min,
+        max,
+        range_share,
+        hist,
+    }
 }
 
 /// The force metrics of a run over the scenario's window.
@@ -360,7 +427,6 @@ fn coverage_rows(scenario: &str, inputs: &[MapInput], tr: &Trace, kappa: f64) ->
 mod tests {
     use super::*;
     use faac_control::plant::SensingCase;
-    use faac_control::sim::Scenario;
 
     /// A map output counts as non-zero only beyond 10⁻¹² of its universe's width, and a closed
     /// gate counts in every adaptive sample (force command or recovery), in contact or not.

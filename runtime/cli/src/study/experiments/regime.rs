@@ -2,14 +2,15 @@
 //! scenario of the mechanisms experiment (its own and the regime ones of `setup::regime`)
 //! under each combination of ε universe (Table 1's literal ±5·10⁶ N, and physical scales, read
 //! through κ_ε = `eps_scale`) and ε source (commanded motion, Eq. 16 as written, or the
-//! measured position, `eps_measured`), and once with the tank at T_min at the start. What these
+//! measured position, `eps_measured`), and once with the tank at T_min at the start, each on
+//! the mechanisms experiment's paired seeds (`MechRuns::seeds`). What these
 //! runs say (against `faac_no_rqsfm`, and Table 6's evidence) is `analysis::regime`.
 
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::metrics::SegmentMetrics;
-use crate::study::experiments::mechanisms::{activity, window_metrics, Activity, MechRuns};
+use crate::study::experiments::mechanisms::{activity, reseeded, window_metrics, Activity, MechRuns};
 use crate::study::setup::bench::Bench;
 use crate::study::setup::regime::{all_scenarios, RegimeSetup};
 use faac_control::sim::simulate;
@@ -20,6 +21,8 @@ use faac_dsl::ir::Program;
 pub struct ComboRun {
     /// Scenario name.
     pub scenario: String,
+    /// Noise seed of the run (the same noise as every variant's run at this seed).
+    pub seed: u64,
     /// The |ε| (N) mapped onto the edge of Table 1's ε universe: Table 1's own half-width for
     /// the literal universe, a physical scale otherwise (κ_ε = Table 1's half-width / this).
     pub universe: f64,
@@ -67,7 +70,8 @@ pub fn combo_list(half_width: f64, physical: &[f64]) -> Vec<(f64, bool, bool)> {
 }
 
 /// Runs `faac` under every combination of [`combo_list`] in every scenario of the mechanisms
-/// experiment `runs` (rebuilt at `faac`'s sample time), in parallel.
+/// experiment `runs` (rebuilt at `faac`'s sample time) on each of its seeds, in parallel; the
+/// runs ordered by scenario, combination, then seed.
 pub fn regime(bench: &Bench, runs: &MechRuns) -> RegimeRuns {
     let Some(half_width) = eps_half_width(&bench.program) else {
         return RegimeRuns { eps_half_width: f64::NAN, combos: Vec::new() };
@@ -78,11 +82,16 @@ pub fn regime(bench: &Bench, runs: &MechRuns) -> RegimeRuns {
     let rs: &RegimeSetup = &runs.regime;
     let scenarios = all_scenarios(&runs.setup, rs, &bench.setup, bench.ts("faac"));
     let list = combo_list(half_width, &rs.physical_universes);
-    let jobs: Vec<(usize, (f64, bool, bool))> =
-        (0..scenarios.len()).flat_map(|i| list.iter().map(move |&c| (i, c))).collect();
+    let seeds = &runs.seeds;
+    let mut jobs: Vec<(usize, (f64, bool, bool), u64)> = Vec::new();
+    for i in 0..scenarios.len() {
+        for &c in &list {
+            jobs.extend(seeds.iter().map(|&s| (i, c, s)));
+        }
+    }
     let combos = jobs
         .par_iter()
-        .map(|&(i, (universe, measured, tank_empty))| {
+        .map(|&(i, (universe, measured, tank_empty), seed)| {
             let s = &scenarios[i];
             let mut cfg = bench.config("faac").clone();
             cfg.params.eps_scale = half_width / universe;
@@ -90,12 +99,13 @@ pub fn regime(bench: &Bench, runs: &MechRuns) -> RegimeRuns {
             if tank_empty {
                 cfg.params.tank_init = cfg.params.tank_min;
             }
-            let tr = simulate(&cfg, &s.scenario);
+            let tr = simulate(&cfg, &reseeded(&s.scenario, seed));
             let ran = || tr.out.iter().filter(|o| o.maps_ran);
             let eps_reach =
                 ran().map(|o| (cfg.params.eps_scale * o.eps).abs() / half_width).fold(0.0, f64::max);
             ComboRun {
                 scenario: s.name.clone(),
+                seed,
                 universe,
                 measured,
                 tank_empty,

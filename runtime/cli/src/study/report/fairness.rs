@@ -94,8 +94,9 @@ pub fn fairness_section(r: &mut Report, f: &Fairness, rows: &[ClaimRow], tuning:
     if !tuning.is_empty() {
         r.table(
             format!(
-                "Arm (e): each controller's search ({} runs of the tuning panel each; objective: force STD + 10 N per contact loss + 20 N when not tracking + 1000 N when diverged)",
-                BUDGET
+                "Arm (e): each controller's search ({} candidates each, every candidate on the same {} noise seeds of the tuning panel; objective: mean over the seeds of force STD + 10 N per contact loss + 20 N when not tracking + 1000 N when diverged)",
+                BUDGET,
+                tuning.first().map_or(0, |t| t.seeds)
             ),
             ["controller", "objective, declared → tuned", "values chosen"].map(String::from).to_vec(),
             tuning
@@ -103,7 +104,10 @@ pub fn fairness_section(r: &mut Report, f: &Fairness, rows: &[ClaimRow], tuning:
                 .map(|t| {
                     vec![
                         controller_label(&t.controller).to_string(),
-                        format!("{:.2} → {:.2} ({} runs)", t.declared_objective, t.objective, t.runs),
+                        format!(
+                            "{:.2} → {:.2} ({} candidates × {} seeds)",
+                            t.declared_objective, t.objective, t.runs, t.seeds
+                        ),
                         t.values.iter().map(|(n, v)| format!("`{n}` = {}", fmt_num(*v))).collect::<Vec<_>>().join(", "),
                     ]
                 })

@@ -8,8 +8,8 @@ use serde::Serialize;
 
 use crate::metrics::SegmentMetrics;
 use crate::report::Report;
-use crate::study::analysis::mechanisms::{AblationDiff, Mechanisms};
-use crate::study::analysis::regime::{RegimeFindings, Table6};
+use crate::study::analysis::mechanisms::{AblationDiff, ActivitySummary, Mechanisms};
+use crate::study::analysis::regime::{ComboSummary, RegimeFindings, Table6};
 use crate::study::analysis::scenario_map::Cell as MapCell;
 use crate::study::analysis::Analyses;
 use crate::study::experiments::figs::FigRow;
@@ -18,8 +18,10 @@ use crate::study::experiments::polishing::PolishRow;
 use crate::study::experiments::regime::{ComboRun, RegimeRuns};
 use crate::study::experiments::sweep::SweepRow;
 use crate::study::experiments::Results;
-use crate::study::report::mechanisms::{activity_cells, coverage_cells, ACTIVITY_HEADER, COVERAGE_HEADER};
-use crate::study::report::regime::{combo_cells, COMBO_HEADER};
+use crate::study::report::mechanisms::{
+    activity_cells, coverage_cells, summary_cells, summary_header, ACTIVITY_HEADER, COVERAGE_HEADER,
+};
+use crate::study::report::regime::{combo_cells, combo_summary_cells, COMBO_HEADER, COMBO_SUMMARY_HEADER};
 use crate::study::setup::mechanisms::MechSetup;
 use crate::study::setup::options::StudyError;
 use crate::study::setup::provenance::Provenance;
@@ -206,7 +208,9 @@ fn write_mechanisms(
         setup: &'a MechSetup,
         scenarios: &'a [(String, String)],
         inputs: &'a [MapInput],
+        seeds: &'a [u64],
         activity: &'a [ActivityRow],
+        summary: &'a [ActivitySummary],
         coverage: &'a [CoverageRow],
         pooled: &'a [Coverage],
         diffs: &'a [AblationDiff],
@@ -219,6 +223,12 @@ fn write_mechanisms(
         prov,
     )?;
     dir.csv(
+        "mechanisms_activity_summary.csv",
+        &summary_header().iter().map(String::as_str).collect::<Vec<_>>(),
+        found.summary.iter().map(summary_cells).collect(),
+        prov,
+    )?;
+    dir.csv(
         "mechanisms_coverage.csv",
         COVERAGE_HEADER,
         m.coverage.iter().map(coverage_cells).collect(),
@@ -228,7 +238,9 @@ fn write_mechanisms(
         setup: &m.setup,
         scenarios: &m.scenarios,
         inputs: &m.inputs,
+        seeds: &m.seeds,
         activity: &m.activity,
+        summary: &found.summary,
         coverage: &m.coverage,
         pooled: &found.pooled,
         diffs: &found.diffs,
@@ -253,12 +265,16 @@ fn write_regime(
         /// (name, value, lo, hi, unit, reason), SI.
         plant_choices: Vec<(String, f64, f64, f64, String, String)>,
         eps_half_width: f64,
+        seeds: &'a [u64],
         combos: &'a [ComboRun],
         vs_no_rqsfm: &'a [Option<(String, f64, f64)>],
+        summary: &'a [ComboSummary],
         table6: Option<&'a Table6>,
     }
     let cells = reg.combos.iter().zip(&found.vs_no_rqsfm).map(|(c, v)| combo_cells(c, v.as_ref())).collect();
     dir.csv("mechanisms_combos.csv", COMBO_HEADER, cells, prov)?;
+    let cells = found.summary.iter().map(combo_summary_cells).collect();
+    dir.csv("mechanisms_combos_summary.csv", COMBO_SUMMARY_HEADER, cells, prov)?;
     let file = RegimeFile {
         setup: &m.regime,
         plant_choices: plant_choices(&m.regime)
@@ -266,8 +282,10 @@ fn write_regime(
             .map(|c| (c.name, c.value, c.lo, c.hi, c.unit, c.reason))
             .collect(),
         eps_half_width: reg.eps_half_width,
+        seeds: &m.seeds,
         combos: &reg.combos,
         vs_no_rqsfm: &found.vs_no_rqsfm,
+        summary: &found.summary,
         table6: found.table6.as_ref(),
     };
     dir.json("mechanisms_regime.json", &Recorded { provenance: prov, rows: &file })

@@ -3,7 +3,10 @@
 //! table and its warnings (`experiments::mechanisms`, `analysis::mechanisms`).
 
 use crate::report::Report;
-use crate::study::analysis::mechanisms::{Mechanisms, EDGE_WARN, RANGE_WARN};
+use crate::stats::Estimate;
+use crate::study::analysis::mechanisms::{
+    ActivitySummary, Mechanisms, EDGE_WARN, RANGE_WARN, SUMMARY_COLUMNS,
+};
 use crate::study::experiments::mechanisms::{share_of, ActivityRow, CoverageRow, MechRuns};
 
 fn pct(v: f64) -> String {
@@ -14,10 +17,11 @@ fn strings(xs: &[&str]) -> Vec<String> {
     xs.iter().map(|s| (*s).to_string()).collect()
 }
 
-/// Header of the activity table (report and CSV).
+/// Header of the per-run activity CSV.
 pub const ACTIVITY_HEADER: &[&str] = &[
     "scenario",
     "variant",
+    "seed",
     "in contact %",
     "MAFM ≠ 0 %",
     "DMRFM ≠ 0 %",
@@ -40,6 +44,7 @@ pub fn activity_cells(r: &ActivityRow) -> Vec<String> {
     vec![
         r.scenario.clone(),
         r.controller.clone(),
+        r.seed.to_string(),
         pct(share_of(a.in_contact, a.samples)),
         pct(a.mafm),
         pct(a.dmrfm),
@@ -55,6 +60,40 @@ pub fn activity_cells(r: &ActivityRow) -> Vec<String> {
         format!("{:.3}", r.m.ss_std),
         r.m.contact_losses.to_string(),
     ]
+}
+
+/// An estimate over the seeds as `mean [low, high]` (`scale` times, `d` decimals; the mean
+/// alone when every seed agrees), "—" when no seed gave a finite value.
+pub fn seeds_cell(e: Option<&Estimate>, scale: f64, d: usize) -> String {
+    e.map_or("—".into(), |e| {
+        let (v, lo, hi) = (scale * e.value, scale * e.interval.low, scale * e.interval.high);
+        if e.interval.width() > 0.0 {
+            format!("{v:.d$} [{lo:.d$}, {hi:.d$}]")
+        } else {
+            format!("{v:.d$}")
+        }
+    })
+}
+
+/// Header of the activity table over the seeds (report and CSV).
+pub fn summary_header() -> Vec<String> {
+    let mut h: Vec<String> = ["scenario", "variant", "seeds"].iter().map(|s| (*s).to_string()).collect();
+    h.extend(SUMMARY_COLUMNS.iter().map(|(n, _, _)| (*n).to_string()));
+    h.push("λ_s range (kg)".into());
+    h
+}
+
+/// One summary's cells: each column's mean over the seeds [95 % interval].
+pub fn summary_cells(s: &ActivitySummary) -> Vec<String> {
+    let mut v = vec![s.scenario.clone(), s.controller.clone(), s.seeds.to_string()];
+    for ((_, share, _), e) in SUMMARY_COLUMNS.iter().zip(&s.values) {
+        v.push(if *share { seeds_cell(e.as_ref(), 100.0, 1) } else { seeds_cell(e.as_ref(), 1.0, 3) });
+    }
+    v.push(format!("{:.3}–{:.3}", s.lambda_s.0, s.lambda_s.1));
+    if s.diverged > 0 {
+        v[1] = format!("{} (diverged at {} of {} seeds)", s.controller, s.diverged, s.seeds);
+    }
+    v
 }
 
 /// Header of the coverage table (report and CSV).
@@ -99,10 +138,20 @@ pub fn mechanisms_section(r: &mut Report, m: &MechRuns, found: &Mechanisms) {
     );
     let rows = m.scenarios.iter().map(|(n, d)| vec![format!("`{n}`"), d.clone()]).collect();
     r.table("Mechanisms scenarios", strings(&["scenario", "what"]), rows);
-    let rows = m.activity.iter().map(activity_cells).collect();
+    let seeds = &m.seeds;
+    r.para(format!(
+        "Every scenario runs on the study's {} paired noise seeds ({}–{}; every variant at a seed sees the same \
+         noise sequence). The activity table gives each quantity's mean over the seeds with its 95 % Student-t \
+         interval in brackets (the mean alone where every seed agrees); `mechanisms_activity.csv` holds every \
+         run, `mechanisms_activity_summary.csv` this table.",
+        seeds.len(),
+        seeds.first().copied().unwrap_or(0),
+        seeds.last().copied().unwrap_or(0)
+    ));
+    let rows = found.summary.iter().map(summary_cells).collect();
     r.table(
-        "Mechanism activity per variant and scenario (this project, simulation)",
-        strings(ACTIVITY_HEADER),
+        "Mechanism activity per variant and scenario, mean over the seeds [95 % interval] (this project, simulation)",
+        summary_header(),
         rows,
     );
     // A metric that is not defined in a run (NaN: a settling time never reached).
@@ -111,7 +160,7 @@ pub fn mechanisms_section(r: &mut Report, m: &MechRuns, found: &Mechanisms) {
     for d in &found.diffs {
         r.para(match (&d.largest, &d.why_not) {
             (Some((sc, metric, a, b)), _) => format!(
-                "`{}` differs from `faac` in {} of {} scenarios; largest in `{sc}`: {metric} {} (faac) vs {}.",
+                "`{}` differs from `faac` in {} of {} scenarios (at some seed, paired); largest in `{sc}`: {metric} {} (faac) vs {}.",
                 d.controller,
                 d.scenarios_differing,
                 m.scenarios.len(),
@@ -119,7 +168,7 @@ pub fn mechanisms_section(r: &mut Report, m: &MechRuns, found: &Mechanisms) {
                 reached(*b)
             ),
             (None, why) => format!(
-                "`{}` does NOT differ from `faac` in any scenario's metrics: {}.",
+                "`{}` does NOT differ from `faac` in any scenario's metrics at any seed: {}.",
                 d.controller,
                 why.as_deref().unwrap_or("no reason computed")
             ),

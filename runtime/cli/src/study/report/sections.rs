@@ -157,7 +157,7 @@ fn parameters(r: &mut Report, setup: &Setup, ts: f64) {
             p("sample time", "2 ms (from the variant's `sample_time`)".into(), "500 Hz loop of §5.1"),
             p("contact", "unilateral linear spring, no damping".into(), "Eq. (18) restricted to contact"),
             p("Case A / B / C", "ideal / uniform ±2 N per axis / ±2 N then 50 Hz first-order low-pass".into(), "Table 8"),
-            p("Figs. 4–6 stiffnesses", format!("{:?} N/m", setup.fig_stiffness), "compliant (5e3: contact time constant λ_D3/k_e ≈ 1.2 s for FAAC), medium, stiff (5e5: loop gain close to the inner loop's bandwidth); below ~1e3 N/m no controller settles within a run, above ~1e6 N/m the 2 ms sampling dominates"),
+            p("Figs. 4–6 stiffnesses", format!("{:?} N/m", setup.fig_stiffness), "compliant (5e3: contact time constant λ_D,3/k_e ≈ 1.2 s for FAAC), medium, stiff (5e5: loop gain close to the inner loop's bandwidth); below ~1e3 N/m no controller settles within a run, above ~1e6 N/m the 2 ms sampling dominates"),
             p("Figs. 4–6 scenario", format!("start {} mm above the surface, F_d = {} N from t = 0, {} N from t = {} s, {} s", setup.gap * 1e3, setup.fig_forces.0, setup.fig_forces.1, setup.fig_duration / 2.0, setup.fig_duration), "approach, first contact, regulation, change of F_d"),
             p("polishing surface", format!("crown {} mm·sin(πs/L), L = {} m, wheel-arch lip {} mm high at s = {} m (half-width {} m), k_e = {} N/m × (1 … {} at the lip)", setup.polish_crown * 1e3, setup.polish_length, setup.polish_lip.0 * 1e3, setup.polish_lip.1, setup.polish_lip.2, setup.polish_stiffness, setup.polish_lip_stiffness), "fender-like: curved, with a stiffer edge"),
             p("polishing path", format!("teaching points every {} m on the surface, x_r linearly interpolated, {} m/s after a {} s dwell; F_d = {} N; Case {}; contact window from t = {} s to the end for every controller", setup.polish_teach_spacing, setup.polish_speed, setup.polish_dwell, setup.polish_force, setup.polish_case, setup.polish_dwell), "§5.1"),
@@ -473,9 +473,9 @@ fn findings(claims: &[Outcome], sweep: &Sweep) -> Vec<String> {
 }
 
 const POLISHING_RANKING: &str =
-    "Why the polishing ranking can differ here: in contact FAAC and FAAC-M set λ_K3 = 0 (Algorithm 2, \
+    "Why the polishing ranking can differ here: in contact FAAC and FAAC-M set λ_K,3 = 0 (Algorithm 2, \
          line 2), so along the normal they ignore the teaching-point path and follow the curved surface \
-         only through the force error acting on the damper λ_D3; the table \"Normal velocity each \
+         only through the force error acting on the damper λ_D,3; the table \"Normal velocity each \
          scenario demands\" compares what the surface asks with what that damper can give at its lowest \
          damping, and the section \"One fairness rule\" shows the verdicts again with the open dampings \
          set by one rule for every controller. AAC's spring towards x_r − Δ_r carries the surface geometry \

@@ -46,7 +46,8 @@ pub struct MechSetup {
     pub feeds: Vec<f64>,
     /// Crowned pass: length (m), sagitta (m), dwell before moving (s).
     pub crown: (f64, f64, f64),
-    /// Noise seed.
+    /// Noise seed the scenarios are built with; the experiment re-runs each on every seed of the
+    /// study (`Setup::seeds`, `experiments::mechanisms::reseeded`).
     pub seed: u64,
     /// Depth of the taught path as a multiple of each scenario's deepest contact (setup::teach).
     pub teach_ratio: Option<f64>,
