@@ -48,7 +48,7 @@ pub const TUNING_SEED: u64 = 101;
 pub const TUNED: Arm = Arm {
     id: "tuned",
     label: "(e) each controller's free contact-axis parameters tuned with the same budget (64 runs), optimiser and objective on a tuning panel, judged here",
-    fixed_at: "8fb7eb0",
+    fixed_at: "92b0bf7",
 };
 
 /// Each claim controller's free parameters (schema names), in the order of the rules' choices.
