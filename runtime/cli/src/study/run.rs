@@ -110,8 +110,8 @@ pub(super) fn unsharded(bench: &Bench, opts: &Options) -> Unsharded {
     }
     let simulation = t_sim.elapsed().as_secs_f64();
     let t_mech = Instant::now();
-    let mechanisms = mechanisms(bench, opts.quick);
-    let regime = regime(bench, &mechanisms);
+    let mechanisms = mechanisms(bench, opts.quick, opts.progress);
+    let regime = regime(bench, &mechanisms, opts.progress);
     let findings = findings(&mechanisms, bench.variants());
     let mechanisms_time = t_mech.elapsed().as_secs_f64();
     Unsharded { figs, polish, fairness, tuning, mechanisms, regime, findings, simulation, mechanisms_time }

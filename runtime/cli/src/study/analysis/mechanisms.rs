@@ -324,7 +324,7 @@ mod tests {
     /// The `--quick` experiment on the compiled maps.
     fn quick() -> (MechRuns, Mechanisms) {
         let bench = crate::study::setup::bench::quick_test_bench();
-        let runs = mechanisms(&bench, true);
+        let runs = mechanisms(&bench, true, false);
         let found = findings(&runs, bench.variants());
         (runs, found)
     }

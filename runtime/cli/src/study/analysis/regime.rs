@@ -239,8 +239,8 @@ mod tests {
     #[test]
     fn the_regime_combinations_are_consistent() {
         let bench = crate::study::setup::bench::quick_test_bench();
-        let runs = mechanisms(&bench, true);
-        let reg = regime(&bench, &runs);
+        let runs = mechanisms(&bench, true, false);
+        let reg = regime(&bench, &runs, false);
         let found = findings(&bench, &runs, &reg);
         assert_eq!(reg.combos.len(), runs.scenarios.len() * 7 * runs.seeds.len());
         assert_eq!(found.summary.len(), runs.scenarios.len() * 7);

@@ -14,6 +14,7 @@ use serde::Serialize;
 use crate::metrics::{segment, SegmentMetrics};
 use crate::study::setup::bench::Bench;
 use crate::study::setup::mechanisms::{MechScenario, MechSetup};
+use crate::study::setup::progress::Progress;
 use crate::study::setup::regime::{all_scenarios, RegimeSetup};
 use crate::study::setup::scenarios::spec;
 use faac_control::controller::StepOutput;
@@ -296,8 +297,9 @@ pub struct MechRuns {
 
 /// Runs the experiment: every scenario × every variant of the rules in use (each at its own
 /// sample time) × every seed of the study (`Setup::seeds`), in parallel; per run its activity
-/// and force metrics, and for `faac` the coverage of each map input, pooled over the seeds.
-pub fn mechanisms(bench: &Bench, quick: bool) -> MechRuns {
+/// and force metrics, and for `faac` the coverage of each map input, pooled over the seeds; with
+/// a progress bar when `progress`.
+pub fn mechanisms(bench: &Bench, quick: bool, progress: bool) -> MechRuns {
     let ms = MechSetup::new(quick);
     let rs = RegimeSetup::new();
     let tol = Tolerances::of(&bench.program);
@@ -313,6 +315,7 @@ pub fn mechanisms(bench: &Bench, quick: bool) -> MechRuns {
             jobs.extend(seeds.iter().map(|&s| (i, j, s)));
         }
     }
+    let bar = Progress::new("mechanisms", jobs.len() as u64, progress);
     let runs: Vec<(ActivityRow, Vec<CoverageRow>)> = jobs
         .par_iter()
         .map(|&(i, j, seed)| {
@@ -327,9 +330,11 @@ pub fn mechanisms(bench: &Bench, quick: bool) -> MechRuns {
             };
             let kappa = bench.config(v).params.eps_scale;
             let cov = if v == "faac" { coverage_rows(&s.name, &inputs, &tr, kappa) } else { Vec::new() };
+            bar.inc();
             (row, cov)
         })
         .collect();
+    bar.finish();
     let (activity, coverage): (Vec<ActivityRow>, Vec<Vec<CoverageRow>>) = runs.into_iter().unzip();
     let coverage = pool_seeds(scs, &inputs, &coverage.concat());
     let scenarios = scs.iter().map(|s| (s.name.clone(), s.description.clone())).collect();

@@ -12,6 +12,7 @@ use serde::Serialize;
 use crate::metrics::SegmentMetrics;
 use crate::study::experiments::mechanisms::{activity, reseeded, window_metrics, Activity, MechRuns};
 use crate::study::setup::bench::Bench;
+use crate::study::setup::progress::Progress;
 use crate::study::setup::regime::{all_scenarios, RegimeSetup};
 use faac_control::sim::simulate;
 use faac_dsl::ir::Program;
@@ -71,8 +72,8 @@ pub fn combo_list(half_width: f64, physical: &[f64]) -> Vec<(f64, bool, bool)> {
 
 /// Runs `faac` under every combination of [`combo_list`] in every scenario of the mechanisms
 /// experiment `runs` (rebuilt at `faac`'s sample time) on each of its seeds, in parallel; the
-/// runs ordered by scenario, combination, then seed.
-pub fn regime(bench: &Bench, runs: &MechRuns) -> RegimeRuns {
+/// runs ordered by scenario, combination, then seed; with a progress bar when `progress`.
+pub fn regime(bench: &Bench, runs: &MechRuns, progress: bool) -> RegimeRuns {
     let Some(half_width) = eps_half_width(&bench.program) else {
         return RegimeRuns { eps_half_width: f64::NAN, combos: Vec::new() };
     };
@@ -89,6 +90,7 @@ pub fn regime(bench: &Bench, runs: &MechRuns) -> RegimeRuns {
             jobs.extend(seeds.iter().map(|&s| (i, c, s)));
         }
     }
+    let bar = Progress::new("regime combinations", jobs.len() as u64, progress);
     let combos = jobs
         .par_iter()
         .map(|&(i, (universe, measured, tank_empty), seed)| {
@@ -103,7 +105,7 @@ pub fn regime(bench: &Bench, runs: &MechRuns) -> RegimeRuns {
             let ran = || tr.out.iter().filter(|o| o.maps_ran);
             let eps_reach =
                 ran().map(|o| (cfg.params.eps_scale * o.eps).abs() / half_width).fold(0.0, f64::max);
-            ComboRun {
+            let run = ComboRun {
                 scenario: s.name.clone(),
                 seed,
                 universe,
@@ -113,8 +115,11 @@ pub fn regime(bench: &Bench, runs: &MechRuns) -> RegimeRuns {
                 eps_reach,
                 max_std: ran().map(|o| o.std).fold(0.0, f64::max),
                 m: window_metrics(bench, "faac", &runs.setup, &tr, s.window.clone()),
-            }
+            };
+            bar.inc();
+            run
         })
         .collect();
+    bar.finish();
     RegimeRuns { eps_half_width: half_width, combos }
 }
