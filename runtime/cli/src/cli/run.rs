@@ -79,6 +79,32 @@ pub struct Args {
     /// Dashboard port, overriding the file's `[robot] dashboard_port`.
     #[arg(long)]
     dashboard_port: Option<u16>,
+    /// Real-time scheduling for the control thread: SCHED_FIFO, mlockall, and with --cpu a CPU
+    /// of its own; what the system refuses is named on stderr and the run goes on without it
+    /// (docs/deploy.md, "Real time").
+    #[arg(long)]
+    realtime: bool,
+    /// The CPU to pin the control thread to (with --realtime), 0 to nproc − 1.
+    #[arg(long, requires = "realtime", value_parser = parse_cpu)]
+    cpu: Option<usize>,
+}
+
+fn parse_cpu(s: &str) -> Result<usize, String> {
+    let cpu: usize = s.parse().map_err(|_| format!("`{s}`: expected a CPU number"))?;
+    faac_cli::realtime::check_cpu(cpu)?;
+    Ok(cpu)
+}
+
+/// The real-time request of `args`, if `--realtime`.
+fn realtime_request(args: &Args) -> Option<faac_cli::realtime::Request> {
+    args.realtime.then_some(faac_cli::realtime::Request { cpu: args.cpu })
+}
+
+/// Applies `request` to the calling (control) thread and names each step on stderr.
+fn apply_realtime(request: Option<&faac_cli::realtime::Request>) {
+    for outcome in request.map(faac_cli::realtime::apply).unwrap_or_default() {
+        let _ = stderrln!("{}", outcome.line());
+    }
 }
 
 /// The file's config with the command line's overrides (timing profile, ports).
@@ -262,6 +288,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let choice = out_choice(&args)?;
     stderrln!("{}", config.check_dashboard(&args.robot)?)?;
     if args.dry_run {
+        if let Some(r) = realtime_request(&args) {
+            stderrln!("{}", faac_cli::realtime::plan(&r))?;
+        }
         let script = config.script_addr(&args.robot)?;
         let cycles = (rate * 0.5).ceil() as u64;
         dry_run(&config, robot, Some(script), cycles, stop, Box::new(std::io::stderr()))?;
@@ -282,7 +311,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let mut files = RunFiles::new(dir);
     let view = if args.quiet { View::Warnings } else { View::Status };
-    let run = execute(&config, &cfg, robot, stop, Box::new(std::io::stderr()), Some(&mut files), view)?;
+    let rt = realtime_request(&args);
+    let run = execute(
+        &config,
+        &cfg,
+        robot,
+        stop,
+        Box::new(std::io::stderr()),
+        Some(&mut files),
+        view,
+        rt.as_ref(),
+    )?;
     let (summary, table) = write_results(&config, &cfg, &run, files)?;
     stderrln!("{}", faac_cli::run_status::phase_table(&table))?;
     stderrln!("{summary}")?;
@@ -372,6 +411,10 @@ pub fn prepare(
 /// through the safety layer and returns what the loop and the log did (the records are in the
 /// streamed trace: [`RunFiles::commit_trace`] names it `trace.csv`). Says on stderr when
 /// control starts.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the run's parts, each used once; no bundle of them is a concept"
+)]
 pub fn execute(
     config: &RunConfig,
     cfg: &ControllerConfig,
@@ -380,9 +423,12 @@ pub fn execute(
     log: Box<dyn Write + Send>,
     mut out: Option<&mut RunFiles>,
     view: View,
+    realtime: Option<&faac_cli::realtime::Request>,
 ) -> anyhow::Result<TaskRun> {
     let period = robot.servo.map_or(cfg.params.sample_time, |s| s.t);
     let (task, writer) = prepare(config, period, out.as_deref_mut(), view)?;
+    // After the log writer started (it stays an ordinary thread), before the connection.
+    apply_realtime(realtime);
     let sensor = force_sensor::open(config)?;
     let mut robot = connect(config, robot, false, stop, log, sensor)?;
     force_sensor::zero(&mut robot, config, &mut std::io::stderr(), out.map(|f| &mut f.dir))?;
@@ -723,8 +769,9 @@ mod tests {
         let before = vr.pose();
         let t0 = std::time::Instant::now();
         let stop = Arc::new(StopRequest::new());
-        let err = execute(&c, &cfg, rc, stop, Box::new(std::io::sink()), Some(&mut files), View::Silent)
-            .unwrap_err();
+        let err =
+            execute(&c, &cfg, rc, stop, Box::new(std::io::sink()), Some(&mut files), View::Silent, None)
+                .unwrap_err();
         assert!(t0.elapsed() < Duration::from_secs(2), "refused at once");
         assert_eq!(
             err.to_string(),

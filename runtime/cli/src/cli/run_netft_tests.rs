@@ -138,6 +138,7 @@ fn a_sensor_fault_mid_run_is_a_safety_stop_naming_the_sensor() {
         Box::new(log.clone()),
         Some(&mut files),
         View::Silent,
+        None,
     )
     .unwrap();
     files.commit_trace().unwrap();

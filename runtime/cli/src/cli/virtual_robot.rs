@@ -6,9 +6,9 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::Context;
-use faac_control::plant::PlantParams;
+use faac_cli::virtual_world::{parse_band, Band, SurfaceKind, World, WorldOptions, MAX_NOISE};
 use faac_ur::rtde::netft_server::{NetFtServerConfig, SensorFault, VirtualNetFt};
-use faac_ur::rtde::plant::{PaperPlant, TrackingContactPlant, VirtualPlant};
+use faac_ur::rtde::plant::{PaperPlant, SensedPlant, TrackingContactPlant, VirtualPlant};
 use faac_ur::rtde::server::{Fault, Listen, Model, ServerConfig, VirtualRobot, HOME_POSE};
 
 /// Arguments of `faac virtual-robot`.
@@ -44,13 +44,41 @@ pub struct Args {
     /// or `simple` (20 Hz critically damped tracking against the plane).
     #[arg(long, default_value = "paper", value_parser = ["paper", "simple"])]
     plant: String,
-    /// Height of the contact plane, m (default 5 mm below the home pose's z = 0.2 m, within
-    /// reach of runtime/examples/polishing.toml's approach).
-    #[arg(long, default_value_t = 0.195)]
+    /// Contact surface: `polish` (the study's polishing pass, Table 9: a 15 mm crown over 0.6 m
+    /// and a 4 mm wheel-arch lip at 0.42 m, 4× stiffer), `flat`, `crown[:SAGITTA]`,
+    /// `lip[:HEIGHT]` or `step[:DEPTH]` (the mechanisms experiment's 3 mm step), sizes in m;
+    /// the profile runs along +y from --surface-start (docs/deploy.md). Default: polish with the
+    /// paper plant, flat with `--plant simple`.
+    #[arg(long, value_parser = SurfaceKind::parse)]
+    surface: Option<SurfaceKind>,
+    /// Height of the surface at its start, m (default 2 mm, the study's approach gap, below the
+    /// home pose's z = 0.2 m).
+    #[arg(long, default_value_t = 0.198)]
     surface_z: f64,
-    /// Contact stiffness, N/m.
-    #[arg(long, default_value_t = 1.0e4)]
-    stiffness: f64,
+    /// The y at which the surface's profile starts (s = 0), m: the home pose's y by default.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    surface_start: f64,
+    /// Contact stiffness, N/m (default: the scenario's, 3·10⁴ N/m for polish, crown, lip and
+    /// flat, 10⁴ N/m for step).
+    #[arg(long)]
+    stiffness: Option<f64>,
+    /// White Gaussian noise σ per force axis, N, [0, 40]: the study's measured sensor instead of
+    /// the polishing pass's Case C (uniform ±2 N per axis, 50 Hz low-pass).
+    #[arg(long, value_name = "SIGMA", value_parser = parse_sigma)]
+    sensor_noise: Option<f64>,
+    /// Band-limited noise of the measured sensor, SIGMA@HZ (N, Hz; hardware-like: 0.3@10).
+    #[arg(long, value_name = "SIGMA@HZ", value_parser = parse_band)]
+    sensor_band: Option<Band>,
+    /// First-order low-pass of the measured sensor, Hz (none by default).
+    #[arg(long, value_name = "HZ", value_parser = parse_hz)]
+    sensor_lowpass: Option<f64>,
+    /// Command latency of servoj, samples (0, the paper's plant; a UR10e's servoj lags by about
+    /// 17, hardware.md §2).
+    #[arg(long, default_value_t = 0, value_name = "N", value_parser = parse_latency)]
+    latency: usize,
+    /// Noise seed of the sensor (the study's first seed by default).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Exit after this many seconds of wall time (default: run until Ctrl+C).
     #[arg(long)]
     seconds: Option<f64>,
@@ -75,6 +103,40 @@ pub struct Args {
     #[arg(long, value_name = "KIND@SECONDS", value_parser = parse_sensor_fault)]
     netft_fault: Vec<(f64, SensorFault)>,
 }
+
+/// `--sensor-noise`: σ in [0, MAX_NOISE] N.
+fn parse_sigma(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}`: expected σ in N"))?;
+    if v.is_finite() && (0.0..=MAX_NOISE).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("`{s}`: σ must be in [0, {MAX_NOISE}] N"))
+    }
+}
+
+/// `--sensor-lowpass`: a positive finite corner, Hz.
+fn parse_hz(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}`: expected a frequency in Hz"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("`{s}`: the corner must be a positive number of Hz"))
+    }
+}
+
+/// `--latency`: at most [`MAX_LATENCY`] samples.
+fn parse_latency(s: &str) -> Result<usize, String> {
+    let v: usize = s.parse().map_err(|_| format!("`{s}`: expected a whole number of samples"))?;
+    if v <= MAX_LATENCY {
+        Ok(v)
+    } else {
+        Err(format!("`{s}`: at most {MAX_LATENCY} samples (2 s at 500 Hz)"))
+    }
+}
+
+/// The longest servoj latency accepted, samples: 2 s at 500 Hz, far beyond the ≈ 60 samples of
+/// servoj with a 0.1 s lookahead (hardware.md §2).
+const MAX_LATENCY: usize = 1000;
 
 /// Three finite numbers separated by commas, spaces or both (`0,0,0`, `0 0 0`, `1, -2, 3`).
 fn parse_triple(s: &str) -> Result<[f64; 3], String> {
@@ -125,33 +187,86 @@ fn parse_model(s: &str) -> Result<Model, String> {
     Model::from_name(s).ok_or_else(|| format!("unknown model `{s}` (known: {})", Model::names()))
 }
 
-/// The motion model named `name` at [`HOME_POSE`].
-pub fn plant(name: &str, model: Model, surface_z: f64, stiffness: f64) -> Box<dyn VirtualPlant> {
-    if name == "simple" {
-        Box::new(TrackingContactPlant::new(HOME_POSE, 20.0, surface_z, stiffness))
-    } else {
-        Box::new(PaperPlant::new(HOME_POSE, 1.0 / model.rate(), PlantParams::paper(), surface_z, stiffness))
+/// The world options of `args`.
+fn world_options(args: &Args) -> WorldOptions {
+    let simple = args.plant == "simple";
+    WorldOptions {
+        surface: args.surface.unwrap_or(if simple { SurfaceKind::Flat } else { SurfaceKind::Polish }),
+        surface_z: args.surface_z,
+        start_y: args.surface_start,
+        stiffness: args.stiffness,
+        sensor_noise: args.sensor_noise,
+        sensor_band: args.sensor_band,
+        sensor_lowpass: args.sensor_lowpass,
+        latency: args.latency,
+        seed: args.seed,
     }
 }
 
-/// The stiffest contact plane accepted, N/m: a steel-on-steel contact is about 10⁸ N/m; beyond
+/// The motion model named `name` at [`HOME_POSE`] in `world`, read through its sensor.
+pub fn plant(name: &str, model: Model, world: &World) -> Box<dyn VirtualPlant> {
+    let ts = 1.0 / model.rate();
+    let inner: Box<dyn VirtualPlant> = if name == "simple" {
+        let (z, k) = (world.surface.point.z, world.surface.stiffness);
+        Box::new(TrackingContactPlant::new(HOME_POSE, 20.0, z, k))
+    } else {
+        Box::new(PaperPlant::on_surface(HOME_POSE, ts, world.plant, world.surface.clone()))
+    };
+    Box::new(SensedPlant::new(inner, world.sensor(ts)))
+}
+
+/// The stiffest contact accepted, N/m: a steel-on-steel contact is about 10⁸ N/m; beyond
 /// it the plant's explicit integration at 500 Hz is no model of anything.
 const MAX_STIFFNESS: f64 = 1e8;
 
 /// The farthest contact plane accepted, m: a UR10's reach is 1.3 m.
 const MAX_SURFACE_Z: f64 = 2.0;
 
+/// Checks the world options of `args` and builds the world; the message names the option.
+fn world(args: &Args) -> anyhow::Result<World> {
+    if let Some(k) = args.stiffness {
+        if !(0.0..=MAX_STIFFNESS).contains(&k) {
+            anyhow::bail!("--stiffness {k:?}: expected a number in [0, {MAX_STIFFNESS:e}] N/m");
+        }
+    }
+    for (name, v) in [("--surface-z", args.surface_z), ("--surface-start", args.surface_start)] {
+        if !(-MAX_SURFACE_Z..=MAX_SURFACE_Z).contains(&v) {
+            anyhow::bail!("{name} {v:?}: expected a number in [-{MAX_SURFACE_Z}, {MAX_SURFACE_Z}] m");
+        }
+    }
+    let o = world_options(args);
+    if args.plant == "simple" && (o.surface != SurfaceKind::Flat || o.latency > 0) {
+        anyhow::bail!("--plant simple has a flat surface and no latency: use the paper plant for --surface and --latency");
+    }
+    World::new(&o, 1.0 / args.model.rate()).map_err(|e| anyhow::anyhow!(e))
+}
+
+/// One line naming the world the robot serves.
+fn describe(args: &Args, w: &World) -> String {
+    let o = world_options(args);
+    let sensor = match w.sensing {
+        faac_control::plant::SensingCase::Measured => format!(
+            "measured sensor σ {} N{}{}",
+            w.sensor.sigma,
+            o.sensor_band
+                .map_or(String::new(), |b| format!(" + band-limited σ {} N at {} Hz", b.sigma, b.hz)),
+            o.sensor_lowpass.map_or(String::new(), |hz| format!(", {hz} Hz low-pass"))
+        ),
+        c => format!(
+            "Case {} ({})",
+            faac_cli::study::setup::scenarios::case_letter(c),
+            faac_cli::study::setup::scenarios::case_description(c)
+        ),
+    };
+    format!(
+        "{} plant, surface {:?} from y = {} m at z = {} m, k_e {:.3e} N/m, {}, latency {} samples, seed {}",
+        args.plant, o.surface, o.start_y, o.surface_z, w.surface.stiffness, sensor, o.latency, o.seed
+    )
+}
+
 /// Runs `faac virtual-robot`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if !(0.0..=MAX_STIFFNESS).contains(&args.stiffness) {
-        anyhow::bail!("--stiffness {:?}: expected a number in [0, {MAX_STIFFNESS:e}] N/m", args.stiffness);
-    }
-    if !(-MAX_SURFACE_Z..=MAX_SURFACE_Z).contains(&args.surface_z) {
-        anyhow::bail!(
-            "--surface-z {:?}: expected a number in [-{MAX_SURFACE_Z}, {MAX_SURFACE_Z}] m",
-            args.surface_z
-        );
-    }
+    let world = world(&args)?;
     let serve_for = match args.seconds {
         None => None,
         Some(s) => Some(Duration::try_from_secs_f64(s).map_err(|_| {
@@ -162,7 +277,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     config.faults = args.faults.clone();
     config.lockstep = args.lockstep;
     config.allow_remote = args.allow_remote;
-    config.plant = plant(&args.plant, args.model, args.surface_z, args.stiffness);
+    config.plant = plant(&args.plant, args.model, &world);
     let listen = Listen {
         rtde: SocketAddr::new(args.listen, args.port),
         script: SocketAddr::new(args.listen, args.script_port),
@@ -190,6 +305,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         robot.dashboard_addr,
         sensor.as_ref().map_or(String::new(), |s| format!(", Net F/T {}", s.addr))
     )?;
+    faac_cli::stderrln!("virtual robot: world: {}", describe(&args, &world))?;
     match serve_for {
         Some(d) => {
             let _ = rx.recv_timeout(d);

@@ -14,3 +14,4 @@ mod fuzz_regressions;
 mod import_eval;
 mod run_process;
 mod study;
+mod virtual_world;

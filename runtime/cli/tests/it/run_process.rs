@@ -21,6 +21,11 @@ use std::time::{Duration, Instant};
 const FAAC: &str = env!("CARGO_BIN_EXE_faac");
 const EXAMPLE: &str = include_str!("../../../examples/polishing.toml");
 
+/// The virtual robot's world for polishing.toml: a flat plane 5 mm below the home pose, 10⁴ N/m,
+/// an ideal sensor.
+const POLISHING_WORLD: [&str; 7] =
+    ["--surface", "flat", "--surface-z", "0.195", "--stiffness", "1e4", "--sensor-noise=0"];
+
 /// The line `faac run` prints when the control loop starts.
 const STARTED: &str = "control started: ";
 
@@ -55,6 +60,9 @@ fn rig(name: &str, extra: &[&str]) -> Rig {
     let robot = Command::new(FAAC)
         .args(["virtual-robot", "--port", &rtde.to_string(), "--script-port", &script.to_string()])
         .args(["--dashboard-port", &dashboard.to_string(), "--seconds", "120"])
+        // The flat, noise-free part polishing.toml is written for (the default world is the
+        // study's fender, for runtime/examples/fender.toml).
+        .args(POLISHING_WORLD)
         .args(extra)
         .stdout(Stdio::null())
         .stderr(Stdio::null())

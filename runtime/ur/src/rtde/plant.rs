@@ -9,7 +9,7 @@
 
 use nalgebra::Vector3;
 
-use faac_control::plant::{Plane, Plant, PlantParams};
+use faac_control::plant::{Plane, Plant, PlantParams, Sensor};
 
 /// What the virtual robot needs from a motion model.
 pub trait VirtualPlant: Send {
@@ -93,7 +93,6 @@ impl PaperPlant {
     /// At rest at `pose`, stepped every `ts` seconds (the robot's period), with the plant
     /// parameters `params` (the paper's: [`PlantParams::paper`]).
     pub fn new(pose: [f64; 6], ts: f64, params: PlantParams, surface_z: f64, stiffness: f64) -> Self {
-        let x0 = Vector3::new(pose[0], pose[1], pose[2]);
         let plane = Plane {
             point: Vector3::new(0.0, 0.0, surface_z),
             normal: Vector3::z(),
@@ -101,7 +100,58 @@ impl PaperPlant {
             damping: 0.0,
             profile: None,
         };
-        Self { plant: Plant::new(&params, ts, x0, plane), ts, rot: [pose[3], pose[4], pose[5]] }
+        Self::on_surface(pose, ts, params, plane)
+    }
+
+    /// [`PaperPlant::new`] against any surface of the study (a [`Plane`] with an optional
+    /// height and stiffness profile, as the study's scenarios build it).
+    pub fn on_surface(pose: [f64; 6], ts: f64, params: PlantParams, surface: Plane) -> Self {
+        let x0 = Vector3::new(pose[0], pose[1], pose[2]);
+        Self { plant: Plant::new(&params, ts, x0, surface), ts, rot: [pose[3], pose[4], pose[5]] }
+    }
+
+    /// The contact surface.
+    pub fn surface(&self) -> &Plane {
+        self.plant.surface()
+    }
+}
+
+/// A plant whose force is read through the study's sensing chain
+/// ([`faac_control::plant::Sensor`], one sample per step): `actual_TCP_force` (and a virtual
+/// Net F/T fed from it) carries the sensor's noise and filter, while the contact itself acts
+/// with the true force. The reading is taken after each step, of the force at the new pose.
+pub struct SensedPlant {
+    plant: Box<dyn VirtualPlant>,
+    sensor: Sensor,
+    reading: [f64; 6],
+}
+
+impl SensedPlant {
+    /// `plant` read through `sensor`; before the first step the reading is the true force.
+    pub fn new(plant: Box<dyn VirtualPlant>, sensor: Sensor) -> Self {
+        let reading = plant.force();
+        Self { plant, sensor, reading }
+    }
+}
+
+impl VirtualPlant for SensedPlant {
+    fn step(&mut self, target: &[f64; 6], dt: f64) {
+        self.plant.step(target, dt);
+        let f = self.plant.force();
+        let m = self.sensor.measure(&Vector3::new(f[0], f[1], f[2]));
+        self.reading = [m.x, m.y, m.z, f[3], f[4], f[5]];
+    }
+
+    fn pose(&self) -> [f64; 6] {
+        self.plant.pose()
+    }
+
+    fn speed(&self) -> [f64; 6] {
+        self.plant.speed()
+    }
+
+    fn force(&self) -> [f64; 6] {
+        self.reading
     }
 }
 

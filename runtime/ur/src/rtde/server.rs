@@ -183,6 +183,13 @@ impl Shared {
         }
     }
 
+    /// Writes each line of `lines` to the log.
+    fn log_all(&self, lines: Vec<String>) {
+        for line in lines {
+            self.log(Some(line));
+        }
+    }
+
     fn link(&self, id: u64) -> Option<Arc<Link>> {
         self.links().iter().find(|l| l.id == id).cloned()
     }
@@ -371,8 +378,10 @@ const SPIN: Duration = Duration::from_micros(300);
 fn ticker(shared: &Arc<Shared>) {
     let period = Duration::from_secs_f64(1.0 / shared.control().world.model.rate());
     let mut next = Instant::now() + period;
+    let mut late = LateTicks::new(period);
     while !shared.shutdown.load(Ordering::SeqCst) {
         let now = Instant::now();
+        shared.log(late.note(now, next));
         if next > now {
             // Sleep to shortly before the tick, then spin: a sleeping thread wakes up late by
             // tens to hundreds of µs (more on a virtual machine), a controller's clock does not.
@@ -386,13 +395,13 @@ fn ticker(shared: &Arc<Shared>) {
             next = now;
         }
         next += period;
-        let packages = {
+        let (packages, events) = {
             let mut control = shared.control();
             let tick = control.tick();
             if tick.drop_connections {
                 shared.drop_rtde();
             }
-            tick.packages
+            (tick.packages, control.world.take_events())
         };
         // Every due connection gets this tick's package from this thread, right after the
         // advance: one wake-up per cycle, and a package per tick even when the thread was late
@@ -403,8 +412,52 @@ fn ticker(shared: &Arc<Shared>) {
                 // A client that does not read is cut off, as a controller does.
                 shared.control().cut_off(id);
                 let _ = link.socket.shutdown(Shutdown::Both);
+                shared.log(Some(format!("rtde connection {id} cut off: it does not take its packages")));
             }
         }
+        shared.log_all(events);
+    }
+}
+
+/// The ticker's own lateness: a tick handled more than [`LateTicks::THRESHOLD`] periods after
+/// its time is late; the log gets at most one line a second, counting the late ticks since the
+/// last line and the worst lateness among them.
+struct LateTicks {
+    period: Duration,
+    count: u64,
+    worst: Duration,
+    last_line: Option<Instant>,
+}
+
+impl LateTicks {
+    /// Periods of lateness from which a tick counts as late.
+    const THRESHOLD: u32 = 1;
+
+    fn new(period: Duration) -> Self {
+        Self { period, count: 0, worst: Duration::ZERO, last_line: None }
+    }
+
+    /// Notes the tick due at `due`, handled at `now`; returns the line to log, if one is due.
+    fn note(&mut self, now: Instant, due: Instant) -> Option<String> {
+        let lateness = now.saturating_duration_since(due);
+        if lateness > self.period * Self::THRESHOLD {
+            self.count += 1;
+            self.worst = self.worst.max(lateness);
+        }
+        let line_due = self.last_line.is_none_or(|t| now.duration_since(t) >= Duration::from_secs(1));
+        if self.count == 0 || !line_due {
+            return None;
+        }
+        self.last_line = Some(now);
+        let line = format!(
+            "late ticks: {} more than {:.1} ms late since the last report, worst {:.1} ms",
+            self.count,
+            (self.period * Self::THRESHOLD).as_secs_f64() * 1e3,
+            self.worst.as_secs_f64() * 1e3
+        );
+        self.count = 0;
+        self.worst = Duration::ZERO;
+        Some(line)
     }
 }
 
@@ -413,6 +466,7 @@ fn serve_rtde(shared: Arc<Shared>, stream: TcpStream) {
     let Ok(writer) = stream.try_clone() else { return };
     let Ok(socket) = stream.try_clone() else { return };
     let id = shared.next_conn.fetch_add(1, Ordering::SeqCst);
+    shared.log(Some(format!("rtde connection {id} from {}", peer(&stream))));
     let link = Arc::new(Link { id, socket, writer: Mutex::new(writer) });
     let lockstep = {
         let mut control = shared.control();
@@ -427,6 +481,12 @@ fn serve_rtde(shared: Arc<Shared>, stream: TcpStream) {
     read_loop(&shared, &link, stream);
     shared.links().retain(|l| l.id != id);
     shared.control().close(id);
+    shared.log(Some(format!("rtde connection {id} closed")));
+}
+
+/// The peer of `stream`, for the log.
+fn peer(stream: &TcpStream) -> String {
+    stream.peer_addr().map_or_else(|_| "an unknown peer".to_owned(), |a| a.to_string())
 }
 
 /// How long the ticker waits for a client's socket to take a package before cutting it off.
@@ -452,17 +512,18 @@ fn read_loop(shared: &Shared, link: &Link, mut stream: TcpStream) {
                 Err(_) => return,
             };
             let mut writer = link.writer();
-            let answer = {
+            let (answer, events) = {
                 let mut control = shared.control();
                 let Some(answer) = control.receive(link.id, &raw) else { return };
                 if answer.drop_connections {
                     shared.drop_rtde();
                 }
-                answer
+                (answer, control.world.take_events())
             };
             let sent = answer.replies.iter().all(|reply| send(&mut writer, reply));
             drop(writer);
             shared.log(answer.log);
+            shared.log_all(events);
             if !sent {
                 return;
             }
@@ -492,6 +553,7 @@ fn register<'a>(shared: &'a Shared, stream: &TcpStream) -> Registered<'a> {
 
 fn serve_script(shared: Arc<Shared>, mut stream: TcpStream) {
     let _registered = register(&shared, &stream);
+    shared.log(Some(format!("script connection from {}", peer(&stream))));
     let mut text = Vec::new();
     let mut buf = [0u8; 8192];
     loop {
@@ -500,6 +562,7 @@ fn serve_script(shared: Arc<Shared>, mut stream: TcpStream) {
             Ok(n) => text.extend_from_slice(&buf[..n]),
         }
         if text.len() > program::MAX_UPLOAD {
+            shared.log(Some(format!("script upload refused: over {} bytes", program::MAX_UPLOAD)));
             return;
         }
         if program::upload_complete(&text) {
@@ -507,13 +570,18 @@ fn serve_script(shared: Arc<Shared>, mut stream: TcpStream) {
         }
     }
     let text = String::from_utf8_lossy(&text).into_owned();
-    let refused = shared.control().upload(text);
+    let (refused, events) = {
+        let mut control = shared.control();
+        (control.upload(text), control.world.take_events())
+    };
     shared.log(refused);
+    shared.log_all(events);
 }
 
 fn serve_dashboard(shared: Arc<Shared>, stream: TcpStream) {
     let Ok(mut writer) = stream.try_clone() else { return };
     let _registered = register(&shared, &stream);
+    shared.log(Some(format!("dashboard connection from {}", peer(&stream))));
     if writer.write_all(dashboard::GREETING).is_err() {
         return;
     }
@@ -525,7 +593,11 @@ fn serve_dashboard(shared: Arc<Shared>, stream: TcpStream) {
             Ok(0) | Err(_) => return,
             Ok(_) => {}
         }
-        let answer = shared.control().dashboard(line.trim());
+        let (answer, events) = {
+            let mut control = shared.control();
+            (control.dashboard(line.trim()), control.world.take_events())
+        };
+        shared.log_all(events);
         if writer.write_all(answer.as_bytes()).is_err() || writer.write_all(b"\n").is_err() {
             return;
         }
@@ -557,6 +629,28 @@ mod tests {
         );
         assert_eq!(parse_program("textmsg(1)\n"), None);
         assert_eq!(parse_program("def x():\n  sync()\n"), None);
+    }
+
+    /// A tick more than a period late is counted; the log gets at most one line a second with
+    /// the count and the worst lateness since the last line.
+    #[test]
+    fn late_ticks_are_reported_once_a_second() {
+        let period = Duration::from_millis(2);
+        let mut late = LateTicks::new(period);
+        let t0 = Instant::now();
+        let ms = |m: u64| Duration::from_millis(m);
+        assert_eq!(late.note(t0 + ms(1), t0), None, "1 ms late is within a period");
+        assert_eq!(
+            late.note(t0 + ms(7), t0 + ms(2)).as_deref(),
+            Some("late ticks: 1 more than 2.0 ms late since the last report, worst 5.0 ms")
+        );
+        assert_eq!(late.note(t0 + ms(20), t0 + ms(10)), None, "within the second: counted");
+        assert_eq!(late.note(t0 + ms(33), t0 + ms(30)), None);
+        assert_eq!(
+            late.note(t0 + ms(1010), t0 + ms(1009)).as_deref(),
+            Some("late ticks: 2 more than 2.0 ms late since the last report, worst 10.0 ms")
+        );
+        assert_eq!(late.note(t0 + ms(3000), t0 + ms(3000)), None, "nothing late since");
     }
 
     #[test]

@@ -155,10 +155,13 @@ fn a_foreign_program_is_refused_visibly() {
     drop(script);
     let want = "virtual robot: refused program `rtde_control` from the script port: only this project's servo program (`faac_servo`, runtime/ur/script/faac_servo.script) runs on the virtual robot\n";
     let deadline = std::time::Instant::now() + TIMEOUT;
-    while log.text().is_empty() && std::time::Instant::now() < deadline {
+    while !log.text().contains("refused program") && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(10));
     }
-    assert_eq!(log.text(), want);
+    // The connection is logged first (one line each, docs/deploy.md), then the refusal.
+    let text = log.text();
+    assert!(text.starts_with("virtual robot: script connection from 127.0.0.1:"), "{text}");
+    assert_eq!(text.lines().nth(1).map(|l| format!("{l}\n")).as_deref(), Some(want), "{text}");
     assert_eq!(vr.runtime_state(), runtime_state::STOPPED);
     let mut c = Raw::connect(&vr);
     c.outputs(500.0, &["runtime_state", "robot_status_bits"]);
@@ -220,5 +223,7 @@ fn io_inputs_show_in_the_outputs() {
         c.inputs(&["external_force_torque"]),
         Reply::SetupInputs { recipe_id: 0, types: vec![FieldType::NotFound] }
     );
-    assert_eq!(log.text(), "");
+    // Nothing but the connection is logged: every input was applied.
+    let text = log.text();
+    assert!(text.lines().all(|l| l.starts_with("virtual robot: rtde connection 1 from ")), "{text}");
 }

@@ -529,6 +529,29 @@ mod tests {
         assert_eq!(c.upload("textmsg(1)\n".into()), None);
     }
 
+    /// Uploads, starts, stops and faults each queue one log line, taken once.
+    #[test]
+    fn the_world_logs_uploads_starts_stops_and_faults() {
+        let fault = Fault { kind: FaultKind::ProtectiveStop, at: 0.01 };
+        let mut c = control(Model::Ur10e, false, vec![fault]);
+        assert_eq!(c.upload(SERVO.into()), None);
+        for _ in 0..10 {
+            let _ = c.tick();
+        }
+        assert_eq!(
+            c.world.take_events(),
+            [
+                "program `faac_servo` uploaded (31 bytes)",
+                "program `faac_servo` started at t = 0.000 s",
+                "fault `protective-stop` injected at t = 0.010 s",
+                "program `faac_servo` stopped at t = 0.010 s (safety stop)",
+            ]
+        );
+        assert!(c.world.take_events().is_empty(), "taken once");
+        assert_eq!(c.dashboard("stop"), "Stopped");
+        assert!(c.world.take_events().is_empty(), "no program was playing");
+    }
+
     #[test]
     fn io_inputs_are_reflected_in_the_outputs() {
         let mut c = control(Model::Ur10e, true, Vec::new());

@@ -20,7 +20,7 @@ pub(super) fn answer(w: &mut World, command: &str) -> String {
         "get serial number" => "20250000001".into(),
         "is in remote control" => "true".into(),
         "stop" => {
-            w.stop_program();
+            w.stop_program("dashboard stop");
             "Stopped".into()
         }
         "power on" => {

@@ -146,7 +146,14 @@ pub(super) struct World {
     frozen_timestamp: Option<f64>,
     nan_force: bool,
     force_spike: bool,
+    /// Lines for the virtual robot's log (program uploads, starts and stops, faults), taken by
+    /// [`World::take_events`]; at most [`MAX_EVENTS`] wait, the rest are counted in `dropped_events`.
+    events: Vec<String>,
+    dropped_events: u64,
 }
+
+/// The most log lines a [`World`] keeps until they are taken.
+const MAX_EVENTS: usize = 64;
 
 impl World {
     /// A world at tick 0: the plant at rest where it is, no program, every mode normal.
@@ -174,7 +181,29 @@ impl World {
             frozen_timestamp: None,
             nan_force: false,
             force_spike: false,
+            events: Vec::new(),
+            dropped_events: 0,
         }
+    }
+
+    /// Queues one line for the log.
+    fn event(&mut self, line: String) {
+        if self.events.len() < MAX_EVENTS {
+            self.events.push(line);
+        } else {
+            self.dropped_events += 1;
+        }
+    }
+
+    /// The log lines queued since the last call, oldest first, and a line counting those that
+    /// did not fit.
+    pub(super) fn take_events(&mut self) -> Vec<String> {
+        let mut out = std::mem::take(&mut self.events);
+        if self.dropped_events > 0 {
+            out.push(format!("{} more events not logged (queue full)", self.dropped_events));
+            self.dropped_events = 0;
+        }
+        out
     }
 
     /// Adds a fault, to fire at its time (at the next tick if that time has passed).
@@ -213,6 +242,7 @@ impl World {
         }
         let mut dropped = false;
         for kind in fire {
+            self.event(format!("fault `{}` injected at t = {:.3} s", kind.name(), self.time()));
             match kind {
                 FaultKind::Drop => dropped = true,
                 FaultKind::Stall => self.stalled = true,
@@ -239,8 +269,9 @@ impl World {
                 let stale = tick.saturating_sub(self.heartbeat_tick) as f64 / self.model.rate();
                 let watchdog = p.watchdog_hz > 0.0 && stale > 1.0 / p.watchdog_hz;
                 match self.in_int[p.command_reg] {
-                    _ if watchdog || self.safety_mode != SAFETY_MODE_NORMAL => self.stop_program(),
-                    2 => self.stop_program(),
+                    _ if watchdog => self.stop_program("watchdog: no heartbeat"),
+                    _ if self.safety_mode != SAFETY_MODE_NORMAL => self.stop_program("safety stop"),
+                    2 => self.stop_program("stop command"),
                     1 => {
                         self.out_int[p.handshake_reg] = 1;
                         let r = p.target_reg;
@@ -256,8 +287,13 @@ impl World {
         }
     }
 
-    /// Stops the program (command 2, the watchdog, a safety stop or the dashboard's `stop`).
-    pub(super) fn stop_program(&mut self) {
+    /// Stops the program (command 2, the watchdog, a safety stop or the dashboard's `stop`,
+    /// named by `reason` in the log line when a program was playing).
+    pub(super) fn stop_program(&mut self, reason: &str) {
+        if self.runtime_state == runtime_state::PLAYING {
+            let name = self.program.as_ref().map_or("?", |p| p.name.as_str()).to_owned();
+            self.event(format!("program `{name}` stopped at t = {:.3} s ({reason})", self.time()));
+        }
         if let Some(p) = &self.program {
             self.out_int[p.handshake_reg] = 0;
         }
@@ -273,7 +309,7 @@ impl World {
         let program = parse_program(&text)?;
         let ours = servo_program_name();
         if program.name != ours {
-            self.stop_program();
+            self.stop_program("another program uploaded");
             let line = format!(
                 "refused program `{}` from the script port: only this project's servo program \
                  (`{ours}`, runtime/ur/script/faac_servo.script) runs on the virtual robot",
@@ -283,6 +319,12 @@ impl World {
             return Some(line);
         }
         self.refused_program = None;
+        if self.runtime_state == runtime_state::PLAYING {
+            let old = self.program.as_ref().map_or("?", |p| p.name.as_str()).to_owned();
+            self.event(format!("program `{old}` replaced by an upload at t = {:.3} s", self.time()));
+        }
+        self.event(format!("program `{}` uploaded ({} bytes)", program.name, text.len()));
+        self.event(format!("program `{}` started at t = {:.3} s", program.name, self.time()));
         self.program_text = Some(text);
         self.program = Some(program);
         self.heartbeat_tick = self.tick;
