@@ -27,6 +27,10 @@ config=runtime/examples/fender.toml
 arms=("plain" "realtime" "realtime-cpu")
 flags=("" "--realtime" "--realtime --cpu $cpu")
 load_start=$(cut -d' ' -f1-3 /proc/loadavg)
+# The virtual robot runs under SCHED_FIFO 60 in every arm where that is allowed (a late simulator
+# tick is a missed cycle of every arm alike, not the loop's jitter); below the loop's 80.
+vr_prefix=()
+if chrt -f 60 true 2>/dev/null; then vr_prefix=(chrt -f 60); fi
 
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'; }
 
@@ -34,7 +38,7 @@ one_run() { # ARM_INDEX ROUND
   local i=$1 r=$2 rtde script dash vr dir
   rtde=$(free_port); script=$(free_port); dash=$(free_port)
   dir=$out/${arms[$i]}-$r
-  $faac virtual-robot --port "$rtde" --script-port "$script" --dashboard-port "$dash" --seconds 60 \
+  "${vr_prefix[@]}" $faac virtual-robot --port "$rtde" --script-port "$script" --dashboard-port "$dash" --seconds 60 \
     2> "$dir.robot.log" &
   vr=$!
   for _ in $(seq 100); do (exec 3<>"/dev/tcp/127.0.0.1/$rtde") 2>/dev/null && break; sleep 0.05; done
@@ -50,9 +54,9 @@ for r in $(seq "$rounds"); do
 done
 load_end=$(cut -d' ' -f1-3 /proc/loadavg)
 
-python3 - "$out" "$rounds" "$cpu" "$stamp" "$load_start" "$load_end" <<'EOF' | tee "$out/table.md"
-import json, os, statistics, subprocess, sys
-out, rounds, cpu, stamp, l0, l1 = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6]
+python3 - "$out" "$rounds" "$cpu" "$stamp" "$load_start" "$load_end" "${vr_prefix[*]:-none}" <<'EOF' | tee "$out/table.md"
+import json, os, statistics, sys
+out, rounds, cpu, stamp, l0, l1, vrp = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6], sys.argv[7]
 arms = ["plain", "realtime", "realtime-cpu"]
 label = {"plain": "`faac run`", "realtime": "`--realtime`", "realtime-cpu": f"`--realtime --cpu {cpu}`"}
 model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
@@ -75,6 +79,7 @@ res = {a: runs(a) for a in arms}
 med = lambda xs: statistics.median(xs) if xs else float("nan")
 print(f"\n### Loop jitter, `bench/jitter.sh {rounds} {cpu}` ({stamp})\n")
 print(f"Machine: {nproc} CPUs ({model}), kernel {kernel}, load average (1/5/15 min) {l0} at the start, {l1} at the end.")
+print(f"Virtual robot scheduling: `{vrp}`.")
 print("Each arm: the quickstart (`faac virtual-robot` default world + `faac run --config runtime/examples/fender.toml --timing simulator --quiet`, 8000 cycles at 500 Hz), arms interleaved round by round; period = wall time between two data packages as the loop sees them (metrics.json `timing`).\n")
 print("| arm | runs | period p50 / p99 / p99.9 / max (µs), medians | p99.9 / plain's | missed cycles, median (each run) | outcomes |")
 print("|---|---|---|---|---|---|")
