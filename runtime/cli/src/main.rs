@@ -45,6 +45,8 @@ enum Command {
     VirtualRobot(cli::virtual_robot::Args),
     /// Run the controller on a UR robot (or a virtual one) from a TOML config.
     Run(cli::run::Args),
+    /// Re-run a controller open loop over a recorded run's forces and poses; compare its commands.
+    Replay(cli::replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Some(Command::Study(args)) => cli::study::run(args),
         Some(Command::VirtualRobot(args)) => cli::virtual_robot::run(args),
         Some(Command::Run(args)) => cli::run::run(args),
+        Some(Command::Replay(args)) => cli::replay::run(args),
     };
     match result {
         Ok(code) => code,

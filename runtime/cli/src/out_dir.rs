@@ -40,6 +40,9 @@ pub const MANIFEST: &str = "manifest.json";
 /// The folder of `faac run`'s default outputs inside `out/`: a study in `out/` leaves it alone.
 pub const RUNS: &str = "runs";
 
+/// The folder of `faac replay`'s default outputs inside `out/`.
+pub const REPLAYS: &str = "replays";
+
 /// The largest manifest read back, bytes.
 pub const MAX_MANIFEST_BYTES: u64 = 16 << 20;
 
@@ -56,6 +59,8 @@ pub enum Writer {
     Merge,
     /// `faac plot`: a system's figures.
     Plot,
+    /// `faac replay`: a controller over a recorded run.
+    Replay,
 }
 
 impl Writer {
@@ -67,6 +72,17 @@ impl Writer {
             Writer::Shard => "faac study --shard",
             Writer::Merge => "faac study merge",
             Writer::Plot => "faac plot",
+            Writer::Replay => "faac replay",
+        }
+    }
+
+    /// The names that make a folder hold this writer's results, for the writers that never
+    /// replace them without `--force` (a run, a replay).
+    fn results(self) -> Option<&'static [&'static str]> {
+        match self {
+            Writer::Run => Some(&RUN_OUTPUTS),
+            Writer::Replay => Some(&REPLAY_OUTPUTS),
+            _ => None,
         }
     }
 
@@ -102,7 +118,7 @@ pub enum OutError {
         path: PathBuf,
     },
     /// `faac run --out DIR` where DIR holds a run's results.
-    #[error("{} already holds results ({found}): choose another --out, leave --out out to write a new folder under out/runs/, or give --force to replace them", path.display())]
+    #[error("{} already holds results ({found}): choose another --out, leave --out out to write a new folder (under out/runs/ for a run, out/replays/ for a replay), or give --force to replace them", path.display())]
     HoldsResults {
         /// The folder.
         path: PathBuf,
@@ -418,10 +434,21 @@ pub struct Plan {
     previous: Option<Manifest>,
 }
 
-/// The names `faac run` writes (trace, metrics, figures, the sensor's bias), and the manifest:
-/// a folder holding any of them holds a run's results.
-pub const RUN_OUTPUTS: [&str; 6] =
-    ["trace.csv", "metrics.json", "profile.svg", "profile.png", "force_bias.json", MANIFEST];
+/// The names `faac run` writes (trace, MCAP, metrics, figures, the sensor's bias, the replay
+/// record), and the manifest: a folder holding any of them holds a run's results.
+pub const RUN_OUTPUTS: [&str; 8] = [
+    "trace.csv",
+    "trace.mcap",
+    "metrics.json",
+    "profile.svg",
+    "profile.png",
+    "force_bias.json",
+    "replay.json",
+    MANIFEST,
+];
+
+/// The names `faac replay` writes, and the manifest.
+pub const REPLAY_OUTPUTS: [&str; 3] = ["replay.csv", "summary.json", MANIFEST];
 
 /// The entries of the folder `root`, names sorted.
 fn entries(root: &Path) -> Result<Vec<OsString>, OutError> {
@@ -485,9 +512,9 @@ impl OutDir {
         if !exists {
             return Ok(plan);
         }
-        if writer == Writer::Run {
+        if let Some(outputs) = writer.results() {
             let mut found = Vec::new();
-            for name in RUN_OUTPUTS {
+            for name in outputs {
                 if regular_or_absent(&root.join(name))? {
                     found.push(OsString::from(name));
                 }
@@ -524,7 +551,17 @@ impl OutDir {
     /// (`20250102T030405Z`, then `…Z-2`, `…Z-3` within the same second): created with
     /// `mkdir`, which fails on an existing name, so no two runs ever share one.
     pub fn new_run(base: &Path) -> Result<OutDir, OutError> {
-        let runs = base.join(RUNS);
+        Self::new_stamped(base, RUNS, Writer::Run)
+    }
+
+    /// A new folder for one replay of `faac replay` under `base/replays/`, named as
+    /// [`OutDir::new_run`] names a run's.
+    pub fn new_replay(base: &Path) -> Result<OutDir, OutError> {
+        Self::new_stamped(base, REPLAYS, Writer::Replay)
+    }
+
+    fn new_stamped(base: &Path, sub: &str, writer: Writer) -> Result<OutDir, OutError> {
+        let runs = base.join(sub);
         let mut created = create_all(&runs)?;
         let stamp = utc_stamp(std::time::SystemTime::now());
         for i in 1..=1000 {
@@ -533,13 +570,7 @@ impl OutDir {
             match std::fs::create_dir(&root) {
                 Ok(()) => {
                     created.push(root.clone());
-                    return Ok(OutDir {
-                        root,
-                        writer: Writer::Run,
-                        files: Vec::new(),
-                        created,
-                        previous: None,
-                    });
+                    return Ok(OutDir { root, writer, files: Vec::new(), created, previous: None });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
                 Err(e) => return Err(io("create", &root)(e)),

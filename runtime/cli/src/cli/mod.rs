@@ -6,7 +6,9 @@ pub mod eval;
 pub mod export;
 pub mod import;
 pub mod plot;
+pub mod replay;
 pub mod run;
+pub mod run_files;
 #[cfg(test)]
 mod run_netft_tests;
 pub mod source;

@@ -39,6 +39,8 @@ use faac_ur::robot::task::{
 };
 use faac_ur::robot::{run_loop, LoopReport, Pose, Robot, RobotState};
 
+use super::run_files::{record_run, RunMcap, RunSources, RECORD_OUTPUTS};
+
 /// Arguments of `faac run`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -210,8 +212,8 @@ pub fn on_stop_signals(stop: Arc<StopRequest>) -> anyhow::Result<()> {
 const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
 /// Reads the run configuration `path`: at most [`MAX_CONFIG_BYTES`], UTF-8, a leading
-/// byte-order mark dropped.
-fn read_config(path: &Path) -> anyhow::Result<RunConfig> {
+/// byte-order mark dropped; the configuration and its text.
+fn read_config(path: &Path) -> anyhow::Result<(RunConfig, String)> {
     use std::io::Read as _;
     let file = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut bytes = Vec::new();
@@ -225,7 +227,8 @@ fn read_config(path: &Path) -> anyhow::Result<RunConfig> {
     );
     let text = std::str::from_utf8(faac_cli::out_dir::strip_bom(&bytes))
         .map_err(|e| anyhow::anyhow!("{} is not UTF-8 text (byte {})", path.display(), e.valid_up_to()))?;
-    RunConfig::parse(text).with_context(|| format!("in {}", path.display()))
+    let config = RunConfig::parse(text).with_context(|| format!("in {}", path.display()))?;
+    Ok((config, text.to_string()))
 }
 
 /// Where the run's files go: `--out` if given (checked now, created later), otherwise a new
@@ -247,7 +250,8 @@ fn out_choice(args: &Args) -> anyhow::Result<OutChoice> {
 
 /// Runs `faac run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let config = with_overrides(read_config(&args.config)?, &args);
+    let (config, config_text) = read_config(&args.config)?;
+    let config = with_overrides(config, &args);
     let robot = config.robot_config(&args.robot, args.dry_run)?;
     let stop = Arc::new(StopRequest::new());
     on_stop_signals(Arc::clone(&stop))?;
@@ -281,6 +285,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         OutChoice::NewRun => OutDir::new_run(Path::new("out"))?,
     };
     let mut files = RunFiles::new(dir);
+    files.sources = RunSources::new(config_text, &engine);
     let view = if args.quiet { View::Warnings } else { View::Status };
     let run = execute(&config, &cfg, robot, stop, Box::new(std::io::stderr()), Some(&mut files), view)?;
     let (summary, table) = write_results(&config, &cfg, &run, files)?;
@@ -299,17 +304,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// temporary file, renamed when the run ends), the others are written at the end.
 pub const OUTPUTS: [&str; 4] = ["trace.csv", "metrics.json", "profile.svg", "profile.png"];
 
-/// A run's output folder while the run writes it: the folder, and trace.csv being streamed.
+/// A run's output folder while the run writes it: the folder, trace.csv and trace.mcap being
+/// streamed, and what the run records for a replay.
 #[derive(Debug)]
 pub struct RunFiles {
     dir: OutDir,
     trace: Option<Streaming>,
+    mcap: Option<RunMcap>,
+    /// The run configuration's text and the rules file, for the replay record.
+    pub sources: RunSources,
 }
 
 impl RunFiles {
     /// The run's files in `dir`.
     pub fn new(dir: OutDir) -> Self {
-        Self { dir, trace: None }
+        Self { dir, trace: None, mcap: None, sources: RunSources::default() }
     }
 
     /// Renames the streamed trace to `trace.csv` (once; later calls do nothing); returns its
@@ -348,15 +357,20 @@ pub fn prepare(
         Some(files) => {
             files.dir.check_names(&OUTPUTS)?;
             files.dir.check_names(&[force_sensor::BIAS_FILE])?;
+            files.dir.check_names(&RECORD_OUTPUTS)?;
             let trace = files.dir.stream(OUTPUTS[0])?;
             let file = trace.file()?;
             files.trace = Some(trace);
-            Some(Box::new(file) as Box<dyn Write + Send>)
+            Some((Box::new(file) as Box<dyn Write + Send>, files))
         }
         None => None,
     };
     let phase_names: Vec<String> = task.phases.iter().map(|p| p.name.clone()).collect();
     let mut sinks: Vec<Box<dyn faac_ur::robot::task::RecordSink>> = Vec::new();
+    let csv = csv.map(|(csv, files)| {
+        files.mcap = RunMcap::start(&mut files.dir, phase_names.clone(), &mut sinks);
+        csv
+    });
     if view != View::Silent {
         #[allow(clippy::cast_precision_loss, reason = "cycle counts are far below 2^52")]
         let total = task.cycles() as f64 * period;
@@ -548,6 +562,10 @@ pub fn write_results(
 ) -> anyhow::Result<(String, Vec<PhaseRow>)> {
     let stats = &run.log.stats;
     let trace = files.commit_trace()?;
+    let outcome = run.outcome.as_ref().map_or_else(|e| faac_ur::error_chain(e), |()| "completed".into());
+    if let Some(mcap) = files.mcap.take() {
+        mcap.commit(&mut files.dir, &outcome);
+    }
     let (phases, table) = phase_metrics(config, cfg, run.log.written, stats, &trace)?;
     let t = timing(stats);
     let lost = run.sent.saturating_sub(run.log.written);
@@ -567,13 +585,14 @@ pub fn write_results(
         "phases": phases.iter().map(|(phase, m)| serde_json::json!({ "phase": phase, "metrics": m })).collect::<Vec<_>>(),
         "phase_table": table,
         "timing": t,
-        "outcome": run.outcome.as_ref().map_or_else(|e| faac_ur::error_chain(e), |()| "completed".into()),
+        "outcome": outcome,
     });
     files.dir.write_bytes(OUTPUTS[1], serde_json::to_string_pretty(&json)?.as_bytes())?;
     let figure = profile(config, stats);
     for name in &OUTPUTS[2..] {
         files.dir.write(name, |p| save_as(&figure, p).map_err(anyhow::Error::from))?;
     }
+    record_run(&mut files.dir, &files.sources, config, cfg, run)?;
     let out = files.dir.root().to_path_buf();
     files.dir.finish(Some(serde_json::json!({ "controller": config.controller })))?;
     let stopping = match (&stop["ramp_ms"], &stop["handshake_ms"]) {

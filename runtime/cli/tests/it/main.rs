@@ -12,5 +12,6 @@ mod cli_systems;
 mod error_chain;
 mod fuzz_regressions;
 mod import_eval;
+mod run_log;
 mod run_process;
 mod study;

@@ -25,7 +25,8 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 pub use super::log::stats::LogStats;
 pub use super::log::trace::{
-    column_index, phase_label, write_csv, TraceColumn, TraceRow, TraceRows, COLUMNS, CSV_HEADER,
+    column_index, phase_label, write_csv, RowError, TraceColumn, TraceRow, TraceRows, COLUMNS, CSV_HEADER,
+    MAX_LINE,
 };
 pub use super::log::{LogConfig, LogSummary, LogWriter, RecordSink, QUEUE_SECONDS, WRITER_WAIT};
 use super::log::{LogQueue, PendingLog, WriterEnd};
@@ -282,6 +283,22 @@ pub struct TaskRun {
     pub log: LogSummary,
     /// How the run ended: `Ok` when every phase ran, otherwise why it stopped early.
     pub outcome: Result<(), TaskError>,
+    /// What the first cycle fixed (`None` when no cycle ran): what a replay of the run needs
+    /// besides the trace's per-cycle inputs.
+    pub start: Option<StartPose>,
+}
+
+/// What the first cycle of a run fixes for the whole run: the controller is built at `x0`
+/// with the tool orientation `rotation` (R_EE, constant over the run) and never reset after.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StartPose {
+    /// The measured position the controller started at (the first record's `x`), m.
+    pub x0: [f64; 3],
+    /// The tool orientation commanded throughout (rotation vector): the task's, or the
+    /// robot's start orientation.
+    pub rotation: [f64; 3],
+    /// R_EE, the rotation matrix of `rotation` the controller was given (rows).
+    pub r_ee: [[f64; 3]; 3],
 }
 
 /// Rotation matrix of a rotation vector.
@@ -316,13 +333,19 @@ pub fn run_task<R: Robot>(
     };
     let result = run_loop(robot, total, |s| cycle.step(s));
     let (sent, error) = cycle.queue.close();
-    collect(result, pending, sent, error)
+    let start = cycle.start.as_ref().map(|s| StartPose {
+        x0: s.x0.into(),
+        rotation: s.rot,
+        r_ee: [0, 1, 2].map(|i| [0, 1, 2].map(|j| s.r_ee[(i, j)])),
+    });
+    TaskRun { start, ..collect(result, pending, sent, error) }
 }
 
 /// What the first state fixes: the controller (started at the robot's position), the
 /// segments of the reference trajectory, and the tool orientation commanded throughout.
 struct Start {
     ctl: Controller,
+    x0: Vector3<f64>,
     segments: Vec<Segment>,
     r_ee: Matrix3<f64>,
     rot: [f64; 3],
@@ -334,7 +357,7 @@ impl Start {
         let rot = task.rotation.unwrap_or([s.tcp_pose[3], s.tcp_pose[4], s.tcp_pose[5]]);
         let r_ee = rotation_matrix(rot);
         let segments = task.segments(x0);
-        Self { ctl: Controller::new(cfg.clone(), x0, r_ee), segments, r_ee, rot }
+        Self { ctl: Controller::new(cfg.clone(), x0, r_ee), x0, segments, r_ee, rot }
     }
 }
 
@@ -458,7 +481,7 @@ fn collect(
     if outcome.is_ok() && written != sent {
         outcome = Err(TaskError::LogLost { sent, written });
     }
-    TaskRun { report, sent, log, outcome }
+    TaskRun { report, sent, log, outcome, start: None }
 }
 
 #[cfg(test)]

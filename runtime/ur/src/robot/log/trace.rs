@@ -143,40 +143,94 @@ impl TraceRows {
     }
 
     /// Reads the next row into `row`; `false` at the end of the file. A line that is not a
-    /// row of the trace (too long, a field missing or not a number) is an error naming the
-    /// file and the row.
+    /// row of the trace (too long, not UTF-8, a field missing or not a number, a field too
+    /// many, cut short with no newline) is an error positioned as `FILE:LINE:COLUMN` (the
+    /// header is line 1; the column counts characters from 1), with the line's text and a hint.
     pub fn next_row(&mut self, row: &mut TraceRow) -> std::io::Result<bool> {
         self.line.clear();
         let n = (&mut self.reader).take(MAX_LINE as u64 + 1).read_until(b'\n', &mut self.line)?;
         if n == 0 {
             return Ok(false);
         }
-        let at = self.rows + 1;
-        let bad = |what: String| invalid(format!("{} row {at}: {what}", self.path.display()));
+        let line = self.rows + 2;
+        let at = |column: usize, what: &str, text: &str, hint: &str| {
+            let e = RowError {
+                path: self.path.clone(),
+                line,
+                column: column as u64,
+                message: what.into(),
+                text: text.into(),
+                hint: hint.into(),
+            };
+            std::io::Error::new(std::io::ErrorKind::InvalidData, e)
+        };
         if n > MAX_LINE {
-            return Err(bad(format!("longer than {MAX_LINE} bytes")));
+            let head = String::from_utf8_lossy(&self.line[..80]);
+            return Err(at(1, &format!("line longer than {MAX_LINE} bytes"), &format!("{head}…"), CUT_HINT));
         }
-        let text = std::str::from_utf8(&self.line).map_err(|_| bad("not UTF-8".into()))?;
-        let mut fields = text.trim_end_matches(['\n', '\r']).split(',');
+        let Ok(text) = std::str::from_utf8(&self.line) else {
+            let good = std::str::from_utf8(&self.line).map_err(|e| e.valid_up_to()).unwrap_err();
+            let column = String::from_utf8_lossy(&self.line[..good]).chars().count() + 1;
+            let shown = String::from_utf8_lossy(&self.line);
+            return Err(at(column, "not UTF-8", shown.trim_end(), CUT_HINT));
+        };
+        if !text.ends_with('\n') {
+            let column = text.chars().count() + 1;
+            return Err(at(column, "the last row is cut short (no newline)", text, CUT_HINT));
+        }
+        let text = text.trim_end_matches(['\n', '\r']);
         row.values.clear();
         row.phase_name.clear();
+        let mut fields = text.split(',');
+        let mut column = 1;
         for name in COLUMNS {
-            let field = fields.next().ok_or_else(|| bad(format!("no column {name}")))?;
+            let Some(field) = fields.next() else {
+                let what = format!("no column `{name}` (a row has {} fields)", COLUMNS.len());
+                return Err(at(text.chars().count() + 1, &what, text, CUT_HINT));
+            };
             if name == "phase_name" {
                 row.phase_name.push_str(field);
                 row.values.push(f64::NAN);
-                continue;
+            } else {
+                let v = field.parse::<f64>().map_err(|_| {
+                    let what = format!("`{name}` = `{field}` is not a number");
+                    at(column, &what, text, "trace.csv numbers are Rust's shortest form (`0.1`, `NaN`, `inf`); was the file edited?")
+                })?;
+                row.values.push(v);
             }
-            let v = field.parse::<f64>().map_err(|_| bad(format!("{name} = {field:?} is not a number")))?;
-            row.values.push(v);
+            column += field.chars().count() + 1;
         }
         if fields.next().is_some() {
-            return Err(bad(format!("more than {} columns", COLUMNS.len())));
+            let what = format!("more than {} fields", COLUMNS.len());
+            return Err(at(column, &what, text, "is this the trace.csv of another faac version?"));
         }
         self.rows += 1;
         Ok(true)
     }
 }
+
+/// A row of `trace.csv` that [`TraceRows`] refuses, positioned (the `io::Error` of
+/// [`TraceRows::next_row`] holds one: `e.get_ref()` and `downcast_ref`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}:{line}:{column}: {message}\n    {text}\n    hint: {hint}", path.display())]
+pub struct RowError {
+    /// The file.
+    pub path: PathBuf,
+    /// Line, from 1 (the header).
+    pub line: u64,
+    /// Column in characters, from 1.
+    pub column: u64,
+    /// What is wrong.
+    pub message: String,
+    /// The line's text.
+    pub text: String,
+    /// What to do.
+    pub hint: String,
+}
+
+/// The hint of a row cut short or garbled.
+const CUT_HINT: &str =
+    "the trace was cut or damaged (a full disk, a copy that stopped); a run writes whole lines only";
 
 fn invalid(message: String) -> std::io::Error {
     std::io::Error::new(std::io::ErrorKind::InvalidData, message)
