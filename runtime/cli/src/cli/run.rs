@@ -800,6 +800,20 @@ mod tests {
         }
     }
 
+    /// The size of the MCAP file at `path`, which must be whole: it begins and ends with the
+    /// MCAP magic (the end's is written last, after the summary), read without loading it.
+    fn mcap_whole(path: &Path) -> u64 {
+        use std::io::{Read, Seek, SeekFrom};
+        const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+        let mut f = std::fs::File::open(path).expect("trace.mcap written");
+        let (mut head, mut tail) = ([0; 8], [0; 8]);
+        f.read_exact(&mut head).unwrap();
+        let len = f.seek(SeekFrom::End(-8)).unwrap() + 8;
+        f.read_exact(&mut tail).unwrap();
+        assert_eq!((&head, &tail), (MAGIC, MAGIC), "trace.mcap is a whole MCAP file");
+        len
+    }
+
     /// Peak resident set size of this process, bytes (`VmHWM`).
     fn peak_rss() -> u64 {
         let status = std::fs::read_to_string("/proc/self/status").unwrap();
@@ -809,7 +823,8 @@ mod tests {
 
     /// `FAAC_LONG_RUN_HOURS` (default 10) of one contact phase at 500 Hz through the run's own
     /// code (prepare, run_task, write_results, trace.csv on disk in the temp folder and read
-    /// back for the metrics) stays under 100 MB peak RSS. `.ci/steps/long_run_memory.sh` runs
+    /// back for the metrics, trace.mcap beside it) stays under 100 MB peak RSS, and the MCAP
+    /// file is whole. `.ci/steps/long_run_memory.sh` runs
     /// it in release.
     #[test]
     #[ignore = "long: 18 M cycles; run by .ci/steps/long_run_memory.sh in release"]
@@ -835,14 +850,16 @@ mod tests {
         let ran = t0.elapsed();
         let (summary, _) = write_results(&c, &cfg, &run, files).unwrap();
         let trace_bytes = std::fs::metadata(dir.join("trace.csv")).unwrap().len();
+        let mcap_bytes = mcap_whole(&dir.join(faac_cli::run_mcap::MCAP_FILE));
         let metrics = std::fs::read_to_string(dir.join("metrics.json")).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
         let peak = peak_rss();
         eprintln!(
-            "{hours} h at 500 Hz: {} cycles in {ran:.1?} (+{:.1?} results), trace.csv {:.2} GB, peak RSS {:.1} MB\n{summary}",
+            "{hours} h at 500 Hz: {} cycles in {ran:.1?} (+{:.1?} results), trace.csv {:.2} GB, trace.mcap {:.2} GB, peak RSS {:.1} MB\n{summary}",
             run.sent,
             t0.elapsed() - ran,
             trace_bytes as f64 / 1e9,
+            mcap_bytes as f64 / 1e9,
             peak as f64 / 1e6
         );
         assert!(run.outcome.is_ok(), "{:?}", run.outcome);
