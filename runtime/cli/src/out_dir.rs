@@ -435,8 +435,9 @@ pub struct Plan {
 }
 
 /// The names `faac run` writes (trace, MCAP, metrics, figures, the sensor's bias, the replay
-/// record), and the manifest: a folder holding any of them holds a run's results.
-pub const RUN_OUTPUTS: [&str; 8] = [
+/// record and the configuration's copy), and the manifest: a folder holding any of them holds
+/// a run's results (so a `run.toml` of the user's in `--out` is refused, never replaced).
+pub const RUN_OUTPUTS: [&str; 9] = [
     "trace.csv",
     "trace.mcap",
     "metrics.json",
@@ -444,6 +445,7 @@ pub const RUN_OUTPUTS: [&str; 8] = [
     "profile.png",
     "force_bias.json",
     "replay.json",
+    "run.toml",
     MANIFEST,
 ];
 

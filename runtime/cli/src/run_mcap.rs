@@ -16,7 +16,7 @@
 //! [`McapSink`] is a [`RecordSink`] of the log writer: it runs in the writer's thread, never
 //! in the control loop. Memory is bounded: one message buffer, the chunk being filled
 //! ([`CHUNK_BYTES`], compressed with LZ4 when it closes), and the summary's index, which
-//! grows by one entry (about 200 bytes) per closed chunk: some 2 MB for a 10 h run. A failure
+//! grows by one entry (about 200 bytes) per closed chunk: 1–2 MB for a 10 h run. A failure
 //! to write the MCAP never stops the run and never touches `trace.csv`: the sink says so on
 //! stderr once, drops the file, and the run goes on ([`McapSink::records`] never returns an
 //! error).

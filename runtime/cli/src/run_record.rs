@@ -12,7 +12,7 @@
 //!   position x0 and R_EE, which is constant over a run: the task's orientation or the robot's
 //!   start orientation), dt, the variant, the phases, and where the rules are.
 //! - [`CONFIG_FILE`] (`run.toml`): the run configuration as given; with `faac run --rules
-//!   FILE`, the rules file's bytes as `rules.<its extension>` ([`rules_file_name`]).
+//!   FILE`, the rules file's text as `replay-rules.<its extension>` ([`rules_file_name`]).
 //!
 //! The controller is built once, at the first cycle, and is never reset afterwards: a phase
 //! change changes only the F_d vector and x_r it is given, which the trace records. JSON
@@ -91,9 +91,9 @@ impl RunRecord {
 pub fn rules_file_name(original: &Path) -> String {
     match original.extension().and_then(|e| e.to_str()) {
         Some(ext) if !ext.is_empty() && ext.chars().all(|c| c.is_ascii_alphanumeric()) => {
-            format!("rules.{ext}")
+            format!("replay-rules.{ext}")
         }
-        _ => "rules.fz".into(),
+        _ => "replay-rules.fz".into(),
     }
 }
 

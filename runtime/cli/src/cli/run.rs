@@ -592,7 +592,9 @@ pub fn write_results(
     for name in &OUTPUTS[2..] {
         files.dir.write(name, |p| save_as(&figure, p).map_err(anyhow::Error::from))?;
     }
-    record_run(&mut files.dir, &files.sources, config, cfg, run)?;
+    if let Err(e) = record_run(&mut files.dir, &files.sources, config, cfg, run) {
+        stderrln!("the replay record (replay.json) not written: {e:#}; the run's other results are")?;
+    }
     let out = files.dir.root().to_path_buf();
     files.dir.finish(Some(serde_json::json!({ "controller": config.controller })))?;
     let stopping = match (&stop["ramp_ms"], &stop["handshake_ms"]) {

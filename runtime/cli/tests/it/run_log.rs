@@ -16,11 +16,16 @@ use crate::run_process::{metrics, rig, run, Rig, FAAC};
 /// A short lockstep run (1.2 s of approach and polish, 0.2 s of retract) with the part 0.5 mm
 /// below the tool, so that contact comes early and the adaptation moves: its output folder.
 fn short_run(name: &str) -> (Rig, std::path::PathBuf) {
+    short_run_with(name, &[])
+}
+
+/// [`short_run`] with `faac run`'s `extra` arguments.
+fn short_run_with(name: &str, extra: &[&str]) -> (Rig, std::path::PathBuf) {
     let rig = rig(name, &["--lockstep", "--surface-z", "0.1995"]);
     let text = std::fs::read_to_string(&rig.config).unwrap();
     let short = text.replace("duration = 8.0", "duration = 1.2").replace("duration = 2.0", "duration = 0.2");
     std::fs::write(&rig.config, short).unwrap();
-    let (status, err) = run(&rig, "out", &[]).finish(Duration::from_secs(120));
+    let (status, err) = run(&rig, "out", extra).finish(Duration::from_secs(120));
     assert_eq!(status.code(), Some(0), "{err}");
     let out = rig.dir.join("out");
     assert_eq!(metrics(&out)["outcome"], "completed");
@@ -308,4 +313,26 @@ fn replay_refuses_a_damaged_run_folder_with_a_positioned_diagnostic() {
         err.contains("replay.json:") && err.contains("not a run record") && err.contains("sample_time"),
         "{err}"
     );
+}
+
+/// A run with `--rules FILE` records a copy of the file; the replay uses it (the reference
+/// evaluator) and reproduces the run bit for bit; the copy is the file's text.
+#[test]
+fn a_run_with_rules_is_replayed_with_its_rules_copy() {
+    let rules = concat!(env!("CARGO_MANIFEST_DIR"), "/../../rules/faac.fz");
+    let (rig, out) = short_run_with("replay-rules", &["--rules", rules]);
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("replay.json")).unwrap()).unwrap();
+    assert_eq!(record["rules"], "replay-rules.fz");
+    assert_eq!(
+        std::fs::read_to_string(out.join("replay-rules.fz")).unwrap(),
+        std::fs::read_to_string(rules).unwrap()
+    );
+    let dest = rig.dir.join("r");
+    let (status, stdout, err) = replay(&[out.as_os_str(), "--out".as_ref(), dest.as_os_str()]);
+    assert_eq!(status, Some(0), "{err}");
+    assert!(stdout.contains("replayed `faac` (reference)"), "{stdout}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dest.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["bit_identical"], true, "{stdout}");
 }
