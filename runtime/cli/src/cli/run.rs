@@ -39,6 +39,8 @@ use faac_ur::robot::task::{
 };
 use faac_ur::robot::{run_loop, LoopReport, Pose, Robot, RobotState};
 
+use super::run_files::{record_run, RunMcap, RunSources, RECORD_OUTPUTS};
+
 /// Arguments of `faac run`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -236,8 +238,8 @@ pub fn on_stop_signals(stop: Arc<StopRequest>) -> anyhow::Result<()> {
 const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
 /// Reads the run configuration `path`: at most [`MAX_CONFIG_BYTES`], UTF-8, a leading
-/// byte-order mark dropped.
-fn read_config(path: &Path) -> anyhow::Result<RunConfig> {
+/// byte-order mark dropped; the configuration and its text.
+fn read_config(path: &Path) -> anyhow::Result<(RunConfig, String)> {
     use std::io::Read as _;
     let file = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut bytes = Vec::new();
@@ -251,7 +253,8 @@ fn read_config(path: &Path) -> anyhow::Result<RunConfig> {
     );
     let text = std::str::from_utf8(faac_cli::out_dir::strip_bom(&bytes))
         .map_err(|e| anyhow::anyhow!("{} is not UTF-8 text (byte {})", path.display(), e.valid_up_to()))?;
-    RunConfig::parse(text).with_context(|| format!("in {}", path.display()))
+    let config = RunConfig::parse(text).with_context(|| format!("in {}", path.display()))?;
+    Ok((config, text.to_string()))
 }
 
 /// Where the run's files go: `--out` if given (checked now, created later), otherwise a new
@@ -273,7 +276,8 @@ fn out_choice(args: &Args) -> anyhow::Result<OutChoice> {
 
 /// Runs `faac run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let config = with_overrides(read_config(&args.config)?, &args);
+    let (config, config_text) = read_config(&args.config)?;
+    let config = with_overrides(config, &args);
     let robot = config.robot_config(&args.robot, args.dry_run)?;
     let stop = Arc::new(StopRequest::new());
     on_stop_signals(Arc::clone(&stop))?;
@@ -310,6 +314,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         OutChoice::NewRun => OutDir::new_run(Path::new("out"))?,
     };
     let mut files = RunFiles::new(dir);
+    files.sources = RunSources::new(config_text, &engine);
     let view = if args.quiet { View::Warnings } else { View::Status };
     let rt = realtime_request(&args);
     let run = execute(
@@ -338,17 +343,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// temporary file, renamed when the run ends), the others are written at the end.
 pub const OUTPUTS: [&str; 4] = ["trace.csv", "metrics.json", "profile.svg", "profile.png"];
 
-/// A run's output folder while the run writes it: the folder, and trace.csv being streamed.
+/// A run's output folder while the run writes it: the folder, trace.csv and trace.mcap being
+/// streamed, and what the run records for a replay.
 #[derive(Debug)]
 pub struct RunFiles {
     dir: OutDir,
     trace: Option<Streaming>,
+    mcap: Option<RunMcap>,
+    /// The run configuration's text and the rules file, for the replay record.
+    pub sources: RunSources,
 }
 
 impl RunFiles {
     /// The run's files in `dir`.
     pub fn new(dir: OutDir) -> Self {
-        Self { dir, trace: None }
+        Self { dir, trace: None, mcap: None, sources: RunSources::default() }
     }
 
     /// Renames the streamed trace to `trace.csv` (once; later calls do nothing); returns its
@@ -387,15 +396,20 @@ pub fn prepare(
         Some(files) => {
             files.dir.check_names(&OUTPUTS)?;
             files.dir.check_names(&[force_sensor::BIAS_FILE])?;
+            files.dir.check_names(&RECORD_OUTPUTS)?;
             let trace = files.dir.stream(OUTPUTS[0])?;
             let file = trace.file()?;
             files.trace = Some(trace);
-            Some(Box::new(file) as Box<dyn Write + Send>)
+            Some((Box::new(file) as Box<dyn Write + Send>, files))
         }
         None => None,
     };
     let phase_names: Vec<String> = task.phases.iter().map(|p| p.name.clone()).collect();
     let mut sinks: Vec<Box<dyn faac_ur::robot::task::RecordSink>> = Vec::new();
+    let csv = csv.map(|(csv, files)| {
+        files.mcap = RunMcap::start(&mut files.dir, phase_names.clone(), &mut sinks);
+        csv
+    });
     if view != View::Silent {
         #[allow(clippy::cast_precision_loss, reason = "cycle counts are far below 2^52")]
         let total = task.cycles() as f64 * period;
@@ -594,6 +608,10 @@ pub fn write_results(
 ) -> anyhow::Result<(String, Vec<PhaseRow>)> {
     let stats = &run.log.stats;
     let trace = files.commit_trace()?;
+    let outcome = run.outcome.as_ref().map_or_else(|e| faac_ur::error_chain(e), |()| "completed".into());
+    if let Some(mcap) = files.mcap.take() {
+        mcap.commit(&mut files.dir, &outcome);
+    }
     let (phases, table) = phase_metrics(config, cfg, run.log.written, stats, &trace)?;
     let t = timing(stats);
     let lost = run.sent.saturating_sub(run.log.written);
@@ -613,12 +631,15 @@ pub fn write_results(
         "phases": phases.iter().map(|(phase, m)| serde_json::json!({ "phase": phase, "metrics": m })).collect::<Vec<_>>(),
         "phase_table": table,
         "timing": t,
-        "outcome": run.outcome.as_ref().map_or_else(|e| faac_ur::error_chain(e), |()| "completed".into()),
+        "outcome": outcome,
     });
     files.dir.write_bytes(OUTPUTS[1], serde_json::to_string_pretty(&json)?.as_bytes())?;
     let figure = profile(config, stats);
     for name in &OUTPUTS[2..] {
         files.dir.write(name, |p| save_as(&figure, p).map_err(anyhow::Error::from))?;
+    }
+    if let Err(e) = record_run(&mut files.dir, &files.sources, config, cfg, run) {
+        stderrln!("the replay record (replay.json) not written: {e:#}; the run's other results are")?;
     }
     let out = files.dir.root().to_path_buf();
     files.dir.finish(Some(serde_json::json!({ "controller": config.controller })))?;
@@ -828,6 +849,20 @@ mod tests {
         }
     }
 
+    /// The size of the MCAP file at `path`, which must be whole: it begins and ends with the
+    /// MCAP magic (the end's is written last, after the summary), read without loading it.
+    fn mcap_whole(path: &Path) -> u64 {
+        use std::io::{Read, Seek, SeekFrom};
+        const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+        let mut f = std::fs::File::open(path).expect("trace.mcap written");
+        let (mut head, mut tail) = ([0; 8], [0; 8]);
+        f.read_exact(&mut head).unwrap();
+        let len = f.seek(SeekFrom::End(-8)).unwrap() + 8;
+        f.read_exact(&mut tail).unwrap();
+        assert_eq!((&head, &tail), (MAGIC, MAGIC), "trace.mcap is a whole MCAP file");
+        len
+    }
+
     /// Peak resident set size of this process, bytes (`VmHWM`).
     fn peak_rss() -> u64 {
         let status = std::fs::read_to_string("/proc/self/status").unwrap();
@@ -837,7 +872,8 @@ mod tests {
 
     /// `FAAC_LONG_RUN_HOURS` (default 10) of one contact phase at 500 Hz through the run's own
     /// code (prepare, run_task, write_results, trace.csv on disk in the temp folder and read
-    /// back for the metrics) stays under 100 MB peak RSS. `.ci/steps/long_run_memory.sh` runs
+    /// back for the metrics, trace.mcap beside it) stays under 100 MB peak RSS, and the MCAP
+    /// file is whole. `.ci/steps/long_run_memory.sh` runs
     /// it in release.
     #[test]
     #[ignore = "long: 18 M cycles; run by .ci/steps/long_run_memory.sh in release"]
@@ -863,14 +899,16 @@ mod tests {
         let ran = t0.elapsed();
         let (summary, _) = write_results(&c, &cfg, &run, files).unwrap();
         let trace_bytes = std::fs::metadata(dir.join("trace.csv")).unwrap().len();
+        let mcap_bytes = mcap_whole(&dir.join(faac_cli::run_mcap::MCAP_FILE));
         let metrics = std::fs::read_to_string(dir.join("metrics.json")).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
         let peak = peak_rss();
         eprintln!(
-            "{hours} h at 500 Hz: {} cycles in {ran:.1?} (+{:.1?} results), trace.csv {:.2} GB, peak RSS {:.1} MB\n{summary}",
+            "{hours} h at 500 Hz: {} cycles in {ran:.1?} (+{:.1?} results), trace.csv {:.2} GB, trace.mcap {:.2} GB, peak RSS {:.1} MB\n{summary}",
             run.sent,
             t0.elapsed() - ran,
             trace_bytes as f64 / 1e9,
+            mcap_bytes as f64 / 1e9,
             peak as f64 / 1e6
         );
         assert!(run.outcome.is_ok(), "{:?}", run.outcome);

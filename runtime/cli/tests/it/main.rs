@@ -12,6 +12,7 @@ mod cli_systems;
 mod error_chain;
 mod fuzz_regressions;
 mod import_eval;
+mod run_log;
 mod run_process;
 mod study;
 mod virtual_world;
