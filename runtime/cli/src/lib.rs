@@ -50,6 +50,7 @@ pub mod reference;
 pub mod report;
 pub mod rules;
 pub mod run_config;
+pub mod run_report;
 pub mod run_status;
 pub mod stats;
 pub mod study;

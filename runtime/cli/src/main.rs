@@ -45,6 +45,8 @@ enum Command {
     VirtualRobot(cli::virtual_robot::Args),
     /// Run the controller on a UR robot (or a virtual one) from a TOML config.
     Run(cli::run::Args),
+    /// Write a run's report (report.md and a self-contained report.html) into its folder.
+    Report(cli::report::Args),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Some(Command::Study(args)) => cli::study::run(args),
         Some(Command::VirtualRobot(args)) => cli::virtual_robot::run(args),
         Some(Command::Run(args)) => cli::run::run(args),
+        Some(Command::Report(args)) => cli::report::run(args),
     };
     match result {
         Ok(code) => code,

@@ -56,6 +56,8 @@ pub enum Writer {
     Merge,
     /// `faac plot`: a system's figures.
     Plot,
+    /// `faac report`: a run report's figures (`RUN_DIR/report/`), replaced only with `--force`.
+    Report,
 }
 
 impl Writer {
@@ -67,6 +69,7 @@ impl Writer {
             Writer::Shard => "faac study --shard",
             Writer::Merge => "faac study merge",
             Writer::Plot => "faac plot",
+            Writer::Report => "faac report",
         }
     }
 
@@ -420,8 +423,16 @@ pub struct Plan {
 
 /// The names `faac run` writes (trace, metrics, figures, the sensor's bias), and the manifest:
 /// a folder holding any of them holds a run's results.
-pub const RUN_OUTPUTS: [&str; 6] =
-    ["trace.csv", "metrics.json", "profile.svg", "profile.png", "force_bias.json", MANIFEST];
+pub const RUN_OUTPUTS: [&str; 8] = [
+    "trace.csv",
+    "metrics.json",
+    "profile.svg",
+    "profile.png",
+    "force_bias.json",
+    MANIFEST,
+    "report.md",
+    "report.html",
+];
 
 /// The entries of the folder `root`, names sorted.
 fn entries(root: &Path) -> Result<Vec<OsString>, OutError> {

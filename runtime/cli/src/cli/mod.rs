@@ -6,6 +6,7 @@ pub mod eval;
 pub mod export;
 pub mod import;
 pub mod plot;
+pub mod report;
 pub mod run;
 #[cfg(test)]
 mod run_netft_tests;

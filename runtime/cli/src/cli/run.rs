@@ -280,12 +280,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         OutChoice::Given(plan) => plan.create()?,
         OutChoice::NewRun => OutDir::new_run(Path::new("out"))?,
     };
+    let out = dir.root().to_path_buf();
     let mut files = RunFiles::new(dir);
     let view = if args.quiet { View::Warnings } else { View::Status };
     let run = execute(&config, &cfg, robot, stop, Box::new(std::io::stderr()), Some(&mut files), view)?;
     let (summary, table) = write_results(&config, &cfg, &run, files)?;
     stderrln!("{}", faac_cli::run_status::phase_table(&table))?;
     stderrln!("{summary}")?;
+    faac_cli::run_report::after_run(&out, args.force)?;
     match run.outcome {
         Ok(()) => Ok(ExitCode::SUCCESS),
         Err(e) => {
@@ -446,10 +448,10 @@ pub fn timing(stats: &LogStats) -> Timing {
 /// The study metrics of each contact phase, by phase name.
 type ContactMetrics = Vec<(String, SegmentMetrics)>;
 
-/// Per phase: the study metrics of each contact phase, and the end-of-run table's row of
-/// every phase, over the records written (`trace.csv`, read back one phase at a time, two
-/// passes each, in constant memory, through the one metric implementation); the table's force
-/// moments, missed cycles and compute time come from the writer's per-phase accumulators.
+/// Per phase: the study metrics of each contact phase, over the records written (`trace.csv`,
+/// read back one phase at a time, two passes each, in constant memory, through the one metric
+/// implementation), and the end-of-run table's row of every phase from one more pass
+/// ([`faac_cli::run_report::phase_rows`], the function `faac report` shows it with).
 fn phase_metrics(
     config: &RunConfig,
     cfg: &ControllerConfig,
@@ -466,10 +468,9 @@ fn phase_metrics(
         diverge_force: config.limits.max_force,
     };
     let mut phases = Vec::new();
-    let mut table = Vec::new();
     for (i, ((start, len), p)) in task.boundaries().into_iter().zip(&task.phases).enumerate() {
         let rows = start..(start + len).min(written);
-        if rows.is_empty() {
+        if rows.is_empty() || !p.contact {
             continue;
         }
         let force =
@@ -479,24 +480,9 @@ fn phase_metrics(
         if let Some(e) = force.take_error() {
             return Err(e).with_context(|| format!("cannot read {} back", trace.display()));
         }
-        if let Some(s) = stats.phases.get(i) {
-            table.push(PhaseRow {
-                phase: p.name.clone(),
-                contact: p.contact,
-                records: s.records,
-                force_mean: if s.records > 0 { s.force.mean } else { f64::NAN },
-                force_std: s.force.std(),
-                force_min: if s.records > 0 { s.force.min } else { f64::NAN },
-                force_max: if s.records > 0 { s.force.max } else { f64::NAN },
-                contact_losses: m.contact_losses,
-                missed: s.missed(),
-                compute_p99_9_us: s.compute.percentile(99.9) * 1e6,
-            });
-        }
-        if p.contact {
-            phases.push((p.name.clone(), m));
-        }
+        phases.push((p.name.clone(), m));
     }
+    let table = faac_cli::run_report::phase_rows(trace, cfg.params.f_contact)?;
     Ok((phases, table))
 }
 
@@ -555,6 +541,7 @@ pub fn write_results(
     let stop = stop_json(run);
     let json = serde_json::json!({
         "controller": config.controller,
+        faac_cli::run_report::PARAMS_KEY: faac_cli::run_report::params_json(cfg),
         "cycles": run.report.cycles,
         "records_sent": run.sent,
         "records_written": run.log.written,

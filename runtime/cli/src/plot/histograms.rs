@@ -35,6 +35,8 @@ pub struct Histograms {
     pub title: String,
     /// The panels.
     pub panels: Vec<HistPanel>,
+    /// The two legend keys (the bins, the clamped bars), when not a map input's universe.
+    pub legend: Option<[String; 2]>,
 }
 
 /// The smallest share drawn (the floor of the log axis).
@@ -50,13 +52,14 @@ impl Figure for Histograms {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(e)?;
         let body = root.titled(&self.title, ("sans-serif", 20)).map_err(e)?;
-        let keys = [
-            Key::new("share of samples per bin of the universe", Swatch::Fill(IN_RANGE, 0.7)),
-            Key::new(
-                "clamped below / above the universe (drawn just outside it)",
-                Swatch::Fill(CLAMPED, 0.8),
-            ),
-        ];
+        let [bins, clamped] = self.legend.clone().unwrap_or_else(|| {
+            [
+                "share of samples per bin of the universe".into(),
+                "clamped below / above the universe (drawn just outside it)".into(),
+            ]
+        });
+        let keys =
+            [Key::new(bins, Swatch::Fill(IN_RANGE, 0.7)), Key::new(clamped, Swatch::Fill(CLAMPED, 0.8))];
         let body = with_legend(&body, &keys)?;
         let cells = body.split_evenly((1, self.panels.len().max(1)));
         for (area, p) in cells.iter().zip(&self.panels) {
@@ -121,6 +124,7 @@ mod tests {
                 clamped: (2, 0),
                 note: Some("observed −6 … 3 N".into()),
             }],
+            legend: None,
         };
         let dir = std::env::temp_dir().join(format!("faac-hist-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

@@ -13,4 +13,5 @@ mod error_chain;
 mod fuzz_regressions;
 mod import_eval;
 mod run_process;
+mod run_report;
 mod study;

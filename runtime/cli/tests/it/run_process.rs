@@ -18,7 +18,7 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-const FAAC: &str = env!("CARGO_BIN_EXE_faac");
+pub(crate) const FAAC: &str = env!("CARGO_BIN_EXE_faac");
 const EXAMPLE: &str = include_str!("../../../examples/polishing.toml");
 
 /// The line `faac run` prints when the control loop starts.
@@ -30,9 +30,9 @@ fn free_ports() -> [u16; 3] {
     [0, 1, 2].map(|i| l[i].local_addr().unwrap().port())
 }
 
-struct Rig {
-    dir: PathBuf,
-    config: PathBuf,
+pub(crate) struct Rig {
+    pub(crate) dir: PathBuf,
+    pub(crate) config: PathBuf,
     robot: Child,
     /// The robot's RTDE, script and dashboard ports.
     ports: [u16; 3],
@@ -47,7 +47,7 @@ impl Drop for Rig {
 }
 
 /// The virtual robot with `extra` arguments, and the example config pointed at its ports.
-fn rig(name: &str, extra: &[&str]) -> Rig {
+pub(crate) fn rig(name: &str, extra: &[&str]) -> Rig {
     let dir = std::env::temp_dir().join(format!("faac-run-process-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -76,14 +76,14 @@ fn rig(name: &str, extra: &[&str]) -> Rig {
 }
 
 /// A running `faac` whose stderr is read line by line as it comes.
-struct Proc {
+pub(crate) struct Proc {
     child: Child,
     lines: Receiver<String>,
     reader: Option<JoinHandle<String>>,
 }
 
 /// Starts `faac run` on the rig writing to `rig.dir/out` (and `extra` arguments).
-fn run(rig: &Rig, out: &str, extra: &[&str]) -> Proc {
+pub(crate) fn run(rig: &Rig, out: &str, extra: &[&str]) -> Proc {
     let mut cmd = Command::new(FAAC);
     cmd.args(["run", "--robot", "127.0.0.1", "--timing", "simulator", "--quiet", "--config"])
         .arg(&rig.config)
@@ -134,7 +134,7 @@ impl Proc {
     }
 
     /// Waits for the process at most `limit`; its exit status and whole stderr.
-    fn finish(mut self, limit: Duration) -> (std::process::ExitStatus, String) {
+    pub(crate) fn finish(mut self, limit: Duration) -> (std::process::ExitStatus, String) {
         let deadline = Instant::now() + limit;
         loop {
             if let Some(status) = self.child.try_wait().unwrap() {
@@ -150,14 +150,14 @@ impl Proc {
     }
 }
 
-fn metrics(out: &Path) -> serde_json::Value {
+pub(crate) fn metrics(out: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(out.join("metrics.json")).expect("metrics.json written");
     serde_json::from_str(&text).expect("metrics.json is complete JSON")
 }
 
 /// The trace is whole: every record the run says it wrote is one complete line with the
 /// header's number of fields.
-fn assert_trace_whole(out: &Path, m: &serde_json::Value) {
+pub(crate) fn assert_trace_whole(out: &Path, m: &serde_json::Value) {
     let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     assert!(csv.ends_with('\n'), "the trace ends with a whole line");
     let mut lines = csv.lines();

@@ -425,5 +425,5 @@ fn mechanism_histograms(m: &MechRuns, found: &Mechanisms) -> (PathBuf, PlotJob) 
         })
         .collect();
     let title = "Map inputs over their universes (faac, every mechanisms scenario pooled)".to_string();
-    job("plots/mechanisms_coverage", Histograms { title, panels })
+    job("plots/mechanisms_coverage", Histograms { title, panels, legend: None })
 }
