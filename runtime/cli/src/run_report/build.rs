@@ -189,12 +189,12 @@ fn events(r: &mut Report, info: &RunInfo, scan: &Scan) {
         let phase = format!("`{}`", scan.phase_name(b.phase));
         rows.push((b.t, vec![num(b.t, 3), phase, event, value, format!("period {period_ms} ms")]));
     }
-    for &t in &scan.lift_offs {
+    for &(t, f) in &scan.lift_offs {
         let phase = scan.phases.iter().rev().find(|p| p.t0 <= t).map_or("?", |p| p.name.as_str());
         let limit = format!("F_contact {} N", num(info.f_contact, 2));
         rows.push((
             t,
-            vec![num(t, 3), format!("`{phase}`"), "lift-off".into(), "F < F_contact".into(), limit],
+            vec![num(t, 3), format!("`{phase}`"), "lift-off".into(), format!("F {} N", num(f, 3)), limit],
         ));
     }
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));

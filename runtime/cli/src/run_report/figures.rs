@@ -17,7 +17,7 @@ fn marks(scan: &Scan, t0: f64, t1: f64, phase_lines: bool) -> Marks {
         .filter(|(a, b)| *b >= t0 && *a <= t1)
         .map(|(a, b)| (a.max(t0) - t0, b.min(t1) - t0))
         .collect();
-    let lift = scan.lift_offs.iter().copied().filter(|t| inside(*t)).map(|t| t - t0).collect();
+    let lift = scan.lift_offs.iter().map(|(t, _)| *t).filter(|t| inside(*t)).map(|t| t - t0).collect();
     let lines = if phase_lines {
         scan.phases
             .iter()

@@ -90,8 +90,9 @@ pub struct Scan {
     pub contact: Vec<(f64, f64)>,
     /// See `contact`.
     pub contact_dropped: u64,
-    /// Lift-off times (s, [`contact_lost`] after the phase's first contact), and how many more.
-    pub lift_offs: Vec<f64>,
+    /// Lift-offs ([`contact_lost`] after the phase's first contact): run time (s) and the force
+    /// that fell below F_contact (N); and how many more were not kept.
+    pub lift_offs: Vec<(f64, f64)>,
     /// See `lift_offs`.
     pub lift_offs_dropped: u64,
     /// Missed-cycle bursts, and how many more.
@@ -232,7 +233,7 @@ impl Scan {
             if contact_lost(p.prev_f, f, f_contact) {
                 p.row.contact_losses += 1;
                 if self.lift_offs.len() < MAX_MARKS {
-                    self.lift_offs.push(t);
+                    self.lift_offs.push((t, f));
                 } else {
                     self.lift_offs_dropped += 1;
                 }
