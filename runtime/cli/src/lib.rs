@@ -54,6 +54,7 @@ pub mod rules;
 pub mod run_config;
 pub mod run_mcap;
 pub mod run_record;
+pub mod run_report;
 pub mod run_status;
 pub mod stats;
 pub mod study;

@@ -47,6 +47,8 @@ enum Command {
     Run(cli::run::Args),
     /// Re-run a controller open loop over a recorded run's forces and poses; compare its commands.
     Replay(cli::replay::Args),
+    /// Write a run's report (report.md and a self-contained report.html) into its folder.
+    Report(cli::report::Args),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
         Some(Command::VirtualRobot(args)) => cli::virtual_robot::run(args),
         Some(Command::Run(args)) => cli::run::run(args),
         Some(Command::Replay(args)) => cli::replay::run(args),
+        Some(Command::Report(args)) => cli::report::run(args),
     };
     match result {
         Ok(code) => code,

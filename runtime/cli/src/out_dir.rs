@@ -61,6 +61,8 @@ pub enum Writer {
     Plot,
     /// `faac replay`: a controller over a recorded run.
     Replay,
+    /// `faac report`: a run report's figures (`RUN_DIR/report/`), replaced only with `--force`.
+    Report,
 }
 
 impl Writer {
@@ -73,6 +75,7 @@ impl Writer {
             Writer::Merge => "faac study merge",
             Writer::Plot => "faac plot",
             Writer::Replay => "faac replay",
+            Writer::Report => "faac report",
         }
     }
 
@@ -435,9 +438,10 @@ pub struct Plan {
 }
 
 /// The names `faac run` writes (trace, MCAP, metrics, figures, the sensor's bias, the replay
-/// record and the configuration's copy), and the manifest: a folder holding any of them holds
-/// a run's results (so a `run.toml` of the user's in `--out` is refused, never replaced).
-pub const RUN_OUTPUTS: [&str; 9] = [
+/// record and the configuration's copy, the report), and the manifest: a folder holding any of
+/// them holds a run's results (so a `run.toml` of the user's in `--out` is refused, never
+/// replaced).
+pub const RUN_OUTPUTS: [&str; 11] = [
     "trace.csv",
     "trace.mcap",
     "metrics.json",
@@ -447,6 +451,8 @@ pub const RUN_OUTPUTS: [&str; 9] = [
     "replay.json",
     "run.toml",
     MANIFEST,
+    "report.md",
+    "report.html",
 ];
 
 /// The names `faac replay` writes, and the manifest.

@@ -7,6 +7,7 @@ pub mod export;
 pub mod import;
 pub mod plot;
 pub mod replay;
+pub mod report;
 pub mod run;
 pub mod run_files;
 #[cfg(test)]

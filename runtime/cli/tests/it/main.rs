@@ -14,5 +14,6 @@ mod fuzz_regressions;
 mod import_eval;
 mod run_log;
 mod run_process;
+mod run_report;
 mod study;
 mod virtual_world;

@@ -165,7 +165,7 @@ pub(crate) fn metrics(out: &Path) -> serde_json::Value {
 
 /// The trace is whole: every record the run says it wrote is one complete line with the
 /// header's number of fields.
-fn assert_trace_whole(out: &Path, m: &serde_json::Value) {
+pub(crate) fn assert_trace_whole(out: &Path, m: &serde_json::Value) {
     let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     assert!(csv.ends_with('\n'), "the trace ends with a whole line");
     let mut lines = csv.lines();
