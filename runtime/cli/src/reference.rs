@@ -23,17 +23,28 @@ pub fn config_from_program_with(
     name: &str,
     overrides: &[(String, f64)],
 ) -> Result<ControllerConfig, VariantError> {
+    let reference = |id: MapId| -> MapFn {
+        let p = Arc::clone(program);
+        Arc::new(move |a: f64, b: f64| faac_dsl::eval::eval(&p.maps[id], &[a, b])[0])
+    };
+    config_from_program_maps(program, name, overrides, &reference)
+}
+
+/// The configuration of variant `name` of `program` with each of its maps evaluated by
+/// `map(id)` (the reference evaluator in [`config_from_program_with`], the compiled engine in
+/// the Python package's `program.compile().controller(...)`).
+pub fn config_from_program_maps(
+    program: &Program,
+    name: &str,
+    overrides: &[(String, f64)],
+    map_fn: &dyn Fn(MapId) -> MapFn,
+) -> Result<ControllerConfig, VariantError> {
     by_name(
         &program.variants,
         |v| &v.name,
         name,
         |v| {
-            let map = |id: Option<MapId>| -> Option<MapFn> {
-                id.map(|id| {
-                    let p = Arc::clone(program);
-                    Arc::new(move |a: f64, b: f64| faac_dsl::eval::eval(&p.maps[id], &[a, b])[0]) as MapFn
-                })
-            };
+            let map = |id: Option<MapId>| id.map(map_fn);
             let m = v.mechanisms;
             let find = |table: &[(String, f64)], n: &str| table.iter().find(|(k, _)| k == n).map(|(_, x)| *x);
             ControllerConfig::new(
