@@ -62,7 +62,7 @@ def fl_one_at_a_time(fl_engine, x, y):
         a.value = float(x[i])
         b.value = float(y[i])
         fl_engine.process()
-        res[i] = out.value
+        res[i] = np.asarray(out.value).reshape(-1)[0]
     return res
 
 
@@ -105,7 +105,8 @@ def skfuzzy_system(m, fl_engine, resolution):
         left = (A if va == an else B)[ta]
         right = (B if vb == bn else A)[tb]
         rules.append(ctrl.Rule(left & right, O[to]))
-    return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules)), an, bn, on
+    # cache=False: the simulation otherwise memoises inputs, and the repeats would time lookups.
+    return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules), cache=False), an, bn, on
 
 
 def sk_one_at_a_time(sim, an, bn, on, x, y):
@@ -136,7 +137,7 @@ def main():
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--fl-points", type=int, default=2000, help="pyfuzzylite one point at a time")
-    ap.add_argument("--fl-vector-points", type=int, default=100_000, help="pyfuzzylite vectorised")
+    ap.add_argument("--fl-vector-points", type=int, default=20_000, help="pyfuzzylite vectorised (memory: points x its 1000 samples)")
     ap.add_argument("--sk-points", type=int, default=300, help="scikit-fuzzy")
     ap.add_argument("--out", help="also write the rows to this new file")
     args = ap.parse_args()
@@ -149,19 +150,25 @@ def main():
     (_, alo, ahi), (_, blo, bhi) = ref.inputs
     x = rng.uniform(alo, ahi, args.points)
     y = rng.uniform(blo, bhi, args.points)
-    compiled = program.compile().map("mafm")
     shipped = faac.shipped().map("mafm")
-    compiled(x[:10], y[:10])  # build (or find) the cached library before timing
+    try:
+        compiled = program.compile().map("mafm")
+        compiled(x[:10], y[:10])  # build (or find) the cached library before timing
+    except RuntimeError as e:  # no rustc, or a build without the compiled engine: say so
+        compiled = None
+        print(f"compiled engine unavailable: {e}", file=sys.stderr)
 
     rows = []  # (what, engine, points, seconds per point)
     slow = max(1, min(3, args.repeat))
     exact = ref(x, y)
     for name, m, rep in (("ours, reference evaluator", ref, slow), ("ours, compiled (`program.compile()`)", compiled, args.repeat), ("ours, shipped (`faac.shipped()`)", shipped, args.repeat)):
+        if m is None:
+            rows.append((name + ": unavailable in this build", 0, float("nan")))
+            continue
         rows.append((name, args.points, median_time(lambda: m(x, y), rep) / args.points))
-    agree = {
-        "compiled": float(np.max(np.abs(compiled(x, y) - exact))),
-        "shipped": float(np.max(np.abs(shipped(x, y) - exact))),
-    }
+    agree = {"shipped vs reference": float(np.max(np.abs(shipped(x, y) - exact)))}
+    if compiled is not None:
+        agree["compiled vs reference"] = float(np.max(np.abs(compiled(x, y) - exact)))
 
     fll = ref.to_fll()
     fl, eng = pyfuzzylite_engine(fll)
