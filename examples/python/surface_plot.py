@@ -22,7 +22,7 @@ name = sys.argv[3] if len(sys.argv) > 3 else "mafm"
 if os.path.lexists(out):
     sys.exit(f"{out} exists: choose a new file")
 
-m = faac.load(path).compile().map(name)  # the compiled engine: 40 000 points in microseconds
+m = faac.load(path).map(name)  # the reference evaluator; .compile().map(name) is the compiled engine
 (xn, xlo, xhi), (yn, ylo, yhi) = m.inputs
 (zn, _, _), = m.outputs
 x, y = np.meshgrid(np.linspace(xlo, xhi, 200), np.linspace(ylo, yhi, 200))
