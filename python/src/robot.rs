@@ -3,7 +3,7 @@
 
 use std::net::{IpAddr, SocketAddr};
 
-use faac_control::plant::InnerLoopParams;
+use faac_control::plant::PlantParams;
 use faac_ur::rtde::plant::PaperPlant;
 use faac_ur::rtde::server::{Listen, Model, ServerConfig, VirtualRobot as Server, HOME_POSE};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
@@ -60,7 +60,7 @@ impl VirtualRobot {
             )));
         }
         let model = Model::from_name(model).ok_or_else(|| {
-            PyValueError::new_err(format!("model {model:?}: expected \"ur10\" or \"ur10e\""))
+            PyValueError::new_err(format!("model {model:?}: expected one of {}", Model::names()))
         })?;
         if !(surface_z.is_finite() && surface_z.abs() <= 2.0) {
             return Err(PyValueError::new_err("surface_z: expected a height in [-2, 2] m"));
@@ -73,7 +73,7 @@ impl VirtualRobot {
         config.plant = Box::new(PaperPlant::new(
             HOME_POSE,
             1.0 / model.rate(),
-            InnerLoopParams::paper(),
+            PlantParams::paper(),
             surface_z,
             stiffness,
         ));

@@ -71,7 +71,6 @@ def test_reset_replays_the_same_steps():
     assert first == again
 
 
-@pytest.mark.xfail(strict=True, raises=RuntimeError, reason="INTERIM: compiled engine wired after the one-compiler merge")
 def test_reference_and_compiled_engines_drive_the_controller():
     """The same rules on the reference evaluator and on the compiled engine: the controllers
     agree with the shipped one to 1e-9 relative on the fixture's first run."""

@@ -12,12 +12,6 @@ from conftest import FIXTURES, ROOT
 
 TOL = 1e-12
 
-# INTERIM (until the one-compiler merge brings faac_cli::compiled's shared-library engine and
-# faac_cli::explain to this branch): program.compile() raises. Strict, so that these fail the
-# moment the engine works and the marks must go.
-INTERIM = pytest.mark.xfail(strict=True, raises=RuntimeError, reason="compiled engine wired after the one-compiler merge")
-
-
 def fixtures(with_engines=False):
     for line in (FIXTURES / "maps.txt").read_text().splitlines():
         file, name = line.split()
@@ -28,8 +22,7 @@ def fixtures(with_engines=False):
             continue
         engines = ["reference", "compiled"] + (["shipped"] if file == "rules/faac.fz" else [])
         for e in engines:
-            marks = [INTERIM] if e == "compiled" else []
-            yield pytest.param(ROOT / file, name, table, e, id=f"{ident}:{e}", marks=marks)
+            yield pytest.param(ROOT / file, name, table, e, id=f"{ident}:{e}")
 
 
 def read_table(path):
@@ -117,7 +110,6 @@ def test_names_ranges_and_defuzz():
         m(1.0)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="explain's text (faac_cli::explain) after the one-compiler merge")
 def test_explain_reports_memberships_and_rules():
     m = faac.load(ROOT / "tests/fixtures/import/tipper.fis").map()
     e = m.explain(3.0, 8.0)
