@@ -26,6 +26,25 @@ pub(crate) const EXAMPLE: &str = include_str!("../../../examples/polishing.toml"
 const POLISHING_WORLD: [&str; 7] =
     ["--surface", "flat", "--surface-z", "0.195", "--stiffness", "1e4", "--sensor-noise=0"];
 
+/// [`POLISHING_WORLD`] without the options that `extra` sets itself (a test's own
+/// `--surface-z`), so that each option is given once.
+fn world_with(extra: &[&str]) -> Vec<&'static str> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < POLISHING_WORLD.len() {
+        let flag = POLISHING_WORLD[i];
+        let takes_value = !flag.contains('=');
+        if !extra.contains(&flag) {
+            out.push(flag);
+            if takes_value {
+                out.push(POLISHING_WORLD[i + 1]);
+            }
+        }
+        i += if takes_value { 2 } else { 1 };
+    }
+    out
+}
+
 /// The line `faac run` prints when the control loop starts.
 const STARTED: &str = "control started: ";
 
@@ -62,7 +81,7 @@ pub(crate) fn rig(name: &str, extra: &[&str]) -> Rig {
         .args(["--dashboard-port", &dashboard.to_string(), "--seconds", "120"])
         // The flat, noise-free part polishing.toml is written for (the default world is the
         // study's fender, for runtime/examples/fender.toml).
-        .args(POLISHING_WORLD)
+        .args(world_with(extra))
         .args(extra)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
