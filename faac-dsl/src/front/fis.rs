@@ -723,7 +723,26 @@ impl<'a> Reader<'a> {
     }
 
     fn finish(&mut self, text: &str) -> Option<System> {
-        let eof = text.len()..text.len();
+        self.check_system_section(text);
+        let mut system = System {
+            name: self.name.clone(),
+            inputs: Vec::new(),
+            outputs: Vec::new(),
+            blocks: Vec::new(),
+            semantics: crate::ir::Semantics::MATLAB,
+        };
+        let decls = self.variables(&mut system, text.len());
+        self.check_counts(&system);
+        let (t, s, defuzz) = self.methods();
+        let weighted = matches!(defuzz, Some(Defuzzifier::Weighted { .. }));
+        self.set_defuzzifier(&mut system, &decls, defuzz, if weighted { None } else { s[1] });
+        let block = self.rule_block(&system, t, s, weighted);
+        system.blocks.push(block);
+        Some(system)
+    }
+
+    /// The `[System]` section must be there.
+    fn check_system_section(&mut self, text: &str) {
         if self.system_at.is_none() {
             self.errors.push(err(
                 "missing-section",
@@ -733,14 +752,12 @@ impl<'a> Reader<'a> {
                 "a FIS file starts with `[System]`, `Name=…`, `Type=…`, the methods",
             ));
         }
-        // Variables: every section present, a name, a range.
-        let mut system = System {
-            name: self.name.clone(),
-            inputs: Vec::new(),
-            outputs: Vec::new(),
-            blocks: Vec::new(),
-            semantics: crate::ir::Semantics::MATLAB,
-        };
+    }
+
+    /// Every `[InputK]` and `[OutputK]` section into `system` (each present, named, with a range);
+    /// returns every variable's name and where it is declared.
+    fn variables(&mut self, system: &mut System, len: usize) -> Vec<(String, Range<usize>)> {
+        let eof = len..len;
         let mut decls: Vec<(String, Range<usize>)> = Vec::new();
         for output in [false, true] {
             let vars = std::mem::take(if output { &mut self.outputs } else { &mut self.inputs });
@@ -825,6 +842,11 @@ impl<'a> Reader<'a> {
                 }
             }
         }
+        decls
+    }
+
+    /// `NumInputs` and `NumOutputs` match the sections given.
+    fn check_counts(&mut self, system: &System) {
         for (i, n) in [(0, system.inputs.len()), (1, system.outputs.len())] {
             if let Some((want, span)) = self.counts[i].clone() {
                 if want != n {
@@ -838,7 +860,12 @@ impl<'a> Reader<'a> {
                 }
             }
         }
-        // Methods.
+    }
+
+    /// The `[System]` methods: the T-norms (and, implication), the S-norms (or, aggregation) and
+    /// the defuzzifier; an unknown one is an error.
+    #[allow(clippy::type_complexity, reason = "the three method slots, in the file's order")]
+    fn methods(&mut self) -> ([Option<TNorm>; 2], [Option<SNorm>; 2], Option<Defuzzifier>) {
         let method_err = |this: &mut Self, name: &str, span: Range<usize>, what: &str| {
             this.errors.push(err(
                 "unknown-method",
@@ -875,10 +902,21 @@ impl<'a> Reader<'a> {
                 None => method_err(self, name, span, "defuzzifier"),
             }
         }
-        let weighted = matches!(defuzz, Some(Defuzzifier::Weighted { .. }));
+        (t, s, defuzz)
+    }
+
+    /// Every output gets the defuzzifier and the aggregation; an integral defuzzifier needs a
+    /// non-empty range.
+    fn set_defuzzifier(
+        &mut self,
+        system: &mut System,
+        decls: &[(String, Range<usize>)],
+        defuzz: Option<Defuzzifier>,
+        aggregation: Option<SNorm>,
+    ) {
         for o in &mut system.outputs {
             o.defuzzifier = defuzz;
-            o.aggregation = if weighted { None } else { s[1] };
+            o.aggregation = aggregation;
             if matches!(defuzz, Some(Defuzzifier::Integral { .. })) && o.lo >= o.hi {
                 let at = decls
                     .iter()
@@ -898,6 +936,16 @@ impl<'a> Reader<'a> {
                 ));
             }
         }
+    }
+
+    /// The one rule block: the methods and every `[Rules]` line; `NumRules` must match.
+    fn rule_block(
+        &mut self,
+        system: &System,
+        t: [Option<TNorm>; 2],
+        s: [Option<SNorm>; 2],
+        weighted: bool,
+    ) -> RuleBlock {
         let mut block = RuleBlock {
             name: String::new(),
             enabled: true,
@@ -908,7 +956,7 @@ impl<'a> Reader<'a> {
             rules: Vec::new(),
         };
         for line in std::mem::take(&mut self.rules) {
-            if let Some(rule) = self.rule(&system, &block, line) {
+            if let Some(rule) = self.rule(system, &block, line) {
                 block.rules.push(rule);
             }
         }
@@ -924,8 +972,7 @@ impl<'a> Reader<'a> {
                 ));
             }
         }
-        system.blocks.push(block);
-        Some(system)
+        block
     }
 
     fn rule(&mut self, system: &System, block: &RuleBlock, line: Piece<'a>) -> Option<Rule> {
@@ -955,36 +1002,7 @@ impl<'a> Reader<'a> {
         let ins = line.slice(0..comma);
         let mid = line.slice(comma + 1..colon);
         let conn = line.slice(colon + 1..line.text.len()).trim();
-        let (outs, weight) = match (mid.text.find('('), mid.text.rfind(')')) {
-            (Some(o), Some(c)) if o < c && mid.text[c + 1..].trim().is_empty() => {
-                let w = mid.slice(o + 1..c).trim();
-                match number(w) {
-                    Ok(v) => (mid.slice(0..o), v),
-                    Err(_) => {
-                        let span = if w.text.is_empty() { w.end_span() } else { w.span() };
-                        self.errors.push(err(
-                            "invalid-weight",
-                            format!("`{}` is not a weight", w.text),
-                            span,
-                            "expected a number",
-                            "the weight is a number in parentheses, e.g. `(1)`",
-                        ));
-                        return None;
-                    }
-                }
-            }
-            (None, None) => (mid, 1.0),
-            _ => {
-                self.errors.push(err(
-                    "rule-syntax",
-                    "the weight must be `(w)` after the output codes",
-                    mid.span(),
-                    "expected `(weight)`",
-                    hint,
-                ));
-                return None;
-            }
-        };
+        let (outs, weight) = self.rule_weight(mid, hint)?;
         let in_codes = split_params(ins);
         let out_codes = split_params(outs);
         for (codes, n, what, span) in [
@@ -1043,30 +1061,7 @@ impl<'a> Reader<'a> {
             return None;
         }
         if props.len() > 1 {
-            let (missing, code, h) = if or {
-                (
-                    block.disjunction.is_none(),
-                    "missing-disjunction",
-                    "give `[System]` an `OrMethod`, e.g. `OrMethod='max'`",
-                )
-            } else {
-                (
-                    block.conjunction.is_none(),
-                    "missing-conjunction",
-                    "give `[System]` an `AndMethod`, e.g. `AndMethod='min'`",
-                )
-            };
-            if missing {
-                let span = if conn.text.is_empty() { conn.end_span() } else { conn.span() };
-                self.errors.push(err(
-                    code,
-                    "this rule connects its propositions, but the system has no such method",
-                    span,
-                    "no method for this connector",
-                    h,
-                ));
-                return None;
-            }
+            self.connector_method(block, or, conn)?;
         }
         let mut it = props.into_iter();
         let first = it.next()?;
@@ -1078,6 +1073,69 @@ impl<'a> Reader<'a> {
             }
         });
         Some(Rule { antecedent, conclusions, weight })
+    }
+
+    /// A rule's `outputs (weight)` part: the output codes and the weight (1 when none is given).
+    fn rule_weight(&mut self, mid: Piece<'a>, hint: &str) -> Option<(Piece<'a>, f64)> {
+        match (mid.text.find('('), mid.text.rfind(')')) {
+            (Some(o), Some(c)) if o < c && mid.text[c + 1..].trim().is_empty() => {
+                let w = mid.slice(o + 1..c).trim();
+                match number(w) {
+                    Ok(v) => Some((mid.slice(0..o), v)),
+                    Err(_) => {
+                        let span = if w.text.is_empty() { w.end_span() } else { w.span() };
+                        self.errors.push(err(
+                            "invalid-weight",
+                            format!("`{}` is not a weight", w.text),
+                            span,
+                            "expected a number",
+                            "the weight is a number in parentheses, e.g. `(1)`",
+                        ));
+                        None
+                    }
+                }
+            }
+            (None, None) => Some((mid, 1.0)),
+            _ => {
+                self.errors.push(err(
+                    "rule-syntax",
+                    "the weight must be `(w)` after the output codes",
+                    mid.span(),
+                    "expected `(weight)`",
+                    hint,
+                ));
+                None
+            }
+        }
+    }
+
+    /// A rule that connects several propositions needs the system's method for its connector.
+    fn connector_method(&mut self, block: &RuleBlock, or: bool, conn: Piece<'a>) -> Option<()> {
+        let (missing, code, h) = if or {
+            (
+                block.disjunction.is_none(),
+                "missing-disjunction",
+                "give `[System]` an `OrMethod`, e.g. `OrMethod='max'`",
+            )
+        } else {
+            (
+                block.conjunction.is_none(),
+                "missing-conjunction",
+                "give `[System]` an `AndMethod`, e.g. `AndMethod='min'`",
+            )
+        };
+        if missing {
+            let span = if conn.text.is_empty() { conn.end_span() } else { conn.span() };
+            self.errors.push(err(
+                code,
+                "this rule connects its propositions, but the system has no such method",
+                span,
+                "no method for this connector",
+                h,
+            ));
+            return None;
+        }
+        Some(())
     }
 
     /// A rule code: `None` = 0 (not mentioned); `Some(None)` = `any`; `Some(Some(k))` = term k.
