@@ -91,7 +91,14 @@ impl Channel {
     pub fn json_schema(&self) -> String {
         let props: serde_json::Map<String, serde_json::Value> = self
             .fields()
-            .map(|(n, k)| (n.to_string(), serde_json::json!({ "type": k.json_type() })))
+            .map(|(n, k)| {
+                // A number is `null` when it is not finite (JSON has no NaN): the schema says so.
+                let ty = match k {
+                    Kind::Number => serde_json::json!(["number", "null"]),
+                    _ => serde_json::json!(k.json_type()),
+                };
+                (n.to_string(), serde_json::json!({ "type": ty }))
+            })
             .collect();
         let required: Vec<&str> = self.fields().map(|(n, _)| n).collect();
         let schema = serde_json::json!({

@@ -111,9 +111,13 @@ fn the_mcap_holds_every_row_of_the_trace_bit_for_bit() {
             want.sort_unstable();
             assert_eq!(keys, want, "{topic}");
             for (k, v) in m {
-                let ty = props[k]["type"].as_str().unwrap();
+                // A number's type is `["number", "null"]` (null: not finite).
+                let ty = props[k]["type"].as_str().unwrap_or("number");
                 let ok = match ty {
-                    "number" => v.is_number(),
+                    "number" => {
+                        props[k]["type"] == serde_json::json!(["number", "null"])
+                            && (v.is_number() || v.is_null())
+                    }
                     "integer" => v.is_u64(),
                     "boolean" => v.is_boolean(),
                     "string" => v.is_string(),
