@@ -3,8 +3,8 @@
 
 use crate::ir::names::{self, number as fmt_number, FIS_SAMPLES as MATLAB_SAMPLES};
 use crate::ir::{
-    Activation, Antecedent, Defuzzifier, Hedge, IntegralKind, Proposition, Rule, SNorm, Sampling, Shape,
-    System, TNorm, Term, VarRef, WeightedKind, WeightedMode,
+    Activation, Antecedent, Defuzzifier, Hedge, IntegralKind, Proposition, Rule, RuleBlock, SNorm, Sampling,
+    Shape, System, TNorm, Term, VarRef, WeightedKind, WeightedMode,
 };
 
 /// What a [`System`] uses that the FIS format cannot express.
@@ -98,22 +98,7 @@ pub fn write(system: &System) -> Result<String, WriteError> {
     if weighted && agg.is_some() {
         problems.push("a Sugeno FIS sums its rules: the outputs' aggregation must be none".to_string());
     }
-    if let Some(b) = block {
-        if !b.enabled {
-            problems.push("the rule block is disabled".to_string());
-        }
-        if b.activation != Activation::General {
-            problems.push(format!("FIS has no activation method {:?}", b.activation));
-        }
-        if weighted && b.implication.is_some() {
-            problems.push("a Sugeno FIS has no implication: the block's must be none".to_string());
-        }
-    }
-    for v in &system.inputs {
-        if v.lock_range {
-            problems.push(format!("input `{}`: FIS cannot lock an input's range", v.name));
-        }
-    }
+    check_block(system, block, weighted, &mut problems);
     let mut s = String::new();
     let _ = writeln!(s, "[System]");
     let _ = writeln!(s, "Name='{}'", system.name);
@@ -143,21 +128,66 @@ pub fn write(system: &System) -> Result<String, WriteError> {
     if let Some(d) = defuzz_name {
         let _ = writeln!(s, "DefuzzMethod='{d}'");
     }
-    let mf_lines = |s: &mut String, var: &str, terms: &[Term], problems: &mut Vec<String>| {
-        let _ = writeln!(s, "NumMFs={}", terms.len());
-        for (k, t) in terms.iter().enumerate() {
-            let Some((ty, params)) = names::fis_shape(&t.shape) else {
-                problems.push(format!("`{var}`'s term `{}`: FIS has no Function terms", t.name));
-                continue;
-            };
-            let mut p: Vec<String> = params.iter().map(|v| fmt_number(*v)).collect();
-            let heighted = !matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. });
-            if heighted && t.height.to_bits() != 1.0f64.to_bits() {
-                p.push(fmt_number(t.height));
+    variable_sections(&mut s, system, &mut problems);
+    let _ = writeln!(s, "\n[Rules]");
+    if let Some(b) = block {
+        for (ri, r) in b.rules.iter().enumerate() {
+            match rule_line(system, r) {
+                Ok(line) => {
+                    let _ = writeln!(s, "{line}");
+                }
+                Err(p) => problems.push(format!("rule {}: {p}", ri + 1)),
             }
-            let _ = writeln!(s, "MF{}='{}':'{}',[{}]", k + 1, t.name, ty, p.join(" "));
         }
-    };
+    }
+    if problems.is_empty() {
+        Ok(s)
+    } else {
+        Err(WriteError { problems })
+    }
+}
+
+/// The FIS-expressibility checks of the rule block and the inputs.
+fn check_block(system: &System, block: Option<&RuleBlock>, weighted: bool, problems: &mut Vec<String>) {
+    if let Some(b) = block {
+        if !b.enabled {
+            problems.push("the rule block is disabled".to_string());
+        }
+        if b.activation != Activation::General {
+            problems.push(format!("FIS has no activation method {:?}", b.activation));
+        }
+        if weighted && b.implication.is_some() {
+            problems.push("a Sugeno FIS has no implication: the block's must be none".to_string());
+        }
+    }
+    for v in &system.inputs {
+        if v.lock_range {
+            problems.push(format!("input `{}`: FIS cannot lock an input's range", v.name));
+        }
+    }
+}
+
+/// One variable's `NumMFs` and `MF<k>` lines.
+fn mf_lines(s: &mut String, var: &str, terms: &[Term], problems: &mut Vec<String>) {
+    use std::fmt::Write as _;
+    let _ = writeln!(s, "NumMFs={}", terms.len());
+    for (k, t) in terms.iter().enumerate() {
+        let Some((ty, params)) = names::fis_shape(&t.shape) else {
+            problems.push(format!("`{var}`'s term `{}`: FIS has no Function terms", t.name));
+            continue;
+        };
+        let mut p: Vec<String> = params.iter().map(|v| fmt_number(*v)).collect();
+        let heighted = !matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. });
+        if heighted && t.height.to_bits() != 1.0f64.to_bits() {
+            p.push(fmt_number(t.height));
+        }
+        let _ = writeln!(s, "MF{}='{}':'{}',[{}]", k + 1, t.name, ty, p.join(" "));
+    }
+}
+
+/// The `[InputK]` and `[OutputK]` sections.
+fn variable_sections(s: &mut String, system: &System, problems: &mut Vec<String>) {
+    use std::fmt::Write as _;
     for (i, v) in system.inputs.iter().enumerate() {
         let _ = writeln!(s, "\n[Input{}]", i + 1);
         let _ = writeln!(s, "Name='{}'", v.name);
@@ -165,7 +195,7 @@ pub fn write(system: &System) -> Result<String, WriteError> {
         if !v.enabled {
             let _ = writeln!(s, "Enabled=0");
         }
-        mf_lines(&mut s, &v.name, &v.terms, &mut problems);
+        mf_lines(s, &v.name, &v.terms, problems);
     }
     for (i, v) in system.outputs.iter().enumerate() {
         let _ = writeln!(s, "\n[Output{}]", i + 1);
@@ -184,23 +214,7 @@ pub fn write(system: &System) -> Result<String, WriteError> {
         if v.lock_range {
             let _ = writeln!(s, "LockRange=1");
         }
-        mf_lines(&mut s, &v.name, &v.terms, &mut problems);
-    }
-    let _ = writeln!(s, "\n[Rules]");
-    if let Some(b) = block {
-        for (ri, r) in b.rules.iter().enumerate() {
-            match rule_line(system, r) {
-                Ok(line) => {
-                    let _ = writeln!(s, "{line}");
-                }
-                Err(p) => problems.push(format!("rule {}: {p}", ri + 1)),
-            }
-        }
-    }
-    if problems.is_empty() {
-        Ok(s)
-    } else {
-        Err(WriteError { problems })
+        mf_lines(s, &v.name, &v.terms, problems);
     }
 }
 
