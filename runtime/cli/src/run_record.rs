@@ -77,6 +77,12 @@ pub struct RunRecord {
     pub records: u64,
     /// The phases.
     pub phases: Vec<PhaseRecord>,
+    /// The command line's arguments that shaped the run beside `run.toml` (the robot, the
+    /// overrides of the file's `[robot]` section, `--rules`, real time), as `faac run` takes
+    /// them: `run.toml` is the file as given, and this says what the command line changed.
+    /// Empty in records written before it existed.
+    #[serde(default)]
+    pub command_line: Vec<String>,
 }
 
 impl RunRecord {
@@ -336,6 +342,7 @@ mod tests {
             r_ee: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
             records,
             phases: vec![PhaseRecord { name: "p".into(), start: 0, cycles: records, contact: true }],
+            command_line: vec!["--robot".into(), "127.0.0.1".into(), "--timing".into(), "simulator".into()],
         }
     }
 

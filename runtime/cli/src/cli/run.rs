@@ -126,6 +126,29 @@ fn with_overrides(mut config: RunConfig, args: &Args) -> RunConfig {
     config
 }
 
+/// The arguments of `args` that shaped the run beside its configuration file, as `faac run`
+/// takes them ([`faac_cli::run_record::RunRecord::command_line`]); `--out`, `--force`,
+/// `--quiet` and `--dry-run` change where and how it reports, not what it did, and are left out.
+fn command_line(args: &Args) -> Vec<String> {
+    let valued = [
+        ("--robot", Some(args.robot.clone())),
+        ("--rules", args.rules.as_ref().map(|p| p.display().to_string())),
+        ("--timing", args.timing.clone()),
+        ("--port", args.port.map(|p| p.to_string())),
+        ("--script-port", args.script_port.map(|p| p.to_string())),
+        ("--dashboard-port", args.dashboard_port.map(|p| p.to_string())),
+    ];
+    let mut line: Vec<String> =
+        valued.into_iter().filter_map(|(f, v)| Some([f.to_string(), v?])).flatten().collect();
+    if args.realtime {
+        line.push("--realtime".into());
+    }
+    if let Some(cpu) = args.cpu {
+        line.extend(["--cpu".into(), cpu.to_string()]);
+    }
+    line
+}
+
 /// Connects to the robot (uploading the servo program when `robot` names a script port)
 /// behind the safety layer with the file's limits, the program required unless `dry_run`;
 /// the external force `sensor`, if any (opened before, [`force_sensor::open`]), goes below the
@@ -316,6 +339,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = dir.root().to_path_buf();
     let mut files = RunFiles::new(dir);
     files.sources = RunSources::new(config_text, &engine);
+    files.sources.command_line = command_line(&args);
     let view = if args.quiet { View::Warnings } else { View::Status };
     let rt = realtime_request(&args);
     let run = execute(

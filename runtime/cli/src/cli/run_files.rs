@@ -24,6 +24,8 @@ pub const RECORD_OUTPUTS: [&str; 3] = [MCAP_FILE, RECORD_FILE, CONFIG_FILE];
 pub struct RunSources {
     config: String,
     rules: Option<(String, String)>,
+    /// [`RunRecord::command_line`].
+    pub command_line: Vec<String>,
 }
 
 impl RunSources {
@@ -33,7 +35,7 @@ impl RunSources {
             Engine::Compiled => None,
             Engine::Reference(r) => Some((r.name.clone(), r.text.clone())),
         };
-        Self { config: config_text, rules }
+        Self { config: config_text, rules, command_line: Vec::new() }
     }
 }
 
@@ -107,6 +109,7 @@ pub fn record_run(
         r_ee: start.r_ee,
         records: run.log.written,
         phases,
+        command_line: sources.command_line.clone(),
     };
     dir.write_bytes(RECORD_FILE, serde_json::to_string_pretty(&record)?.as_bytes())?;
     if !sources.config.is_empty() {

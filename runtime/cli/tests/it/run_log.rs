@@ -328,6 +328,10 @@ fn a_run_with_rules_is_replayed_with_its_rules_copy() {
     let record: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("replay.json")).unwrap()).unwrap();
     assert_eq!(record["rules"], "replay-rules.fz");
+    // The command line's part of the run is recorded beside run.toml (the file as given).
+    let line: Vec<&str> =
+        record["command_line"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    assert_eq!(line, ["--robot", "127.0.0.1", "--rules", rules, "--timing", "simulator"]);
     assert_eq!(
         std::fs::read_to_string(out.join("replay-rules.fz")).unwrap(),
         std::fs::read_to_string(rules).unwrap()
