@@ -39,28 +39,6 @@ pub fn write(system: &System) -> String {
     } else {
         let _ = writeln!(s, "Engine: {} # faac-semantics: {}", system.name, system.semantics.name());
     }
-    let term_line = |s: &mut String, t: &Term| {
-        let _ = write!(s, "  term: {} ", t.name);
-        match &t.shape {
-            Shape::Function { formula } => {
-                let _ = write!(s, "Function {}", formula.text);
-            }
-            shape => {
-                let (class, params) = (names::shape_names(shape).1, names::shape_params(shape));
-                s.push_str(class);
-                for p in params {
-                    s.push(' ');
-                    s.push_str(&fmt_number(p));
-                }
-                let heighted = !matches!(shape, Shape::Constant { .. } | Shape::Linear { .. });
-                if heighted && t.height.to_bits() != 1.0f64.to_bits() {
-                    s.push(' ');
-                    s.push_str(&fmt_number(t.height));
-                }
-            }
-        }
-        s.push('\n');
-    };
     for v in &system.inputs {
         let _ = writeln!(s, "InputVariable: {}", v.name);
         let _ = writeln!(s, "  enabled: {}", b(v.enabled));
@@ -76,30 +54,7 @@ pub fn write(system: &System) -> String {
         let _ = writeln!(s, "  range: {} {}", fmt_number(v.lo), fmt_number(v.hi));
         let _ = writeln!(s, "  lock-range: {}", b(v.lock_range));
         let _ = writeln!(s, "  aggregation: {}", v.aggregation.map_or("none", snorm_name));
-        let defuzz = match v.defuzzifier {
-            None => "none".to_string(),
-            Some(Defuzzifier::Integral { kind, sampling }) => {
-                let name = names::long(&INTEGRALS, kind);
-                match sampling {
-                    Sampling::Midpoint(n) => format!("{name} {n}"),
-                    Sampling::Endpoints(n) => format!("{name} {n} # faac-sampling: endpoints"),
-                    Sampling::Exact => format!("{name} {DEFAULT_RESOLUTION} # faac-sampling: exact"),
-                }
-            }
-            Some(Defuzzifier::Weighted { kind, mode }) => format!(
-                "{} {}",
-                match kind {
-                    WeightedKind::Average => "WeightedAverage",
-                    WeightedKind::Sum => "WeightedSum",
-                },
-                match mode {
-                    WeightedMode::Automatic => "Automatic",
-                    WeightedMode::TakagiSugeno => "TakagiSugeno",
-                    WeightedMode::Tsukamoto => "Tsukamoto",
-                }
-            ),
-        };
-        let _ = writeln!(s, "  defuzzifier: {defuzz}");
+        let _ = writeln!(s, "  defuzzifier: {}", defuzzifier_text(v.defuzzifier));
         let _ = writeln!(s, "  default: {}", fmt_number(v.default));
         let _ = writeln!(s, "  lock-previous: {}", b(v.lock_previous));
         for t in &v.terms {
@@ -112,24 +67,80 @@ pub fn write(system: &System) -> String {
         let _ = writeln!(s, "  conjunction: {}", blk.conjunction.map_or("none", tnorm_name));
         let _ = writeln!(s, "  disjunction: {}", blk.disjunction.map_or("none", snorm_name));
         let _ = writeln!(s, "  implication: {}", blk.implication.map_or("none", tnorm_name));
-        let act = match blk.activation {
-            Activation::General => "General".to_string(),
-            Activation::Proportional => "Proportional".to_string(),
-            Activation::First { n, threshold } => format!("First {n} {}", fmt_number(threshold)),
-            Activation::Last { n, threshold } => format!("Last {n} {}", fmt_number(threshold)),
-            Activation::Highest { n } => format!("Highest {n}"),
-            Activation::Lowest { n } => format!("Lowest {n}"),
-            Activation::Threshold { op, value } => {
-                let op = names::long(&COMPARISONS, op);
-                format!("Threshold {op} {}", fmt_number(value))
-            }
-        };
-        let _ = writeln!(s, "  activation: {act}");
+        let _ = writeln!(s, "  activation: {}", activation_text(blk.activation));
         for r in &blk.rules {
             let _ = writeln!(s, "  rule: {}", rule_text(system, r));
         }
     }
     s
+}
+
+/// One `term:` line: the class, its parameters and, where it is not 1, the height.
+fn term_line(s: &mut String, t: &Term) {
+    use std::fmt::Write as _;
+    let _ = write!(s, "  term: {} ", t.name);
+    match &t.shape {
+        Shape::Function { formula } => {
+            let _ = write!(s, "Function {}", formula.text);
+        }
+        shape => {
+            let (class, params) = (names::shape_names(shape).1, names::shape_params(shape));
+            s.push_str(class);
+            for p in params {
+                s.push(' ');
+                s.push_str(&fmt_number(p));
+            }
+            let heighted = !matches!(shape, Shape::Constant { .. } | Shape::Linear { .. });
+            if heighted && t.height.to_bits() != 1.0f64.to_bits() {
+                s.push(' ');
+                s.push_str(&fmt_number(t.height));
+            }
+        }
+    }
+    s.push('\n');
+}
+
+/// The `defuzzifier:` value, with the sampling pragma where FLL has no spelling for it.
+fn defuzzifier_text(defuzzifier: Option<Defuzzifier>) -> String {
+    match defuzzifier {
+        None => "none".to_string(),
+        Some(Defuzzifier::Integral { kind, sampling }) => {
+            let name = names::long(&INTEGRALS, kind);
+            match sampling {
+                Sampling::Midpoint(n) => format!("{name} {n}"),
+                Sampling::Endpoints(n) => format!("{name} {n} # faac-sampling: endpoints"),
+                Sampling::Exact => format!("{name} {DEFAULT_RESOLUTION} # faac-sampling: exact"),
+            }
+        }
+        Some(Defuzzifier::Weighted { kind, mode }) => format!(
+            "{} {}",
+            match kind {
+                WeightedKind::Average => "WeightedAverage",
+                WeightedKind::Sum => "WeightedSum",
+            },
+            match mode {
+                WeightedMode::Automatic => "Automatic",
+                WeightedMode::TakagiSugeno => "TakagiSugeno",
+                WeightedMode::Tsukamoto => "Tsukamoto",
+            }
+        ),
+    }
+}
+
+/// The `activation:` value.
+fn activation_text(activation: Activation) -> String {
+    match activation {
+        Activation::General => "General".to_string(),
+        Activation::Proportional => "Proportional".to_string(),
+        Activation::First { n, threshold } => format!("First {n} {}", fmt_number(threshold)),
+        Activation::Last { n, threshold } => format!("Last {n} {}", fmt_number(threshold)),
+        Activation::Highest { n } => format!("Highest {n}"),
+        Activation::Lowest { n } => format!("Lowest {n}"),
+        Activation::Threshold { op, value } => {
+            let op = names::long(&COMPARISONS, op);
+            format!("Threshold {op} {}", fmt_number(value))
+        }
+    }
 }
 
 /// A rule in FLL syntax (`if … then … [with w]`); parentheses wherever the tree needs them.
