@@ -108,15 +108,17 @@ fn dry_run_zeroes_the_sensor_and_refuses_a_loaded_one() {
 #[test]
 fn a_sensor_fault_mid_run_is_a_safety_stop_naming_the_sensor() {
     let (vr, vs) = setup(BIAS);
-    let long = EXAMPLE.replacen("duration = 8.0", "duration = 40.0", 1);
+    let long = EXAMPLE.replacen("duration = 8.0", "duration = 2000.0", 1);
     let c = config_with(&vs, &long);
     let cfg = faac_control::variants::config(&c.controller).unwrap();
     let out = std::env::temp_dir().join(format!("faac-run-netft-{}", std::process::id()));
     let vs = Arc::new(vs);
     let (watch_vs, time) = (Arc::clone(&vs), vr.contact());
     // The fault comes mid-run: 20 ms after the task has moved the tool (zeroing is over). The
-    // lockstep run is fast (about 10 µs a cycle here), so the approach lasts 40 s (20 000
-    // cycles) to leave the watcher ample wall time.
+    // lockstep run is fast (about 10 µs a cycle here) and the sensor streams on its own wall
+    // clock, so the approach lasts 2000 s (1 000 000 cycles, seconds of wall time even idle):
+    // the run ends at the fault, and only a watcher or sensor thread starved for that long
+    // could let it finish first. With 40 s (20 000 cycles, 0.2 s of wall) it once did under load.
     let watcher = std::thread::spawn(move || {
         let mut time = time;
         let start = time().0;
@@ -146,10 +148,10 @@ fn a_sensor_fault_mid_run_is_a_safety_stop_naming_the_sensor() {
     let err = run.outcome.unwrap_err().to_string();
     eprintln!("after {} cycles: {err}", run.sent);
     assert!(err.starts_with("safety stop at cycle"), "{err}");
-    assert!(
-        err.contains(&format!("force sensor: Net F/T sensor at {}: status 0x80000000", vs.addr)),
-        "{err}"
-    );
+    let named = format!("force sensor: Net F/T sensor at {}: status 0x80000000", vs.addr);
+    assert!(err.contains(&named), "{err}");
+    assert_eq!(err.matches("Net F/T sensor at").count(), 1, "the sensor named once: {err}");
+    assert!(!err.contains("no data from the robot"), "a sensor fault is not the robot's link: {err}");
     let safety_log = String::from_utf8_lossy(&log.0.lock().unwrap()).into_owned();
     assert!(safety_log.contains("status 0x80000000"), "the safety layer's report: {safety_log}");
     assert!(run.sent > 10 && run.sent < c.task(0.002).cycles(), "stopped mid-run after {} cycles", run.sent);

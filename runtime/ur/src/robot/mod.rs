@@ -126,9 +126,10 @@ pub enum RobotError {
     #[error("robot already stopped")]
     Stopped,
     /// The external force sensor failed (`sensed::SensedRobot`): no fresh reading, a fault it
-    /// reports, or a bias it cannot zero.
+    /// reports, or a bias it cannot zero. The message holds the sensor's error, so it is not
+    /// also a `source` (an error chain would name the sensor twice).
     #[error("force sensor: {0}")]
-    Sensor(#[source] std::io::Error),
+    Sensor(std::io::Error),
 }
 
 /// A robot the control loop can drive, one cycle at a time.

@@ -614,13 +614,12 @@ impl<R: Robot> Robot for SafeRobot<R> {
                     )
                 );
                 let cycle = self.cycle;
-                return Err(self.controlled_stop(
-                    Limit::Stale,
-                    format!("no data from the robot: {}", crate::error_chain(&e)),
-                    cycle,
-                    None,
-                    link,
-                ));
+                // A sensor fault names the sensor; anything else is the robot's link.
+                let what = match &e {
+                    RobotError::Sensor(_) => crate::error_chain(&e),
+                    _ => format!("no data from the robot: {}", crate::error_chain(&e)),
+                };
+                return Err(self.controlled_stop(Limit::Stale, what, cycle, None, link));
             }
         };
         match self.last_time {
