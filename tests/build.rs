@@ -98,5 +98,6 @@ fn main() {
     println!("cargo::rerun-if-changed=../rules/faac.fz");
     println!("cargo::rerun-if-changed=src/systems.rs");
     println!("cargo::rerun-if-changed=src/handbuilt.rs");
+    println!("cargo::rerun-if-changed=fixtures/import/tipper.fll");
     println!("cargo::rerun-if-changed=build.rs");
 }

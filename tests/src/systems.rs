@@ -761,6 +761,41 @@ pub fn ts_bench() -> System {
     }
 }
 
+/// Benchmark: [`pl5x5`] under exact semantics (exact comparisons, NaN propagated), which makes
+/// it eligible for the lattice kernel (issue 20 item 9: ≤ 20 ns under exact semantics, ≤ 30 ns
+/// under fuzzylite's).
+/// The lattice kernel needs a finite default (what an input pair that fires nothing gives):
+/// 0 here, where `pl5x5` has fuzzylite's NaN (no input pair of this map fires nothing).
+pub fn pl5x5_exact() -> System {
+    let mut system = System { semantics: Semantics::EXACT, name: "pl5x5_exact".into(), ..pl5x5() };
+    system.outputs[0].default = 0.0;
+    if let Err(why) = faac_dsl::analysis::lattice::lattice(&system) {
+        panic!("pl5x5_exact is meant for the lattice kernel, but {why}");
+    }
+    system
+}
+
+/// MATLAB's tipper (`tests/fixtures/import/tipper.fll`: Gaussian and trapezoid inputs, three
+/// triangles out, min/max/min/max) read by the FLL reader, with its centroid's sampling set to
+/// `sampling` and the name `name`.
+fn tipper_with(name: &str, sampling: Sampling) -> System {
+    let text = include_str!("../fixtures/import/tipper.fll");
+    let mut system = faac_dsl::front::fll::read(text).expect("the tipper fixture reads");
+    system.name = name.into();
+    system.outputs[0].defuzzifier = Some(integral(IntegralKind::Centroid, sampling));
+    system
+}
+
+/// Benchmark: MATLAB's tipper at fuzzylite's resolution 200 (`Centroid 200`, the midpoint rule).
+pub fn tipper_r200() -> System {
+    tipper_with("tipper_r200", Sampling::Midpoint(200))
+}
+
+/// Benchmark: MATLAB's tipper with the exact centroid.
+pub fn tipper_exact() -> System {
+    tipper_with("tipper_exact", Sampling::Exact)
+}
+
 /// Every system of this file with its module name.
 pub fn all() -> Vec<System> {
     vec![
@@ -777,5 +812,8 @@ pub fn all() -> Vec<System> {
         pl5x5(),
         gauss3(),
         ts_bench(),
+        pl5x5_exact(),
+        tipper_r200(),
+        tipper_exact(),
     ]
 }

@@ -1,7 +1,11 @@
 //! Criterion benchmarks of general systems compiled by `faac_dsl::back::rust` against the
 //! reference evaluator `faac_dsl::eval`, side by side in one run: the 2-input 5×5
 //! piecewise-linear map with the exact centroid (`pl5x5`), the 3-input Gaussian Mamdani map at
-//! resolution 100 (`gauss3`) and the Takagi–Sugeno map (`ts_bench`) of `faac_tests::systems`.
+//! resolution 100 (`gauss3`) and the Takagi–Sugeno map (`ts_bench`) of `faac_tests::systems`;
+//! and issue 20 item 9's per-point systems: `pl5x5` under exact semantics (`pl5x5_exact`, the
+//! lattice kernel), MATLAB's tipper at fuzzylite's resolution 200 (`tipper_r200`) and with the
+//! exact centroid (`tipper_exact`). `tests/scripts/bench_per_point.sh` runs this beside
+//! fuzzylite's own `benchmark` command and writes BENCHMARKS.md rows.
 //!
 //! One iteration evaluates 16 seeded points inside the input ranges; ns per evaluation =
 //! median / 16 (the throughput line gives the same).
@@ -13,7 +17,7 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use faac_dsl::eval::eval;
 use faac_dsl::ir::System;
-use faac_tests::compiled_systems::{gauss3, pl5x5, ts_bench};
+use faac_tests::compiled_systems::{gauss3, pl5x5, pl5x5_exact, tipper_exact, tipper_r200, ts_bench};
 use faac_tests::systems;
 
 const POINTS: usize = 16;
@@ -63,6 +67,9 @@ fn bench_systems(c: &mut Criterion) {
     bench_one(c, &systems::pl5x5(), pl5x5::evaluate);
     bench_one(c, &systems::gauss3(), gauss3::evaluate);
     bench_one(c, &systems::ts_bench(), ts_bench::evaluate);
+    bench_one(c, &systems::pl5x5_exact(), pl5x5_exact::evaluate);
+    bench_one(c, &systems::tipper_r200(), tipper_r200::evaluate);
+    bench_one(c, &systems::tipper_exact(), tipper_exact::evaluate);
 }
 
 criterion_group!(benches, bench_systems);

@@ -219,4 +219,7 @@ fn benchmark_maps_match() {
     check(&systems::pl5x5(), 3000, 1000);
     check(&systems::gauss3(), 1000, 300);
     check(&systems::ts_bench(), 3000, 1000);
+    check(&systems::pl5x5_exact(), 3000, 1000);
+    check(&systems::tipper_r200(), 1000, 300);
+    check(&systems::tipper_exact(), 1000, 300);
 }
