@@ -19,13 +19,19 @@ Exit status 1 if faac reproduces fewer datasets than the C++ tool, if an engine 
 reads differs from it by more than TOL_CPP on the random rows, or if faac cannot read an engine
 the C++ tool reads.
 
-Usage: fuzzylite_cpp.py EXAMPLES FAAC FUZZYLITE [ROWS]
+With ORACLE (a folder, created if missing), for every engine whose dataset the C++ tool misses
+(beyond TOL_DATA), the tool's own outputs on the dataset's rows are written there as
+`<path with / as _>.cpp.fld` (12 decimals): `.ci/steps/fuzzylite_examples.sh` checks faac against
+those instead of the dataset (docs/import.md, "pyfuzzylite and fuzzylite's C++").
+
+Usage: fuzzylite_cpp.py EXAMPLES FAAC FUZZYLITE [ROWS [ORACLE]]
 """
 
 import math
 import os
 import random
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -134,6 +140,9 @@ def fmt(w):
 def main():
     examples, faac, fuzzylite = sys.argv[1:4]
     nrows = int(sys.argv[4]) if len(sys.argv) > 4 else 2000
+    oracle = sys.argv[5] if len(sys.argv) > 5 else None
+    if oracle:
+        os.makedirs(oracle, exist_ok=True)
     tmp = tempfile.mkdtemp()
     engines = []
     for root, _, files in os.walk(examples):
@@ -161,6 +170,8 @@ def main():
         w_c = worst(outs, header, rows, *read_table(stem + ".cpp.fld")) if ok_c else None
         counts["faac"] += w_f is not None and w_f <= TOL_DATA
         counts["cpp"] += w_c is not None and w_c <= TOL_DATA
+        if oracle and w_c is not None and w_c > TOL_DATA:
+            shutil.copyfile(stem + ".cpp.fld", os.path.join(oracle, rel.replace("/", "_")[:-4] + ".cpp.fld"))
         w_r = None
         if ok_c and not ok_f:
             failures.append(f"{rel}: faac cannot read an engine the C++ tool reads: {err_f[:200]}")

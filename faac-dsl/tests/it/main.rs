@@ -4,6 +4,7 @@
 //! `tests/*.rs` file is a module here, so the package's tests link once.
 
 mod fuzzy_io;
+mod fuzzylite_cpp;
 mod layout;
 mod no_panic;
 mod shipped;
