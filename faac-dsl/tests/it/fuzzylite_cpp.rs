@@ -63,8 +63,9 @@ fn check(name: &str) {
 /// A rule fires only if its degree is `≻ 0`, i.e. above 1e-6 (C++ `Op::isGt(degree, 0)`;
 /// pyfuzzylite fires on any degree `> 0`): the cause for MATLAB's tank, tanksg, tipper1,
 /// invkine1 and invkine2, whose datasets include the tiny degrees of far Gaussian or Bell tails
-/// (1.2e-6 to 1e-3 of the range). Rows at 1e-8, 5e-7, 9.99e-7, 1e-6, 1.001e-6 and 1 − 5e-7
-/// probe both sides of the threshold, for a Takagi–Sugeno and a Mamdani output.
+/// (1.2e-6 to 1e-3 of the range). Two Gaussian terms (σ = 0.15) give the far rule degrees from
+/// 2e-22 to 1 across the rows, both sides of 1e-6 (x ≈ 0.21 and 0.79), for a Takagi–Sugeno and
+/// a Mamdani output. With `d > 0` as the test, 16 values here differ from the C++ tool's.
 #[test]
 fn firing_needs_a_degree_above_epsilon() {
     check("firing_threshold");
