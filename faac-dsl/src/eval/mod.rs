@@ -50,7 +50,7 @@ use crate::ir::{
     SNorm, Sampling, System, TNorm, Term, TermId, VarRef, WeightedKind, WeightedMode,
 };
 
-pub use terms::{apply_hedges, hedge, membership, snorm, tnorm, tsukamoto, Context};
+pub use terms::{apply_hedges, hedge, membership, memberships, snorm, tnorm, tsukamoto, Context};
 
 pub use crate::analysis::exact::EXACT_FALLBACK;
 
@@ -409,11 +409,31 @@ impl<'s> Evaluator<'s> {
             s => s,
         };
         let points = sampling::points(out.lo, out.hi, sampling);
-        let mut ys = Vec::with_capacity(points.len());
-        for &x in &points {
-            ys.push(self.aggregate(o, x)?);
-        }
+        let ys = self.aggregate_at(o, &points)?;
         Some(integral::sampled(kind, &points, &ys, self.cmp))
+    }
+
+    /// [`Evaluator::aggregate`] at every point of `xs`, bit for bit (each point sees the same
+    /// operations in the same order), computed entry by entry over all the points: the term's
+    /// shape, the implication and the aggregation are matched once per entry, not per point.
+    pub fn aggregate_at(&self, o: usize, xs: &[f64]) -> Option<Vec<f64>> {
+        let out = &self.system.outputs[o];
+        let mut acc = vec![0.0; xs.len()];
+        if self.sets[o].is_empty() {
+            return Some(acc);
+        }
+        let agg = out.aggregation?;
+        let vars = |v: VarRef| self.var_value(v);
+        let cx = Context { inputs: &self.inputs, vars: &vars, cmp: self.cmp };
+        let mut mu = vec![0.0; xs.len()];
+        for e in &self.sets[o] {
+            let imp = e.implication?;
+            memberships(&out.terms[e.term], xs, &cx, &mut mu);
+            for (a, &m) in acc.iter_mut().zip(&mu) {
+                *a = snorm(agg, *a, tnorm(imp, m, e.degree, self.cmp), self.cmp);
+            }
+        }
+        Some(acc)
     }
 
     /// Weighted defuzzifiers (§5, fuzzylite 6.0 and MATLAB): one term per activation, no grouping;

@@ -49,6 +49,36 @@ pub fn membership(term: &Term, x: f64, cx: &Context<'_>) -> f64 {
     }
 }
 
+/// [`membership`] of `term` at every point of `xs`, into `out` (as many as `xs`): the same
+/// value at each point, bit for bit. The shape is matched once for the whole slice, so the
+/// evaluator's sampled defuzzifiers (1000 points per entry in fuzzylite's default) run a tight
+/// loop for the common piecewise-linear shapes.
+pub fn memberships(term: &Term, xs: &[f64], cx: &Context<'_>, out: &mut [f64]) {
+    let (h, cmp) = (term.height, cx.cmp);
+    match term.shape {
+        Shape::Triangle { a, b, c } => {
+            for (y, &x) in out.iter_mut().zip(xs) {
+                *y = if x.is_nan() { f64::NAN } else { triangle(a, b, c, h, x, cmp) };
+            }
+        }
+        Shape::Trapezoid { a, b, c, d } => {
+            for (y, &x) in out.iter_mut().zip(xs) {
+                *y = if x.is_nan() { f64::NAN } else { trapezoid(a, b, c, d, h, x, cmp) };
+            }
+        }
+        Shape::Gaussian { mean, sd } => {
+            for (y, &x) in out.iter_mut().zip(xs) {
+                *y = if x.is_nan() { f64::NAN } else { h * gauss(mean, sd, x) };
+            }
+        }
+        _ => {
+            for (y, &x) in out.iter_mut().zip(xs) {
+                *y = membership(term, x, cx);
+            }
+        }
+    }
+}
+
 /// `Linear c1 … cn [c0]`: `Σ_{i < min(n, N)} c_i·v_i`, plus the last coefficient if `n > N`
 /// (`N` inputs); missing coefficients count as 0 and extra middle ones are ignored.
 pub fn linear(coefficients: &[f64], inputs: &[f64]) -> f64 {

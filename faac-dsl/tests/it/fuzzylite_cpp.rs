@@ -91,3 +91,51 @@ fn maxima_and_bisector_follow_fuzzylite_6() {
 fn tsukamoto_inverses_follow_fuzzylite_6() {
     check("tsukamoto_inverses");
 }
+
+/// The sampled defuzzifiers compute the aggregate entry by entry over all points
+/// ([`Evaluator::aggregate_at`], for speed); it must equal [`Evaluator::aggregate`] point by
+/// point, bit for bit, for every shape it handles on its own (Triangle, Trapezoid, Gaussian) and
+/// one it hands back to `membership` (Bell), with NaN and infinite points too.
+#[test]
+fn aggregate_at_is_aggregate_bit_for_bit() {
+    let text = "Engine: shapes
+InputVariable: x
+  range: 0 1
+  term: lo Triangle 0 0 1
+  term: hi Triangle 0 1 1
+OutputVariable: y
+  range: 0 10
+  aggregation: AlgebraicSum
+  defuzzifier: Centroid 200
+  default: nan
+  term: t Triangle 1 3 5
+  term: z Trapezoid 2 4 6 8 0.8
+  term: g Gaussian 6 1.5
+  term: b Bell 8 1 2
+RuleBlock:
+  conjunction: none
+  disjunction: none
+  implication: AlgebraicProduct
+  activation: General
+  rule: if x is lo then y is t
+  rule: if x is hi then y is z
+  rule: if x is lo then y is g
+  rule: if x is hi then y is b
+";
+    let system = fll::read(text).unwrap_or_else(|e| panic!("{}", render("shapes", text, &e)));
+    let mut xs: Vec<f64> = (0..=2000).map(|i| -1.0 + f64::from(i) * 0.006).collect();
+    xs.extend([3.0 - 5e-7, 3.0 + 5e-7, 8.0 - 2e-6, f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
+    let mut ev = Evaluator::new(&system);
+    let mut compared = 0;
+    for x in [0.0, 0.2, 0.5, 0.7, 1.0] {
+        ev.process(&[x]);
+        assert!(!ev.fuzzy_set(0).is_empty());
+        let all = ev.aggregate_at(0, &xs).expect("an aggregate");
+        for (&p, &a) in xs.iter().zip(&all) {
+            let one = ev.aggregate(0, p).expect("an aggregate");
+            assert!(one.to_bits() == a.to_bits(), "at x = {x}, point {p}: {one} one by one, {a} over all");
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 5 * xs.len());
+}
