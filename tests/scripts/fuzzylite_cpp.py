@@ -38,6 +38,7 @@ import tempfile
 
 TOL_DATA = 1e-6
 TOL_CPP = 1e-9
+TMP = tempfile.mkdtemp(prefix="fuzzylite_cpp.")
 INTEGRALS = "Centroid|Bisector|SmallestOfMaximum|MeanOfMaximum|LargestOfMaximum"
 
 
@@ -143,7 +144,7 @@ def main():
     oracle = sys.argv[5] if len(sys.argv) > 5 else None
     if oracle:
         os.makedirs(oracle, exist_ok=True)
-    tmp = tempfile.mkdtemp()
+    tmp = TMP
     engines = []
     for root, _, files in os.walk(examples):
         for f in files:
@@ -203,4 +204,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    finally:
+        shutil.rmtree(TMP, ignore_errors=True)
