@@ -19,19 +19,26 @@ Exit status 1 if faac reproduces fewer datasets than the C++ tool, if an engine 
 reads differs from it by more than TOL_CPP on the random rows, or if faac cannot read an engine
 the C++ tool reads.
 
-Usage: fuzzylite_cpp.py EXAMPLES FAAC FUZZYLITE [ROWS]
+With ORACLE (a folder, created if missing), for every engine whose dataset the C++ tool misses
+(beyond TOL_DATA), the tool's own outputs on the dataset's rows are written there as
+`<path with / as _>.cpp.fld` (12 decimals): `.ci/steps/fuzzylite_examples.sh` checks faac against
+those instead of the dataset (docs/import.md, "pyfuzzylite and fuzzylite's C++").
+
+Usage: fuzzylite_cpp.py EXAMPLES FAAC FUZZYLITE [ROWS [ORACLE]]
 """
 
 import math
 import os
 import random
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
 
 TOL_DATA = 1e-6
 TOL_CPP = 1e-9
+TMP = tempfile.mkdtemp(prefix="fuzzylite_cpp.")
 INTEGRALS = "Centroid|Bisector|SmallestOfMaximum|MeanOfMaximum|LargestOfMaximum"
 
 
@@ -134,7 +141,10 @@ def fmt(w):
 def main():
     examples, faac, fuzzylite = sys.argv[1:4]
     nrows = int(sys.argv[4]) if len(sys.argv) > 4 else 2000
-    tmp = tempfile.mkdtemp()
+    oracle = sys.argv[5] if len(sys.argv) > 5 else None
+    if oracle:
+        os.makedirs(oracle, exist_ok=True)
+    tmp = TMP
     engines = []
     for root, _, files in os.walk(examples):
         for f in files:
@@ -161,6 +171,8 @@ def main():
         w_c = worst(outs, header, rows, *read_table(stem + ".cpp.fld")) if ok_c else None
         counts["faac"] += w_f is not None and w_f <= TOL_DATA
         counts["cpp"] += w_c is not None and w_c <= TOL_DATA
+        if oracle and w_c is not None and w_c > TOL_DATA:
+            shutil.copyfile(stem + ".cpp.fld", os.path.join(oracle, rel.replace("/", "_")[:-4] + ".cpp.fld"))
         w_r = None
         if ok_c and not ok_f:
             failures.append(f"{rel}: faac cannot read an engine the C++ tool reads: {err_f[:200]}")
@@ -192,4 +204,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    finally:
+        shutil.rmtree(TMP, ignore_errors=True)
