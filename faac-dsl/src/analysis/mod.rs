@@ -8,6 +8,7 @@
 //! Stage 2 (ARCHITECTURE.md): it reads the IR only; the evaluator, the back ends and the front
 //! ends' checks read it.
 
+pub mod checks;
 pub mod compare;
 pub mod exact;
 pub mod formula;

@@ -43,7 +43,13 @@
 //! `mf-syntax`, `mf-index`, `unknown-mf-type`, `mf-parameters`, `non-finite-parameter`,
 //! `term-order`, `duplicate-variable`, `rule-syntax`, `rule-arity`, `rule-code`,
 //! `rule-connector`, `empty-rule`, `invalid-weight`, `missing-conjunction`,
-//! `missing-disjunction`; warning: `duplicate-term`.
+//! `missing-disjunction`, `type-defuzzifier`, `weighted-term-kind`, `no-output`; warning: `duplicate-term`.
+//!
+//! Refused as in every reader ([`crate::analysis::checks`]): a rule weight outside [0, 1] or NaN,
+//! a file without an output, a weighted defuzzifier on terms that are not all constant/linear
+//! or all monotonic; and, FIS only, a defuzzifier that does not fit `Type` (`wtaver`/`wtsum`
+//! on a Mamdani system, an integral one on a Sugeno system: MATLAB refuses both), with the
+//! `Type` line as the second place.
 //!
 //! # Writing
 //! [`write`] gives `Version=2.0` files; it refuses ([`WriteError`]) what FIS cannot say:
@@ -58,6 +64,7 @@
 use std::ops::Range;
 
 use super::fll::{infinity_allowed, lines, make_shape, order_problem, parse_number, sanitize, Piece};
+use crate::analysis::checks;
 use crate::diag::Diagnostic;
 use crate::ir::names;
 use crate::ir::{
@@ -120,6 +127,8 @@ struct Reader<'a> {
     sec: Sec,
     name: String,
     methods: [Option<(&'a str, Range<usize>)>; 5],
+    /// `Type` (`mamdani`, `sugeno`) and where it is written.
+    kind: Option<(&'a str, Range<usize>)>,
     counts: [Option<(usize, Range<usize>)>; 3],
     system_seen: Vec<(String, Range<usize>)>,
     system_at: Option<Range<usize>>,
@@ -182,6 +191,7 @@ pub fn read_with_warnings(text: &str) -> Result<(System, Vec<Diagnostic>), Vec<D
         sec: Sec::None,
         name: String::new(),
         methods: Default::default(),
+        kind: None,
         counts: Default::default(),
         system_seen: Vec::new(),
         system_at: None,
@@ -366,6 +376,7 @@ impl<'a> Reader<'a> {
         match key.text {
             "Name" => self.name = v.text.to_string(),
             "Type" => {
+                self.kind = Some((v.text, key.start..v.start + v.text.len()));
                 if !matches!(v.text, "mamdani" | "sugeno") {
                     self.errors.push(err(
                         "unknown-type",
@@ -500,18 +511,8 @@ impl<'a> Reader<'a> {
                 return;
             }
         };
-        if lo.is_nan() || hi.is_nan() || lo > hi {
-            self.errors.push(err(
-                "range-order",
-                format!(
-                    "the range's minimum {} is not below its maximum {}",
-                    names::number(lo),
-                    names::number(hi)
-                ),
-                value.span(),
-                "min > max",
-                "write the smaller end first: `Range=[min max]`",
-            ));
+        if let Err(r) = checks::range(lo, hi, "Range=[min max]") {
+            self.errors.push(r.at(value.span()));
             return;
         }
         let var = if output { &mut self.outputs[i] } else { &mut self.inputs[i] };
@@ -736,9 +737,58 @@ impl<'a> Reader<'a> {
         let (t, s, defuzz) = self.methods();
         let weighted = matches!(defuzz, Some(Defuzzifier::Weighted { .. }));
         self.set_defuzzifier(&mut system, &decls, defuzz, if weighted { None } else { s[1] });
+        self.check_defuzzifier(&system, defuzz);
         let block = self.rule_block(&system, t, s, weighted);
         system.blocks.push(block);
+        // Only when nothing else is wrong: an output section that failed to read is not pushed.
+        if let (true, Err(r)) = (self.errors.is_empty(), checks::system(&system)) {
+            let at = self.system_at.clone().unwrap_or(0..text.len().min(1));
+            self.errors.push(r.at(at));
+        }
         Some(system)
+    }
+
+    /// The defuzzifier must be one of the system's type (MATLAB: `wtaver`/`wtsum` for Sugeno,
+    /// the integral ones for Mamdani), and a weighted one must fit the terms of every output
+    /// (`analysis::checks::weighted_terms`). One diagnostic: a type mismatch hides the terms.
+    fn check_defuzzifier(&mut self, system: &System, defuzz: Option<Defuzzifier>) {
+        let Some((_, at)) = self.methods[4].clone() else { return };
+        let weighted = matches!(defuzz, Some(Defuzzifier::Weighted { .. }));
+        if let Some((kind, kind_at)) = self.kind.clone() {
+            let fits = match kind {
+                "mamdani" => !weighted,
+                "sugeno" => weighted,
+                _ => true,
+            };
+            if !fits {
+                let (want, hint) = if weighted {
+                    ("an integral defuzzifier", "a Mamdani system defuzzifies with centroid, bisector, mom, som or lom; a weighted average of its membership functions is not defined (write `Type='sugeno'` with constant or linear output MFs for that)")
+                } else {
+                    ("a weighted defuzzifier", "a Sugeno system defuzzifies with wtaver or wtsum over constant or linear output MFs; write `Type='mamdani'` for an integral defuzzifier")
+                };
+                self.errors.push(
+                    err(
+                        "type-defuzzifier",
+                        format!(
+                            "a `{kind}` system needs {want}, not `{}`",
+                            self.methods[4].as_ref().map_or("", |m| m.0)
+                        ),
+                        at,
+                        "does not fit the type",
+                        hint,
+                    )
+                    .with_secondary(kind_at, "the type"),
+                );
+                return;
+            }
+        }
+        for o in &system.outputs {
+            if let Some(why) = checks::weighted_terms(o) {
+                let r = checks::weighted_refusal(o, why);
+                self.errors.push(r.at(at.clone()));
+                return;
+            }
+        }
     }
 
     /// The `[System]` section must be there.
@@ -784,16 +834,7 @@ impl<'a> Reader<'a> {
                     ));
                 }
                 if let Some((_, first)) = decls.iter().find(|(n, _)| *n == name) {
-                    self.errors.push(
-                        err(
-                            "duplicate-variable",
-                            format!("a variable named `{name}` is already declared"),
-                            at.clone(),
-                            "again here",
-                            "inputs and outputs share one namespace: rename one",
-                        )
-                        .with_secondary(first.clone(), "first here"),
-                    );
+                    self.errors.push(checks::duplicate_variable(&name, at.clone(), first.clone()));
                 }
                 decls.push((name.clone(), at));
                 let Some((lo, hi)) = v.range else {
@@ -1081,7 +1122,13 @@ impl<'a> Reader<'a> {
             (Some(o), Some(c)) if o < c && mid.text[c + 1..].trim().is_empty() => {
                 let w = mid.slice(o + 1..c).trim();
                 match number(w) {
-                    Ok(v) => Some((mid.slice(0..o), v)),
+                    Ok(v) => match checks::weight(v, w.text) {
+                        Ok(v) => Some((mid.slice(0..o), v)),
+                        Err(r) => {
+                            self.errors.push(r.at(w.span()));
+                            None
+                        }
+                    },
                     Err(_) => {
                         let span = if w.text.is_empty() { w.end_span() } else { w.span() };
                         self.errors.push(err(
@@ -1198,19 +1245,5 @@ impl<'a> Reader<'a> {
 
 /// The numbers of a bracket or rule part, separated by spaces and/or commas.
 fn split_params(p: Piece<'_>) -> Vec<Piece<'_>> {
-    let mut out = Vec::new();
-    let mut start = None;
-    for (i, c) in p.text.char_indices() {
-        if c.is_whitespace() || c == ',' {
-            if let Some(s) = start.take() {
-                out.push(p.slice(s..i));
-            }
-        } else if start.is_none() {
-            start = Some(i);
-        }
-    }
-    if let Some(s) = start {
-        out.push(p.slice(s..p.text.len()));
-    }
-    out
+    p.split_by(|c| c.is_whitespace() || c == ',')
 }

@@ -32,7 +32,12 @@
 //!   ones), NaN or infinite term parameters except the documented infinite ends
 //!   (`Triangle` a = −∞ / c = +∞, `Trapezoid` a, b = −∞ / c, d = +∞, `Binary` direction),
 //!   unsorted `Triangle` / `Trapezoid` / `Discrete` points, a range with min > max, an
-//!   integral defuzzifier on an output whose range is not finite.
+//!   integral defuzzifier on an output whose range is not finite;
+//! - the values [`crate::analysis::checks`] checks for every reader: a rule weight outside
+//!   [0, 1] or NaN, a resolution that is not a whole number in [1, `ir::limits::MAX_SAMPLES`], an
+//!   activation's rule count that is not a whole number ≥ 0, a NaN or infinite threshold, a
+//!   weighted defuzzifier on terms that are neither all Takagi–Sugeno nor all monotonic, a file
+//!   without an output variable (fuzzylite accepts each, and computes NaN, garbage or nothing).
 //!
 //! # Writing
 //! [`write`] writes every key explicitly (numbers in Rust's shortest round-trip form, so that
@@ -53,11 +58,13 @@
 //! `unknown-defuzzifier`, `defuzzifier-parameters`, `invalid-resolution`, `unknown-pragma`,
 //! `unknown-activation`, `activation-parameters`, `rule-syntax`, `unknown-variable`,
 //! `variable-declared-later`, `unknown-term`, `unknown-hedge`, `conclusion-not-output`,
-//! `missing-conjunction`, `missing-disjunction`, `invalid-weight`; warning: `duplicate-term`.
+//! `missing-conjunction`, `missing-disjunction`, `invalid-weight`, `weighted-term-kind`, `no-output`;
+//! warning: `duplicate-term`.
 
 use std::ops::Range;
 
 use super::formula::{self, FormulaErrorKind};
+use crate::analysis::checks;
 use crate::diag::Diagnostic;
 use crate::ir::names;
 use crate::ir::{
@@ -90,10 +97,15 @@ impl<'a> Piece<'a> {
 
     /// The whitespace-separated words.
     pub(crate) fn words(&self) -> Vec<Piece<'a>> {
+        self.split_by(char::is_whitespace)
+    }
+
+    /// The non-empty pieces between the characters `sep` accepts.
+    pub(crate) fn split_by(&self, sep: impl Fn(char) -> bool) -> Vec<Piece<'a>> {
         let mut out = Vec::new();
         let mut start = None;
         for (i, c) in self.text.char_indices() {
-            if c.is_whitespace() {
+            if sep(c) {
                 if let Some(s) = start.take() {
                     out.push(self.slice(s..i));
                 }
@@ -257,6 +269,10 @@ struct Reader<'a> {
     rules: Vec<(usize, Piece<'a>)>,
     /// Where each output's integral defuzzifier was given.
     integral_at: Vec<(usize, Range<usize>)>,
+    /// Where each output's weighted defuzzifier was given.
+    weighted_at: Vec<(usize, Range<usize>)>,
+    /// Where `Engine:` was given.
+    engine_at: Option<Range<usize>>,
     /// Where each variable's range was given.
     range_at: Vec<(VarRef, Range<usize>)>,
 }
@@ -325,12 +341,17 @@ pub fn read_with_warnings(text: &str) -> Result<(System, Vec<Diagnostic>), Vec<D
         formulas: Vec::new(),
         rules: Vec::new(),
         integral_at: Vec::new(),
+        weighted_at: Vec::new(),
+        engine_at: None,
         range_at: Vec::new(),
     };
     for line in lines(text) {
         r.line(line);
     }
     r.finish();
+    if let (true, Err(refusal)) = (r.errors.is_empty(), checks::system(&r.system)) {
+        r.refused(refusal, r.engine_at.clone().unwrap_or(0..text.len().min(1)));
+    }
     if r.errors.is_empty() {
         Ok((r.system, r.warnings))
     } else {
@@ -350,6 +371,16 @@ impl<'a> Reader<'a> {
         hint: &str,
     ) {
         self.errors.push(Diagnostic::error(code, msg, span, label).with_hint(hint));
+    }
+
+    /// A value one of the shared checks ([`checks`]) refused, at `span`.
+    fn refused(&mut self, r: checks::Refusal, span: Range<usize>) {
+        self.errors.push(r.at(span));
+    }
+
+    /// `Ok(v)` as it is, or the refusal at `span` and `None`.
+    fn checked<T>(&mut self, v: Result<T, checks::Refusal>, span: Range<usize>) -> Option<T> {
+        v.map_err(|r| self.refused(r, span)).ok()
     }
 
     fn line(&mut self, line: Piece<'a>) {
@@ -403,16 +434,7 @@ impl<'a> Reader<'a> {
     fn declare(&mut self, var: VarRef, name: &str, at: Range<usize>) -> bool {
         let clash = self.decls.iter().find(|(v, _)| self.var_name(*v) == name).map(|(_, span)| span.clone());
         if let Some(first) = clash {
-            self.errors.push(
-                Diagnostic::error(
-                    "duplicate-variable",
-                    format!("a variable named `{name}` is already declared"),
-                    at,
-                    "declared again here",
-                )
-                .with_secondary(first, "first declared here")
-                .with_hint("inputs and outputs share one namespace: rename one of them"),
-            );
+            self.errors.push(checks::duplicate_variable(name, at, first));
             return false;
         }
         self.decls.push((var, at));
@@ -456,6 +478,7 @@ impl<'a> Reader<'a> {
                     return;
                 }
                 self.system.name = value.text.to_string();
+                self.engine_at = Some(key.start..value.start + value.text.len());
                 if let Some(p) = comment.and_then(|c| c.text.strip_prefix("faac-semantics:")) {
                     self.semantics_pragma(p.trim(), comment.map_or(key.span(), |c| c.span()));
                 }
@@ -683,18 +706,7 @@ impl<'a> Reader<'a> {
             return;
         }
         let (Some(lo), Some(hi)) = (self.number(words[0]), self.number(words[1])) else { return };
-        if lo.is_nan() || hi.is_nan() || lo > hi {
-            self.err(
-                "range-order",
-                format!(
-                    "the range's minimum {} is not below its maximum {}",
-                    names::number(lo),
-                    names::number(hi)
-                ),
-                value.span(),
-                "min > max",
-                "write the smaller end first: `range: <min> <max>`",
-            );
+        if self.checked(checks::range(lo, hi, "range: <min> <max>"), value.span()).is_none() {
             return;
         }
         match self.section {
@@ -905,19 +917,14 @@ impl<'a> Reader<'a> {
             }
             let n = match words.get(1) {
                 None => DEFAULT_RESOLUTION,
-                Some(w) => match parse_number(w.text) {
-                    Some(v) if (1.0..4_294_967_296.0).contains(&v) => v as u32,
-                    _ => {
-                        self.err(
-                            "invalid-resolution",
-                            format!("`{}` is not a resolution", w.text),
-                            w.span(),
-                            "expected a whole number ≥ 1",
-                            "the resolution is the number of samples of the output range, e.g. `Centroid 1000`",
-                        );
-                        return;
+                Some(w) => {
+                    let min = if pragma.is_some_and(|p| p.text == "endpoints") { 2 } else { 1 };
+                    let v = parse_number(w.text).unwrap_or(f64::NAN);
+                    match self.checked(checks::resolution(v, w.text, min), w.span()) {
+                        Some(n) => n,
+                        None => return,
                     }
-                },
+                }
             };
             let sampling = match pragma.map(|p| p.text) {
                 None => Sampling::Midpoint(n),
@@ -979,6 +986,7 @@ impl<'a> Reader<'a> {
             return;
         }
         self.system.outputs[out].defuzzifier = Some(Defuzzifier::Weighted { kind, mode });
+        self.weighted_at.push((out, value.span()));
     }
 
     fn activation(&mut self, value: Piece<'a>) -> Option<Activation> {
@@ -1015,19 +1023,12 @@ impl<'a> Reader<'a> {
         }
         let count = |this: &mut Self, i: usize| -> Option<u32> {
             let Some(w) = args.get(i) else { return Some(1) };
-            match parse_number(w.text) {
-                Some(v) if (0.0..4_294_967_296.0).contains(&v) => Some(v as u32),
-                _ => {
-                    this.err(
-                        "activation-parameters",
-                        format!("`{}` is not a number of rules", w.text),
-                        w.span(),
-                        "expected a whole number ≥ 0",
-                        hint,
-                    );
-                    None
-                }
-            }
+            let v = parse_number(w.text).unwrap_or(f64::NAN);
+            this.checked(checks::rule_count(v, w.text), w.span())
+        };
+        let threshold = |this: &mut Self, w: Piece<'a>| -> Option<f64> {
+            let v = this.number(w)?;
+            this.checked(checks::threshold(v, w.text), w.span())
         };
         Some(match name.text {
             "General" | "none" => Activation::General,
@@ -1037,7 +1038,7 @@ impl<'a> Reader<'a> {
             "First" | "Last" => {
                 let n = count(self, 0)?;
                 let threshold = match args.get(1) {
-                    Some(w) => self.number(*w)?,
+                    Some(w) => threshold(self, *w)?,
                     None => 0.0,
                 };
                 if name.text == "First" {
@@ -1067,7 +1068,7 @@ impl<'a> Reader<'a> {
                     },
                 };
                 let value = match v {
-                    Some(w) => self.number(w)?,
+                    Some(w) => threshold(self, w)?,
                     None => 0.0,
                 };
                 Activation::Threshold { op, value }
@@ -1140,6 +1141,14 @@ impl<'a> Reader<'a> {
                     d = d.with_secondary(r.clone(), "the range");
                 }
                 self.errors.push(d);
+            }
+        }
+        // Weighted defuzzifiers need terms they are defined for.
+        for (out, span) in std::mem::take(&mut self.weighted_at) {
+            let o = &self.system.outputs[out];
+            if let Some(why) = checks::weighted_terms(o) {
+                let r = checks::weighted_refusal(o, why);
+                self.refused(r, span);
             }
         }
         // Rules.
@@ -1236,7 +1245,7 @@ impl<'a> RuleParser<'_, 'a> {
                 return self.syntax("`with` needs a weight", "expected a number");
             };
             match parse_number(w.text) {
-                Some(v) => weight = v,
+                Some(v) => weight = self.reader.checked(checks::weight(v, w.text), w.span())?,
                 None => {
                     self.reader.err(
                         "invalid-weight",

@@ -342,6 +342,23 @@ fn antecedent(rng: &mut ChaCha8Rng, s: &System, depth: u32) -> Antecedent {
     }
 }
 
+/// A weighted defuzzifier's output gets terms it is defined for (`analysis::checks::weighted_terms`):
+/// Constant terms under Takagi–Sugeno and Automatic, Ramp terms under Tsukamoto.
+fn fit_weighted(rng: &mut ChaCha8Rng, out: &mut Output) {
+    if faac_dsl::analysis::checks::weighted_terms(out).is_none() {
+        return;
+    }
+    let tsukamoto =
+        matches!(out.defuzzifier, Some(Defuzzifier::Weighted { mode: WeightedMode::Tsukamoto, .. }));
+    for t in &mut out.terms {
+        let (a, b) = (finite(rng), finite(rng));
+        t.shape = if tsukamoto { Shape::Ramp { start: a, end: b } } else { Shape::Constant { value: a } };
+        if !tsukamoto {
+            t.height = 1.0;
+        }
+    }
+}
+
 fn fll_system(seed: u64) -> System {
     let rng = &mut ChaCha8Rng::seed_from_u64(seed);
     let n_in = rng.gen_range(1..4);
@@ -407,16 +424,17 @@ fn fll_system(seed: u64) -> System {
             defuzzifier,
             terms: terms(rng, n_in, false),
         });
+        fit_weighted(rng, s.outputs.last_mut().unwrap());
     }
     for k in 0..rng.gen_range(0..3) {
         let activation = match rng.gen_range(0..7) {
             0 => Activation::General,
-            1 => Activation::First { n: rng.gen_range(0..5), threshold: num(rng) },
-            2 => Activation::Last { n: rng.gen_range(0..5), threshold: num(rng) },
+            1 => Activation::First { n: rng.gen_range(0..5), threshold: finite(rng) },
+            2 => Activation::Last { n: rng.gen_range(0..5), threshold: finite(rng) },
             3 => Activation::Highest { n: rng.gen_range(0..5) },
             4 => Activation::Lowest { n: rng.gen_range(0..5) },
             5 => Activation::Proportional,
-            _ => Activation::Threshold { op: Comparison::LessOrEqual, value: num(rng) },
+            _ => Activation::Threshold { op: Comparison::LessOrEqual, value: finite(rng) },
         };
         let mut b = RuleBlock {
             name: ["", "b", "the block"][k].to_string(),
@@ -439,7 +457,8 @@ fn fll_system(seed: u64) -> System {
                     }
                 })
                 .collect();
-            let weight = if rng.gen_bool(0.5) { 1.0 } else { num(rng) };
+            // Weights lie in [0, 1] (`analysis::checks::weight`).
+            let weight = if rng.gen_bool(0.5) { 1.0 } else { rng.gen_range(0.0..=1.0) };
             b.rules.push(Rule { antecedent, conclusions, weight });
         }
         s.blocks.push(b);
@@ -494,6 +513,7 @@ fn fis_system(seed: u64) -> System {
             defuzzifier,
             terms: terms(rng, n_in, true),
         });
+        fit_weighted(rng, s.outputs.last_mut().unwrap());
     }
     let codes: [&[Hedge]; 6] = [
         &[],
@@ -545,7 +565,7 @@ fn fis_system(seed: u64) -> System {
         block.rules.push(Rule {
             antecedent,
             conclusions,
-            weight: if rng.gen_bool(0.5) { 1.0 } else { finite(rng) },
+            weight: if rng.gen_bool(0.5) { 1.0 } else { rng.gen_range(0.0..=1.0) },
         });
     }
     s.blocks.push(block);

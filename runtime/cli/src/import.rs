@@ -6,8 +6,9 @@ use faac_dsl::ir::{Defuzzifier, Sampling, Shape, System};
 /// Why a system cannot be imported or evaluated.
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {
-    /// The system uses something `.fz` cannot say.
-    #[error("{0}")]
+    /// The system uses something `.fz` cannot say (transparent: the message once, not again as
+    /// its own source in an error chain).
+    #[error(transparent)]
     Inexpressible(#[from] faac_dsl::back::fz::WriteError),
     /// The written `.fz` does not read back as the same system: a bug of ours, reported with the
     /// text so that it can be filed.

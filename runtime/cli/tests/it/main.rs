@@ -12,6 +12,8 @@ mod cli_systems;
 mod error_chain;
 mod fuzz_regressions;
 mod import_eval;
+mod lock_previous;
+mod readers_refuse;
 mod run_log;
 mod run_process;
 mod run_report;

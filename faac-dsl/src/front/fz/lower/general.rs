@@ -16,7 +16,6 @@ use super::faac::FaacVar;
 use super::settings::setting_key;
 use super::terms::RESERVED_TERM_NAMES;
 use super::{Lowerer, VarInfo};
-use crate::analysis::shapes::{is_monotonic, is_takagi_sugeno};
 use crate::front::fz::ast::{
     self, AnteAst, Cell, HedgeAst, Ident, MapHead, MapItem, PropAst, ShapeAst, Span, TermsDecl,
 };
@@ -809,7 +808,7 @@ impl Lowerer {
         }
         let weight = match &r.weight {
             None => 1.0,
-            Some(w) if (0.0..=1.0).contains(&w.value) => w.value,
+            Some(w) if crate::analysis::checks::weight(w.value, &w.text).is_ok() => w.value,
             Some(w) => {
                 self.report(FuzzyError::WeightOutOfRange { text: w.text.clone(), span: w.span.clone() });
                 return None;
@@ -1044,27 +1043,13 @@ impl Lowerer {
                     }
                 }
             }
-            Some(Defuzzifier::Weighted { mode, .. }) => {
-                let ts = out.terms.iter().all(|t| is_takagi_sugeno(&t.shape));
-                let mono = out.terms.iter().all(|t| is_monotonic(&t.shape));
-                let why = match mode {
-                    WeightedMode::TakagiSugeno if !ts => {
-                        Some("`takagi_sugeno` needs every term `constant`, `linear` or `function`")
-                    }
-                    WeightedMode::Tsukamoto if !mono => Some("`tsukamoto` needs every term monotonic"),
-                    WeightedMode::Automatic if !(ts || mono) => {
-                        Some("its terms are neither all Takagi–Sugeno nor all monotonic")
-                    }
-                    _ => None,
-                };
-                match why {
-                    Some(why) => {
-                        self.report(FuzzyError::WeightedTerms { output: name, why: why.to_string(), span });
-                        false
-                    }
-                    None => true,
+            Some(Defuzzifier::Weighted { .. }) => match crate::analysis::checks::weighted_terms(out) {
+                Some(why) => {
+                    self.report(FuzzyError::WeightedTerms { output: name, why: why.to_string(), span });
+                    false
                 }
-            }
+                None => true,
+            },
         }
     }
 }

@@ -5,7 +5,6 @@ use super::error::{Duplicated, LowerError, MapError, NameKind, Quantity, ValueEr
 use super::faac::{FaacMap, OutOfRange};
 use super::Lowerer;
 use crate::front::fz::ast::{self, Ident, MapItem, Span};
-use crate::ir::limits::MAX_SAMPLES;
 use crate::ir::{Sampling, VarId};
 
 /// The out-of-range policies by name (`outside clamp`, `outside extend`).
@@ -139,12 +138,12 @@ impl Lowerer {
         ok
     }
 
-    /// A sample count: a whole number in [min, MAX_SAMPLES].
+    /// A sample count: a whole number in [min, `ir::limits::MAX_SAMPLES`].
     pub(super) fn count(&mut self, n: &ast::Number, min: f64) -> Option<u32> {
         let v = n.value;
-        if v.is_finite() && v.fract() == 0.0 && v >= min && v <= f64::from(MAX_SAMPLES) {
-            // In range and whole, so the conversion is exact.
-            Some(v as u32)
+        // The one check of every reader (`analysis::checks::resolution`); `min` is 1 or 2.
+        if let Ok(n) = crate::analysis::checks::resolution(v, &n.text, min as u32) {
+            Some(n)
         } else {
             self.report(ValueError::SampleCount { text: n.text.clone(), min, span: n.span.clone() });
             None
