@@ -11,10 +11,15 @@ pub const KEYWORDS: &[&str] = &[
     "use", "virtual", "where", "while", "yield",
 ];
 
+/// The crate names generated code reaches by path (`std::…`, `core::…`): an item of these names
+/// in a generated module would shadow them there, so they are treated as keywords.
+pub const SHADOWED: &[&str] = &["std", "core", "alloc"];
+
 /// A valid Rust identifier for `name`: every character other than an ASCII letter, digit or `_`
 /// replaced by `_`, a leading `_` added before a digit, and a trailing `_` added to a keyword or
-/// a lone `_`; an empty name gives `fz` (`rules/faac.fz`'s stem `faac` → `faac`, `2` → `_2`,
-/// `self` → `self_`).
+/// a lone `_` (and to [`SHADOWED`] crate names); an empty name gives `fz` (`rules/faac.fz`'s stem
+/// `faac` → `faac`, `2` → `_2`, `self` → `self_`, `std` → `std_`). Not injective (`a b` and `a_b`
+/// both give `a_b`): a caller that names several things checks the results for collisions.
 pub fn ident(name: &str) -> String {
     let mut out: String =
         name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
@@ -24,7 +29,7 @@ pub fn ident(name: &str) -> String {
     if out.starts_with(|c: char| c.is_ascii_digit()) {
         out.insert(0, '_');
     }
-    if out == "_" || KEYWORDS.contains(&out.as_str()) {
+    if out == "_" || KEYWORDS.contains(&out.as_str()) || SHADOWED.contains(&out.as_str()) {
         out.push('_');
     }
     out
@@ -57,4 +62,50 @@ pub fn type_ident(name: &str) -> String {
         out.push('_');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Whether `s` is an identifier rustc accepts as an item name (not a keyword, not `_`).
+    fn valid(s: &str) -> bool {
+        syn::parse_str::<syn::Ident>(s).is_ok() && !KEYWORDS.contains(&s) && !SHADOWED.contains(&s)
+    }
+
+    #[test]
+    fn keywords_crates_digits_and_empty_names_are_made_valid() {
+        for (name, want) in
+            [("self", "self_"), ("std", "std_"), ("core", "core_"), ("2", "_2"), ("", "fz"), ("_", "__")]
+        {
+            assert_eq!(ident(name), want);
+        }
+        assert_eq!(type_ident("self_"), "Self_");
+        assert_eq!(type_ident("_2"), "S2");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+        /// Random names: identifiers, keywords, crate names, digits, punctuation and Unicode
+        /// (letters Rust would accept, and ones it would not) all give valid identifiers, and
+        /// valid ASCII identifiers that are not keywords are kept as they are.
+        #[test]
+        fn every_name_gives_a_valid_identifier(
+            name in prop_oneof![
+                "[A-Za-z_][A-Za-z0-9_]{0,12}",
+                proptest::sample::select(KEYWORDS.to_vec()).prop_map(String::from),
+                proptest::sample::select(SHADOWED.to_vec()).prop_map(String::from),
+                "\\PC{0,12}",
+                "[0-9 .\\-éßΩ日本\u{200B}\u{FEFF}]{0,8}",
+            ]
+        ) {
+            let id = ident(&name);
+            prop_assert!(valid(&id), "{name:?} -> {id:?}");
+            prop_assert!(syn::parse_str::<syn::Ident>(&type_ident(&id)).is_ok(), "{name:?} -> {:?}", type_ident(&id));
+            if valid(&name) && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                prop_assert_eq!(&id, &name);
+            }
+        }
+    }
 }

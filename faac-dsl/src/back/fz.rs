@@ -339,6 +339,13 @@ fn system(out: &mut String, s: &System, n: &Names, renamed: &mut Vec<(String, St
         }
         let _ = writeln!(out, "    output {name} {{ {} }}", settings.join("  "));
     }
+    // Named blocks get legal names distinct from each other (`a b` and `a_b` would both be
+    // `a_b`: the second becomes `a_b_2`, and the file says so); an unnamed block but the first
+    // is `block_K`, apart from those.
+    let named: Vec<&str> = s.blocks.iter().filter(|b| !b.name.is_empty()).map(|b| b.name.as_str()).collect();
+    let legal_names = assign(&named, renamed, "block ");
+    let mut next_named = legal_names.iter();
+    let mut taken: Vec<String> = Vec::new();
     for (k, b) in s.blocks.iter().enumerate() {
         if k == 0 && b.name.is_empty() {
             out.push('\n');
@@ -346,15 +353,16 @@ fn system(out: &mut String, s: &System, n: &Names, renamed: &mut Vec<(String, St
             continue;
         }
         let name = if b.name.is_empty() {
-            let name = format!("block_{k}");
+            let mut name = format!("block_{k}");
+            while legal_names.contains(&name) || taken.contains(&name) {
+                name.push('_');
+            }
             renamed.push((format!("map {} block #{k} (unnamed)", n.map), name.clone()));
             name
         } else {
-            legal(&b.name)
+            next_named.next().cloned().unwrap_or_default()
         };
-        if name != b.name && !b.name.is_empty() {
-            renamed.push((format!("block {}", b.name), format!("block {}", spelled(&name))));
-        }
+        taken.push(name.clone());
         let _ = writeln!(out, "\n    block {} {{", spelled(&name));
         block_body(out, s, n, b, "        ");
         let _ = writeln!(out, "    }}");

@@ -170,3 +170,34 @@ fn duplicate_terms_warn_as_documented_and_the_warning_is_shown() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("warning[duplicate-term]") && err.contains("renamed `poor_2`"), "{err}");
 }
+
+#[test]
+fn rule_blocks_whose_names_collide_in_fz_are_renamed_apart_and_the_file_says_so() {
+    // `a b` and `a_b` would both be `a_b` in .fz (the "internal error"); duplicate FLL
+    // block names too.
+    let text = std::fs::read_to_string(root().join(FLL)).unwrap();
+    let at = text.find("RuleBlock: rules").unwrap();
+    let (head, block) = text.split_at(at);
+    let mut fll = head.to_string();
+    for name in ["a b", "a_b", "a_b", ""] {
+        fll += &block.replace("RuleBlock: rules", &format!("RuleBlock: {name}"));
+    }
+    let src = dir().join("blocks.fll");
+    std::fs::write(&src, fll).unwrap();
+    let fz = dir().join("blocks.fz");
+    let _ = std::fs::remove_file(&fz);
+    let o = faac(&["import", src.to_str().unwrap(), "-o", fz.to_str().unwrap()], b"");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let written = std::fs::read_to_string(&fz).unwrap();
+    for line in
+        ["// renamed: block a b -> block a_b_2", "// renamed: block a_b -> block a_b_3", "block a_b {"]
+    {
+        assert!(written.contains(line), "{line}: {written}");
+    }
+    // Both read the same rows the same way.
+    let table = b"service food\n5 5\n1 9\n";
+    let a = faac(&["eval", src.to_str().unwrap()], table);
+    let b = faac(&["eval", fz.to_str().unwrap()], table);
+    assert_eq!(a.status.code(), Some(0), "{}", String::from_utf8_lossy(&a.stderr));
+    assert_eq!(a.stdout, b.stdout);
+}
