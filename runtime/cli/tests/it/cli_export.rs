@@ -26,8 +26,13 @@ fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// A fresh path `cli_export/NAME` under the target's temporary folder: removed if it exists,
+/// its parent created (a test that writes `NAME.ext` beside it must not depend on another test
+/// having created the parent first).
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_export").join(name);
+    let parent = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_export");
+    std::fs::create_dir_all(&parent).unwrap();
+    let dir = parent.join(name);
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
