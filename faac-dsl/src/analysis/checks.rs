@@ -7,7 +7,7 @@
 use std::ops::Range;
 
 use crate::diag::Diagnostic;
-use crate::ir::limits::MAX_SAMPLES;
+use crate::ir::limits::{MAX_RULE_PROPOSITIONS, MAX_SAMPLES};
 use crate::ir::{Defuzzifier, Output, System, WeightedMode};
 
 use super::shapes::{is_monotonic, is_takagi_sugeno};
@@ -48,6 +48,24 @@ pub fn weight(v: f64, text: &str) -> Result<f64, Refusal> {
         format!("rule weight `{text}` is not in [0, 1]"),
         "needs 0 <= weight <= 1",
         "a weight scales the rule's activation degree: write a number from 0 to 1, e.g. 0.5",
+    ))
+}
+
+/// The size of one rule's antecedent: at most [`MAX_RULE_PROPOSITIONS`] propositions, checked
+/// while the rule is read, before its tree is built deeper (a longer chain would overflow the
+/// stack of whatever walks it).
+pub fn rule_propositions(n: usize) -> Result<(), Refusal> {
+    if n <= MAX_RULE_PROPOSITIONS {
+        return Ok(());
+    }
+    Err(refuse(
+        "rule-too-long",
+        format!("this rule has more than {MAX_RULE_PROPOSITIONS} propositions"),
+        "too many propositions",
+        format!(
+            "split the rule into several rules (a rule's antecedent holds at most \
+             {MAX_RULE_PROPOSITIONS} propositions: docs/language.md, \"Limits\")"
+        ),
     ))
 }
 

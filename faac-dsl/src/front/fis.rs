@@ -1101,6 +1101,10 @@ impl<'a> Reader<'a> {
             ));
             return None;
         }
+        if let Err(r) = checks::rule_propositions(props.len()) {
+            self.errors.push(r.at(line.span()));
+            return None;
+        }
         if props.len() > 1 {
             self.connector_method(block, or, conn)?;
         }

@@ -1161,7 +1161,7 @@ impl<'a> Reader<'a> {
 
     fn rule(&mut self, block: usize, text: Piece<'a>) -> Option<Rule> {
         let toks = rule_tokens(text);
-        let mut p = RuleParser { reader: self, toks: &toks, pos: 0, block, line: text, depth: 0 };
+        let mut p = RuleParser { reader: self, toks: &toks, pos: 0, block, line: text, depth: 0, props: 0 };
         p.rule()
     }
 }
@@ -1205,6 +1205,8 @@ struct RuleParser<'r, 'a> {
     block: usize,
     line: Piece<'a>,
     depth: usize,
+    /// Propositions read so far in the antecedent ([`checks::rule_propositions`]).
+    props: usize,
 }
 
 impl<'a> RuleParser<'_, 'a> {
@@ -1323,6 +1325,12 @@ impl<'a> RuleParser<'_, 'a> {
             self.pos += 1;
             self.depth -= 1;
             return Some(inner);
+        }
+        self.props += 1;
+        if let Err(r) = checks::rule_propositions(self.props) {
+            let span = self.here();
+            self.reader.refused(r, span);
+            return None;
         }
         let (var, hedges, term) = self.proposition(false)?;
         Some(Antecedent::Prop(Proposition { var, hedges, term }))

@@ -201,3 +201,52 @@ fn rule_blocks_whose_names_collide_in_fz_are_renamed_apart_and_the_file_says_so(
     assert_eq!(a.status.code(), Some(0), "{}", String::from_utf8_lossy(&a.stderr));
     assert_eq!(a.stdout, b.stdout);
 }
+
+/// Issue 21 item 3: a rule's antecedent is bounded (`faac_dsl::ir::limits::MAX_RULE_PROPOSITIONS`,
+/// 1000 propositions) while it is read, before its tree is built deeper: 100 000 propositions
+/// chained by `and` are one `rule-too-long` diagnostic in FLL and `.fz` (before: `faac import`
+/// and `faac eval` of the FLL aborted with a stack overflow), and 1000 still evaluate, through
+/// the reference evaluator, the `.fz` import and the compiled engine, to the one-proposition
+/// rule's value (`good and good …` is `good`).
+#[test]
+fn a_rule_of_100000_propositions_is_a_diagnostic_and_one_of_1000_evaluates() {
+    let chain = |n: usize| vec!["service is good"; n].join(" and ");
+    let from = "if service is good then";
+    let long = mutated(FLL, from, &format!("if {} then", chain(100_000)), "long.fll");
+    // "  rule: if " is 11 characters; each "service is good and " 20: the 1001st proposition.
+    refused_once(&long, "rule-too-long", &format!("36:{}", 12 + 1000 * 20));
+    let long_fz = mutated(FZ, from, &format!("if {} then", chain(100_000)), "long.fz");
+    for args in [["eval", long_fz.to_str().unwrap()], ["check", long_fz.to_str().unwrap()]] {
+        let o = faac(&args, b"service food\n5 5\n");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.matches("error[").count(), 1, "{args:?}: {err}");
+        assert!(err.contains("error[rule-too-long]") && err.contains("long.fz:30:9"), "{args:?}: {err}");
+    }
+    let table = b"service food\n5 5\n2 8\n9.5 1\n";
+    let want = faac(&["eval", FLL], table);
+    assert_eq!(want.status.code(), Some(0));
+    let ok = mutated(FLL, from, &format!("if {} then", chain(1000)), "ok1000.fll");
+    let fz = dir().join("ok1000.fz");
+    let _ = std::fs::remove_file(&fz);
+    let o = faac(&["import", ok.to_str().unwrap(), "-o", fz.to_str().unwrap()], b"");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let cache = dir().join("cache1000");
+    std::fs::create_dir_all(&cache).unwrap();
+    let compiled = {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_faac"));
+        c.args(["eval", ok.to_str().unwrap(), "--engine", "compiled"]).current_dir(root());
+        c.env("FAAC_CACHE_DIR", &cache).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
+        let mut child = c.spawn().unwrap();
+        child.stdin.take().unwrap().write_all(table).unwrap();
+        child.wait_with_output().unwrap()
+    };
+    for (how, o) in [
+        ("reference", faac(&["eval", ok.to_str().unwrap()], table)),
+        (".fz import", faac(&["eval", fz.to_str().unwrap()], table)),
+        ("compiled", compiled),
+    ] {
+        assert_eq!(o.status.code(), Some(0), "{how}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(o.stdout, want.stdout, "{how}");
+    }
+}

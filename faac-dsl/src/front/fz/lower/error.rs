@@ -133,6 +133,8 @@ pub(super) enum FuzzyError {
     ConclusionNotOutput { variable: String, outputs: Vec<String>, span: Span },
     /// A `with` weight outside [0, 1].
     WeightOutOfRange { text: String, span: Span },
+    /// A value one of the checks every reader shares refused (`analysis::checks`).
+    Refused { refusal: crate::analysis::checks::Refusal, span: Span },
     /// `and`/`or` in a rule, or an integral output, without the operator it needs declared
     /// (`none`): `key` is the setting to write.
     MissingOperator { key: &'static str, why: String, span: Span },
@@ -1243,6 +1245,7 @@ fn rule_error(e: FuzzyError) -> Diagnostic {
             "not an output",
             format!("a conclusion names one of the map's outputs: {}", outputs.join(", ")),
         ),
+        FuzzyError::Refused { refusal, span } => refusal.at(span),
         FuzzyError::WeightOutOfRange { text, span } => error(
             "weight-out-of-range",
             format!("rule weight {text} is not in [0, 1]"),

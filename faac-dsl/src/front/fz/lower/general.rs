@@ -797,6 +797,10 @@ impl Lowerer {
 
     /// `if ... then ... [with W]`.
     fn rule_line(&mut self, cx: &Ctx, ops: &BlockOps, r: &ast::RuleLine) -> Option<Rule> {
+        if let Err(refusal) = crate::analysis::checks::rule_propositions(propositions(&r.antecedent)) {
+            self.report(FuzzyError::Refused { refusal, span: r.span.clone() });
+            return None;
+        }
         let antecedent = self.antecedent(cx, ops, &r.antecedent);
         let mut conclusions = Vec::new();
         let mut ok = antecedent.is_some();
@@ -1088,4 +1092,16 @@ fn matrix_rules(n: (usize, usize), rows_first: bool, cols: usize, grid: &[Option
         }
     }
     rules
+}
+
+/// The propositions of an antecedent, counted without recursion (its nesting is the parser's).
+fn propositions(a: &AnteAst) -> usize {
+    let (mut stack, mut n) = (vec![a], 0usize);
+    while let Some(a) = stack.pop() {
+        match a {
+            AnteAst::Prop(_) => n += 1,
+            AnteAst::And(xs, _) | AnteAst::Or(xs, _) => stack.extend(xs),
+        }
+    }
+    n
 }
