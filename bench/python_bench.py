@@ -17,6 +17,7 @@ import os
 import platform
 import re
 import statistics
+import subprocess
 import sys
 import time
 
@@ -34,6 +35,13 @@ def median_time(fn, repeat):
     return statistics.median(times)
 
 
+def uptime():
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "uptime unavailable"
+
+
 def machine():
     cpu = "unknown"
     try:
@@ -45,7 +53,7 @@ def machine():
     except OSError:
         pass
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return f"nproc {os.cpu_count()}, CPU {cpu}, Python {platform.python_version()}, numpy {np.__version__}, load average {load:.1f} at the start"
+    return f"nproc {os.cpu_count()}, CPU {cpu}, Python {platform.python_version()}, numpy {np.__version__}, load average {load:.1f} at the start (`uptime`: {uptime()})"
 
 
 def pyfuzzylite_engine(fll):
@@ -119,6 +127,15 @@ def sk_one_at_a_time(sim, an, bn, on, x, y):
     return res
 
 
+def scalar_calls(m, x, y):
+    """`m` called from Python one point at a time (Python floats in, a float out)."""
+    xs, ys = x.tolist(), y.tolist()
+    res = [0.0] * len(xs)
+    for i in range(len(xs)):
+        res[i] = m(xs[i], ys[i])
+    return res
+
+
 def step_time(repeat):
     c = faac.shipped().controller("faac", x_c0=[0.0, 0.0, 1e-3])
     f_ext, x, f_d = np.array([0.0, 0.0, 5.0]), np.array([0.0, 0.0, 1e-3]), np.array([0.0, 0.0, 20.0])
@@ -139,6 +156,7 @@ def main():
     ap.add_argument("--fl-points", type=int, default=2000, help="pyfuzzylite one point at a time")
     ap.add_argument("--fl-vector-points", type=int, default=20_000, help="pyfuzzylite vectorised (memory: points x its 1000 samples)")
     ap.add_argument("--sk-points", type=int, default=300, help="scikit-fuzzy")
+    ap.add_argument("--scalar-points", type=int, default=100_000, help="ours, one Python call per point")
     ap.add_argument("--out", help="also write the rows to this new file")
     args = ap.parse_args()
     if args.out and os.path.lexists(args.out):
@@ -166,7 +184,11 @@ def main():
             rows.append((name + ": unavailable in this build", 0, float("nan")))
             continue
         rows.append((name, args.points, median_time(lambda: m(x, y), rep) / args.points))
+    ns1 = args.scalar_points
+    for name, m in (("ours, reference evaluator, one Python call per point", ref), ("ours, shipped, one Python call per point", shipped)):
+        rows.append((name, ns1, median_time(lambda: scalar_calls(m, x[:ns1], y[:ns1]), slow) / ns1))
     agree = {"shipped vs reference": float(np.max(np.abs(shipped(x, y) - exact)))}
+    agree["reference, one call per point vs arrays"] = float(np.max(np.abs(np.array(scalar_calls(ref, x[:ns1], y[:ns1])) - exact[:ns1])))
     if compiled is not None:
         agree["compiled vs reference"] = float(np.max(np.abs(compiled(x, y) - exact)))
 
@@ -195,8 +217,9 @@ def main():
 
     step = step_time(args.repeat)
 
-    fl1 = rows[3][2]
-    flv = rows[4][2]
+    by = {what: sec for what, _, sec in rows}
+    fl1 = next(sec for what, _, sec in rows if what.startswith("pyfuzzylite") and "one point" in what)
+    flv = next(sec for what, _, sec in rows if what.startswith("pyfuzzylite") and "vectorised" in what)
     lines = [
         f"Command: `python bench/python_bench.py --points {args.points} --repeat {args.repeat}` "
         f"({datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; {machine()}). "
@@ -213,6 +236,16 @@ def main():
     lines += ["", f"`Controller.step` from Python (variant `faac`, NumPy arrays in, a `Step` out): {step * 1e9:,.0f} ns per call (median of {args.repeat} runs of 100 000 calls).", ""]
     lines += ["Largest absolute differences in d_lambda_m3 (kg; universe [-0.5, 0.5]):", ""]
     lines += [f"- {k}: {v:.3g}" for k, v in agree.items()]
+    lines += ["", "Against the goals of issue 22 (this run):", ""]
+    goal = lambda ok: "met" if ok else "NOT met"  # noqa: E731
+    r_ref = fl1 / by["ours, reference evaluator"]
+    lines.append(f"- reference evaluator >= 1000x pyfuzzylite one point at a time: {r_ref:,.0f}x, {goal(r_ref >= 1000)}")
+    for what in ("ours, compiled (`program.compile()`)", "ours, shipped (`faac.shipped()`)"):
+        if what in by:
+            r, pps = flv / by[what], 1 / by[what]
+            lines.append(f"- {what[6:]} >= 100x vectorised pyfuzzylite: {r:,.0f}x, {goal(r >= 100)}; >= 1e7 points/s: {pps:,.0f}, {goal(pps >= 1e7)}")
+    lines.append(f"- `step` from Python < 2 us: {step * 1e6:.2f} us, {goal(step < 2e-6)}")
+    lines += ["", f"`uptime` at the end: {uptime()}"]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:

@@ -1,5 +1,5 @@
-"""FAAC from Python: fuzzy systems evaluated and compiled, the FAAC controller, the plant and
-the virtual robot.
+"""FAAC from Python: fuzzy systems evaluated and compiled, the FAAC controller, the plant, the
+virtual robot and the study.
 
 Every call goes to the Rust crates of the FAAC workspace (the extension module ``faac._faac``);
 nothing is implemented twice. See docs/python.md.
@@ -11,6 +11,8 @@ nothing is implemented twice. See docs/python.md.
     mafm(2.0, -30.0)             # scalars in, a float out
     mafm(fe_array, dfe_array)    # arrays in (broadcast), an array out, the GIL released
     fast = p.compile().map("mafm")   # the same map through the compiled engine
+    r = faac.study("out-study", quick=True)   # the study, as `faac study --quick`
+    r.claims                     # the paper's claims with their verdicts, one dict per setting
 """
 
 from __future__ import annotations
@@ -23,9 +25,11 @@ from ._faac import (
     Map,
     Program,
     Step,
+    StudyResult,
     VirtualRobot,
     load,
     shipped,
+    study,
 )
 
 __all__ = [
@@ -34,10 +38,12 @@ __all__ = [
     "Map",
     "Program",
     "Step",
+    "StudyResult",
     "VirtualRobot",
     "load",
     "shipped",
     "simulate",
+    "study",
 ]
 
 

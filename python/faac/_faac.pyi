@@ -188,3 +188,55 @@ class VirtualRobot:
     def __enter__(self) -> "VirtualRobot": ...
     def __exit__(self, *args: Any) -> bool: ...
 
+
+class StudyResult:
+    """What ``study`` produced (the values ``faac study`` writes into the folder)."""
+
+    out: "os.PathLike[str]"
+    """The output folder, as given."""
+    report_md: "os.PathLike[str]"
+    """``report.md``."""
+    report_html: "os.PathLike[str]"
+    """``report.html``."""
+    files: List["os.PathLike[str]"]
+    """Every file written, relative to ``out`` (besides ``manifest.json``)."""
+    timing: Dict[str, float]
+    """Wall time of each stage (s) and ``threads`` (``timing.json``)."""
+    claims: List[Dict[str, Any]]
+    """The paper's claims, one dict per claim and fairness setting (the columns of
+    ``claims.csv``, typed): ``claim``, ``setting``, ``statement``, ``paper``, ``ours``,
+    ``ci_low``, ``ci_high``, ``seeds``, ``margin``, ``margin_low``, ``margin_high``, ``delta``,
+    ``unit``, ``verdict`` (``holds``, ``fails``, ``fails (does not track)``, ``inconclusive``,
+    ``undecided``), ``holm_level``, ``holm_low``, ``holm_high``, ``verdict_holm``, ``rival``,
+    ``untracked``, ``detail``, ``per_seed`` (a list of (seed, value))."""
+    figs: List[Dict[str, Any]]
+    """Figs. 4–6: one dict per run (the rows of ``metrics.json``)."""
+    polish: List[Dict[str, Any]]
+    """The polishing pass of Table 9: one dict per controller and seed (``polishing.json``)."""
+    sweep: List[Dict[str, Any]]
+    """The ablation sweep's summary (``sweep_summary.json``)."""
+
+def study(
+    out: Union[str, "os.PathLike[str]"],
+    *,
+    quick: bool = False,
+    cases: Optional[Sequence[str]] = None,
+    controllers: Optional[Sequence[str]] = None,
+    rules: Optional[Union[str, "os.PathLike[str]"]] = None,
+    engine: Optional[str] = None,
+    sensitivity: str = "default",
+    threads: Optional[int] = None,
+    force: bool = False,
+    progress: bool = False,
+) -> StudyResult:
+    """Runs the comparative study into ``out`` with the function ``faac study --out OUT`` runs,
+    the GIL released. ``out`` must be absent, empty or a previous study output (replaced;
+    ``force`` for any other folder; never through a link). ``quick``: ``--quick``; ``cases``:
+    sensing cases (``["A", "B", "C"]`` or ``["A,C"]``); ``controllers``: the variants of
+    Figs. 4–6 (default aac1, faac_m, faac); ``rules``: a ``.fz`` file for the reference
+    evaluator; ``engine``: ``"compiled"`` (default without ``rules``) or ``"reference"``;
+    ``sensitivity``: ``"default"`` (the main job's part), ``"full"`` (``--sensitivity``) or
+    ``"off"``; ``threads``: worker threads (default rayon's: ``RAYON_NUM_THREADS`` or one per
+    core); ``progress``: progress lines on stderr. Raises ``FzError`` for rules that do not
+    compile, ``ValueError`` for a bad argument or an unknown controller, ``OSError`` for a
+    refused output folder or a failed write."""

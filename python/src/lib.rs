@@ -16,6 +16,7 @@
 //! | [`maps`] | a map on the reference evaluator, the compiled engine or the shipped code; arrays in, arrays out, the GIL released |
 //! | [`control`] | the FAAC controller's step and a batch simulation of the plant |
 //! | [`robot`] | the virtual robot on loopback |
+//! | [`study`] | the comparative study, as `faac study` runs it |
 
 #![allow(
     unsafe_code,
@@ -29,6 +30,7 @@ mod error;
 mod maps;
 mod program;
 mod robot;
+mod study;
 
 #[pymodule]
 fn _faac(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -40,5 +42,7 @@ fn _faac(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::VirtualRobot>()?;
     m.add_function(wrap_pyfunction!(program::load, m)?)?;
     m.add_function(wrap_pyfunction!(program::shipped, m)?)?;
+    m.add_class::<study::StudyResult>()?;
+    m.add_function(wrap_pyfunction!(study::study, m)?)?;
     Ok(())
 }

@@ -10,7 +10,7 @@ use faac_cli::compiled::{self, Compiled};
 use faac_cli::evaluate::{Batch, Reference};
 use faac_dsl::eval::Evaluator;
 use faac_dsl::ir::System;
-use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt, PyList, PyTuple};
@@ -68,10 +68,11 @@ impl Kernel {
         }
     }
 
-    /// Evaluates `rows` rows of `inputs` (row-major, `n` per row) into `outputs` (`m` per row).
-    fn run(&self, system: &System, inputs: &[f64], outputs: &mut [f64], rows: usize) -> Result<(), String> {
-        match self {
-            Kernel::Reference => Reference::new(system).process(inputs, outputs, rows),
+    /// Starts one call: the engine its rows go through, in order (a fresh one for the
+    /// reference evaluator and for a compiled system with a `lock previous` output).
+    fn session<'k>(&'k self, system: &'k System) -> Result<Session<'k>, String> {
+        Ok(match self {
+            Kernel::Reference => Session::Reference(Reference::new(system)),
             Kernel::Compiled { cached, engine, stateful } => {
                 let mut slot =
                     engine.lock().map_err(|_| "the compiled engine panicked earlier".to_string())?;
@@ -79,15 +80,74 @@ impl Kernel {
                     // A fresh engine per call, as for the reference: no state from the last call.
                     slot.0 = Compiled::new(system, cached).map_err(|e| e.to_string())?;
                 }
-                slot.0.process(inputs, outputs, rows)
+                Session::Compiled(slot)
             }
-            Kernel::Shipped(f) => {
+            Kernel::Shipped(f) => Session::Shipped(*f),
+        })
+    }
+
+    /// Evaluates `rows` rows of `inputs` (row-major, `n` per row) into `outputs` (`m` per row),
+    /// as one call.
+    fn run(&self, system: &System, inputs: &[f64], outputs: &mut [f64], rows: usize) -> Result<(), String> {
+        self.session(system)?.process(inputs, outputs, rows)
+    }
+}
+
+/// One call's engine (`Kernel::session`): every chunk of the call's rows goes through it.
+enum Session<'k> {
+    Reference(Reference<'k>),
+    Compiled(std::sync::MutexGuard<'k, SendCompiled>),
+    Shipped(fn(f64, f64) -> f64),
+}
+
+/// Rows per chunk of an array call: the inputs are interleaved into, and the outputs taken
+/// from, buffers of this many rows that stay in the cache (a few kB).
+const CHUNK: usize = 256;
+
+impl Session<'_> {
+    /// Evaluates `rows` rows of `inputs` (row-major) into `outputs` (row-major), in order.
+    fn process(&mut self, inputs: &[f64], outputs: &mut [f64], rows: usize) -> Result<(), String> {
+        match self {
+            Session::Reference(r) => r.process(inputs, outputs, rows),
+            Session::Compiled(slot) => slot.0.process(inputs, outputs, rows),
+            Session::Shipped(f) => {
                 for (x, y) in inputs.chunks_exact(2).zip(outputs.iter_mut()) {
                     *y = f(x[0], x[1]);
                 }
                 Ok(())
             }
         }
+    }
+
+    /// Evaluates the rows of the input columns `inputs` (one slice per input, all of one length)
+    /// into the output columns `outputs`, in order. A shipped map reads and writes the columns
+    /// directly; the others go through the row-major buffers of [`CHUNK`] rows.
+    fn columns(&mut self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Result<(), String> {
+        if let (Session::Shipped(f), [a, b], [y]) = (&*self, inputs, &mut *outputs) {
+            for ((y, &a), &b) in y.iter_mut().zip(a.iter()).zip(b.iter()) {
+                *y = f(a, b);
+            }
+            return Ok(());
+        }
+        let (n, m) = (inputs.len(), outputs.len());
+        let rows = inputs.first().map_or(0, |c| c.len());
+        let mut xin = vec![0.0; CHUNK * n];
+        let mut xout = vec![0.0; CHUNK * m];
+        for start in (0..rows).step_by(CHUNK) {
+            let k = CHUNK.min(rows - start);
+            for (j, col) in inputs.iter().enumerate() {
+                for (r, &x) in col[start..start + k].iter().enumerate() {
+                    xin[r * n + j] = x;
+                }
+            }
+            self.process(&xin[..k * n], &mut xout[..k * m], k)?;
+            for (o, col) in outputs.iter_mut().enumerate() {
+                for (r, y) in col[start..start + k].iter_mut().enumerate() {
+                    *y = xout[r * m + o];
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -174,6 +234,10 @@ impl Map {
             .collect();
         let one = self.system.outputs.len() == 1;
         if let Some(xs) = scalars {
+            if let (Kernel::Shipped(f), [a, b]) = (&self.kernel, xs.as_slice()) {
+                // The shipped maps' two inputs: the generated function, with nothing between.
+                return Ok(PyFloat::new(py, f(*a, *b)).into_any());
+            }
             let y = self._eval_scalar(xs)?;
             return if one {
                 Ok(y[0].into_pyobject(py)?.into_any())
@@ -225,24 +289,24 @@ impl Map {
                 bad.shape()
             )));
         }
-        let rows: usize = shape.iter().product();
-        let (n, m) = (self.system.inputs.len(), self.system.outputs.len());
-        let mut inputs = vec![0.0; rows * n];
-        for (k, a) in arrays.iter().enumerate() {
-            for (r, &x) in a.as_array().iter().enumerate() {
-                inputs[r * n + k] = x;
-            }
-        }
-        let mut outputs = vec![0.0; rows * m];
+        let m = self.system.outputs.len();
+        let columns: Vec<&[f64]> = arrays
+            .iter()
+            .map(|a| a.as_slice().map_err(|_| PyValueError::new_err("an input array is not contiguous")))
+            .collect::<PyResult<_>>()?;
+        let arrays_out: Vec<Bound<'py, PyArrayDyn<f64>>> =
+            (0..m).map(|_| PyArrayDyn::zeros(py, shape.as_slice(), false)).collect();
+        let mut views: Vec<PyReadwriteArrayDyn<'py, f64>> =
+            arrays_out.iter().map(|a| a.readwrite()).collect();
+        let mut outputs: Vec<&mut [f64]> = views
+            .iter_mut()
+            .map(|v| v.as_slice_mut().map_err(|_| PyRuntimeError::new_err("a new array is not contiguous")))
+            .collect::<PyResult<_>>()?;
         let (system, kernel) = (&*self.system, &self.kernel);
-        py.allow_threads(|| kernel.run(system, &inputs, &mut outputs, rows)).map_err(runtime)?;
-        let list = PyList::empty(py);
-        for o in 0..m {
-            let column: Vec<f64> = outputs.iter().skip(o).step_by(m.max(1)).copied().collect();
-            let array = numpy::ndarray::ArrayD::from_shape_vec(shape.clone(), column).map_err(runtime)?;
-            list.append(PyArrayDyn::from_owned_array(py, array))?;
-        }
-        Ok(list)
+        py.allow_threads(|| kernel.session(system)?.columns(&columns, &mut outputs)).map_err(runtime)?;
+        drop(outputs);
+        drop(views);
+        PyList::new(py, arrays_out)
     }
 
     /// explain(*x) -> dict

@@ -5,8 +5,10 @@
 //! mechanisms, fixed values and flattened schema values, so the controllers differ only by
 //! where their map functions are evaluated.
 
+use std::path::Path;
 use std::sync::Arc;
 
+use anyhow::Context as _;
 use faac_dsl::ir::Program;
 
 use faac_control::config::ControllerConfig;
@@ -25,6 +27,15 @@ pub struct CompileError {
     pub file: String,
     /// Every diagnostic, rendered.
     pub rendered: String,
+}
+
+/// Which evaluator provides the maps (`faac study --engine`, `faac.study(engine=...)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EngineChoice {
+    /// The maps compiled into the binary (`include_fz!`).
+    Compiled,
+    /// The reference evaluator interpreting `--rules`.
+    Reference,
 }
 
 /// A source of controller configurations.
@@ -69,6 +80,11 @@ impl std::fmt::Debug for Engine {
     }
 }
 
+/// Reads the rules file `path` ([`crate::rules::read`]), naming it in the error.
+pub fn read_rules(path: &Path) -> anyhow::Result<crate::rules::Source> {
+    crate::rules::read(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
 /// Compiles a `.fz` source into its IR program, rendering its errors into the error
 /// ([`crate::rules::errors_report`]).
 pub fn compile_program(file_name: &str, source: &str) -> Result<Program, CompileError> {
@@ -84,6 +100,38 @@ pub fn program_of(file_name: &str, text: &str, c: faac_dsl::Compiled) -> Result<
 }
 
 impl Engine {
+    /// The reference engine over the rules file `rules` (the shipped rules when `None`): the
+    /// study's `--engine reference`, `faac run --rules`, `faac replay`.
+    pub fn reference_of(rules: Option<&Path>) -> anyhow::Result<Engine> {
+        Engine::of_options(Some(EngineChoice::Reference), rules.map(read_rules).transpose()?)
+    }
+
+    /// The reference engine over a rules file as read ([`crate::rules::read`]), or its
+    /// rendered errors when it does not compile.
+    pub fn reference_from(s: crate::rules::Source) -> Result<Engine, CompileError> {
+        let program = Arc::new(program_of(&s.name, &s.text, s.compiled)?);
+        Ok(Engine::Reference(Arc::new(Rules { name: s.name, text: s.text, program })))
+    }
+
+    /// The study's engine from its options `--engine` and `--rules` (`faac study`,
+    /// `faac.study`): compiled by default, the reference evaluator over the rules file when one
+    /// is given (the compiled engine cannot run one: its maps are the shipped rules), over the
+    /// shipped rules with `--engine reference` alone.
+    pub fn of_options(
+        engine: Option<EngineChoice>,
+        rules: Option<crate::rules::Source>,
+    ) -> anyhow::Result<Engine> {
+        match (engine, rules) {
+            (Some(EngineChoice::Compiled), Some(_)) => anyhow::bail!(
+                "--rules is interpreted by the reference evaluator: drop --engine compiled (the \
+                 compiled engine runs the rules built into this binary, rules/faac.fz)"
+            ),
+            (Some(EngineChoice::Compiled), None) | (None, None) => Ok(Engine::Compiled),
+            (_, Some(s)) => Ok(Engine::reference_from(s)?),
+            (Some(EngineChoice::Reference), None) => Ok(Engine::Reference(Arc::new(Rules::shipped()?))),
+        }
+    }
+
     /// Short name for reports: `compiled` or `reference`.
     pub fn name(&self) -> &'static str {
         match self {

@@ -786,6 +786,36 @@ pub fn write_manifest(plan: Plan, rels: &[String]) -> Result<Vec<FileRecord>, Ou
     dir.finish(None)
 }
 
+/// Runs `work`, a writer that fills the folder `out` itself (the study, its shards and its
+/// merge), under the output rule: `out` is checked before `work` starts ([`OutDir::check`]: a
+/// previous output of `writer` is replaced, anything else non-empty refused unless `force`,
+/// no link followed). When `work` succeeds the folder gets its manifest of the files `files`
+/// names (relative to `out`); when it fails and `out` did not exist before, what it left of
+/// the folder (empty folders) is removed.
+pub fn guarded<T, E: From<OutError>>(
+    out: &Path,
+    writer: Writer,
+    force: bool,
+    files: impl Fn(&T) -> Vec<PathBuf>,
+    work: impl FnOnce() -> Result<T, E>,
+) -> Result<T, E> {
+    let plan = OutDir::check(out, writer, force)?;
+    let existed = out.exists();
+    match work() {
+        Ok(t) => {
+            let rels: Vec<String> = files(&t).iter().map(|p| p.to_string_lossy().into_owned()).collect();
+            write_manifest(plan, &rels)?;
+            Ok(t)
+        }
+        Err(e) => {
+            if !existed {
+                remove_empty_tree(out);
+            }
+            Err(e)
+        }
+    }
+}
+
 /// Removes `root` and its subfolders if they hold no file (what a command that failed before
 /// writing left of a folder it created); anything with a file in it stays.
 pub fn remove_empty_tree(root: &Path) {

@@ -42,10 +42,10 @@ pub struct Args {
 /// The engine: `--rules`, else the run's rules copy, else the compiled variants.
 fn engine(args: &Args, record: &RunRecord) -> anyhow::Result<Engine> {
     match (&args.rules, &record.rules) {
-        (Some(path), _) => super::study::reference_engine(Some(path)),
+        (Some(path), _) => Engine::reference_of(Some(path)),
         (None, Some(name)) => {
             let path = args.run_dir.join(name);
-            super::study::reference_engine(Some(&path))
+            Engine::reference_of(Some(&path))
                 .context("the run's rules copy (give --rules FILE to replay other rules)")
         }
         (None, None) => Ok(Engine::Compiled),

@@ -283,7 +283,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     on_stop_signals(Arc::clone(&stop))?;
     stderrln!("{}", config.timing_line())?;
     let engine = match &args.rules {
-        Some(path) => super::study::reference_engine(Some(path))?,
+        Some(path) => Engine::reference_of(Some(path))?,
         None => Engine::Compiled,
     };
     let variant = controller_config(&config, &robot, &engine)?;

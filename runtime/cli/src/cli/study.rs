@@ -2,26 +2,15 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
 
-use anyhow::Context as _;
-use faac_cli::engine::{program_of, Engine, Rules};
-use faac_cli::out_dir::{OutDir, Writer};
+use faac_cli::engine::{Engine, EngineChoice};
+use faac_cli::out_dir::{guarded, Writer};
 use faac_cli::study::run;
 use faac_cli::study::setup::bench::FIG_CONTROLLERS;
 use faac_cli::study::setup::options::{Options, SensitivityRun};
 use faac_cli::study::setup::scenarios::parse_case;
 use faac_cli::study::setup::shard::Shard;
 use faac_control::plant::SensingCase;
-
-/// Which evaluator provides the maps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum EngineArg {
-    /// The maps compiled into the binary (`include_fz!`).
-    Compiled,
-    /// The reference evaluator interpreting `--rules`.
-    Reference,
-}
 
 /// Arguments of `faac study`.
 #[derive(Debug, clap::Args)]
@@ -52,7 +41,7 @@ pub struct Args {
     pub rules: Option<PathBuf>,
     /// Map evaluator [default: compiled, or reference with `--rules`].
     #[arg(long, value_enum)]
-    pub engine: Option<EngineArg>,
+    pub engine: Option<EngineChoice>,
     /// The full sensitivity study (every open choice over its range, the two most influential
     /// jointly, a Latin hypercube over all) and the 5 × 4 scenario map; without it the study
     /// runs a small part (each choice at both ends, a 3 × 2 map).
@@ -98,71 +87,23 @@ fn parse_controller(s: &str) -> Result<String, String> {
     }
 }
 
-/// The reference engine over the rules file `rules` (the shipped rules when `None`): the
-/// study's `--engine reference` and `faac run --rules`.
-pub fn reference_engine(rules: Option<&std::path::Path>) -> anyhow::Result<Engine> {
-    let rules = match rules {
-        Some(p) => {
-            let s = faac_cli::rules::read(p).with_context(|| format!("cannot read {}", p.display()))?;
-            let program = Arc::new(program_of(&s.name, &s.text, s.compiled)?);
-            Rules { name: s.name, text: s.text, program }
-        }
-        None => Rules::shipped()?,
-    };
-    Ok(Engine::Reference(Arc::new(rules)))
-}
-
-/// The output folder's rule (`faac_cli::out_dir`), checked before anything runs: a previous
-/// study output is replaced, anything else non-empty refused unless `force`. When `work`
-/// fails and the folder did not exist before, what it left of it (empty folders) is removed;
-/// when it succeeds, the folder gets its manifest (every file with its size, SHA-256 and rows).
-fn with_out_dir<T>(
-    out: &std::path::Path,
-    writer: Writer,
-    force: bool,
-    files: impl Fn(&T) -> Vec<PathBuf>,
-    work: impl FnOnce() -> anyhow::Result<T>,
-) -> anyhow::Result<T> {
-    let plan = OutDir::check(out, writer, force)?;
-    let existed = out.exists();
-    match work() {
-        Ok(t) => {
-            let rels: Vec<String> = files(&t).iter().map(|p| p.to_string_lossy().into_owned()).collect();
-            faac_cli::out_dir::write_manifest(plan, &rels)?;
-            Ok(t)
-        }
-        Err(e) => {
-            if !existed {
-                faac_cli::out_dir::remove_empty_tree(out);
-            }
-            Err(e)
-        }
-    }
-}
-
 /// Runs `faac study`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(MergeCommand::Merge { dirs, out, force }) = args.merge {
         // Refused before a shard is read: the output must not destroy an input.
         faac_cli::out_dir::check_not_input(&out, &dirs)?;
-        let o = with_out_dir(
+        let o = guarded(
             &out,
             Writer::Merge,
             force,
             |o: &run::Outcome| o.files.clone(),
-            || Ok(faac_cli::study::merge::merge(&dirs, out.clone(), true)?),
+            || faac_cli::study::merge::merge(&dirs, out.clone(), true),
         )?;
         print_outcome(&o)?;
         return Ok(ExitCode::SUCCESS);
     }
-    let engine = match (args.engine, &args.rules) {
-        (Some(EngineArg::Compiled), Some(_)) => anyhow::bail!(
-            "--rules is interpreted by the reference evaluator: drop --engine compiled (the compiled \
-             engine runs the rules built into this binary, rules/faac.fz)"
-        ),
-        (Some(EngineArg::Compiled), None) | (None, None) => Engine::Compiled,
-        (Some(EngineArg::Reference), _) | (None, Some(_)) => reference_engine(args.rules.as_deref())?,
-    };
+    let rules = args.rules.as_deref().map(faac_cli::engine::read_rules).transpose()?;
+    let engine = Engine::of_options(args.engine, rules)?;
     let mut cases = args.cases;
     cases.dedup();
     let opts = Options {
@@ -175,8 +116,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         sensitivity: if args.sensitivity { SensitivityRun::Full } else { SensitivityRun::Default },
     };
     if let Some(shard) = args.shard {
-        let files = with_out_dir(&opts.out, Writer::Shard, args.force, Clone::clone, || {
-            Ok(faac_cli::study::merge::run_shard(&opts, shard)?)
+        let files = guarded(&opts.out, Writer::Shard, args.force, Clone::clone, || {
+            faac_cli::study::merge::run_shard(&opts, shard)
         })?;
         faac_cli::stdoutln!(
             "shard {}/{}: {} files in {}; join with `faac study merge`",
@@ -187,13 +128,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         )?;
         return Ok(ExitCode::SUCCESS);
     }
-    let o = with_out_dir(
-        &opts.out,
-        Writer::Study,
-        args.force,
-        |o: &run::Outcome| o.files.clone(),
-        || Ok(run::run(&opts)?),
-    )?;
+    let o = run::run_guarded(&opts, args.force)?;
     print_outcome(&o)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -50,6 +50,21 @@ pub struct Outcome {
     pub timing: Timing,
     /// Every file written, relative to the output folder.
     pub files: Vec<PathBuf>,
+    /// Every claim at every fairness setting (the rows of `claims.csv`).
+    pub claims: Vec<claims::ClaimRow>,
+}
+
+/// The study as `faac study` runs it: [`run`] under the output rule ([`crate::out_dir::guarded`]:
+/// `opts.out` checked first, a previous study output replaced, anything else non-empty refused
+/// unless `force`; the manifest written at the end).
+pub fn run_guarded(opts: &Options, force: bool) -> Result<Outcome, StudyError> {
+    crate::out_dir::guarded(
+        &opts.out,
+        crate::out_dir::Writer::Study,
+        force,
+        |o: &Outcome| o.files.clone(),
+        || run(opts),
+    )
 }
 
 /// Runs the whole study and writes every output into `opts.out`.
@@ -185,5 +200,6 @@ pub(super) fn write_outputs(
         mechanisms: res.mechanisms,
         timing,
         files,
+        claims: an.claim_rows.clone(),
     })
 }
