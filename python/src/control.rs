@@ -13,7 +13,7 @@ use faac_control::controller::{Controller as Inner, StepInput, StepOutput};
 use faac_control::plant::SensingCase;
 use faac_control::sim::{simulate as run_sim, Scenario};
 use nalgebra::{Matrix3, Vector3};
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -27,7 +27,11 @@ pub fn vec3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
     if let Ok(a) = obj.downcast::<PyArray1<f64>>() {
         // SAFETY: the GIL is held and the view lives only for these three reads; this package
         // never holds a mutable view of a caller's array (rust-numpy's borrow tracking, which
-        // `readonly()` would add, costs more than the controller step itself).
+        // `readonly()` would add, costs more than the controller step itself). A contiguous
+        // array is read as a slice (no ndarray view to build: the most of this call's cost).
+        if let Ok(&[x, y, z]) = unsafe { a.as_slice() } {
+            return Ok(Vector3::new(x, y, z));
+        }
         let v = unsafe { a.as_array() };
         return match v.len() {
             3 => Ok(Vector3::new(v[0], v[1], v[2])),
@@ -45,7 +49,15 @@ pub fn mat3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Matrix3<f64>> {
         ))
     };
     if let Ok(a) = obj.downcast::<PyArray2<f64>>() {
-        // SAFETY: as in `vec3`: the GIL is held, the view is read at once and dropped.
+        // SAFETY: as in `vec3`: the GIL is held, the view is read at once and dropped. A
+        // C-contiguous array (NumPy's default) is read as a row-major slice.
+        if a.is_c_contiguous() {
+            if let Ok(m) = unsafe { a.as_slice() } {
+                if let Ok(m) = <&[f64; 9]>::try_from(m) {
+                    return Ok(Matrix3::from_fn(|i, j| m[3 * i + j]));
+                }
+            }
+        }
         let v = unsafe { a.as_array() };
         if v.shape() != [3, 3] {
             return Err(bad());

@@ -138,22 +138,33 @@ fn engine(py: Python<'_>, engine: Option<&str>, rules: Option<PathBuf>) -> PyRes
             )))
         }
     };
-    let source = match rules {
-        None => None,
-        Some(p) => {
-            let name = p.display().to_string();
-            let bytes =
-                read_bounded(&p).map_err(|e| PyOSError::new_err(format!("cannot read {name}: {e}")))?;
-            let (text, compiled) = faac_dsl::compile_bytes(&name, &bytes);
-            let text = text.into_owned();
-            if compiled.program.is_none() {
-                let rendered = faac_cli::rules::errors_report(&name, &text, &compiled.diagnostics);
-                return Err(fz_error(py, &name, &text, &compiled.diagnostics, rendered));
+    // The Python error of a rules file that cannot be read (`OSError`) or does not compile
+    // (`FzError` with its diagnostics), kept here while the engine rule runs.
+    let mut raised: Option<PyErr> = None;
+    let read = |p: PathBuf| -> anyhow::Result<faac_cli::rules::Source> {
+        let name = p.display().to_string();
+        let bytes = match read_bounded(&p) {
+            Ok(b) => b,
+            Err(e) => {
+                raised = Some(PyOSError::new_err(format!("cannot read {name}: {e}")));
+                anyhow::bail!("cannot read {name}");
             }
-            Some(faac_cli::rules::Source { name, text, compiled })
+        };
+        let (text, compiled) = faac_dsl::compile_bytes(&name, &bytes);
+        let text = text.into_owned();
+        if compiled.program.is_none() {
+            let rendered = faac_cli::rules::errors_report(&name, &text, &compiled.diagnostics);
+            raised = Some(fz_error(py, &name, &text, &compiled.diagnostics, rendered));
+            anyhow::bail!("{name} does not compile");
         }
+        Ok(faac_cli::rules::Source { name, text, compiled })
     };
-    Engine::of_options(choice, source).map_err(|e| PyValueError::new_err(format!("{e:#}")))
+    let result = Engine::of_options(choice, rules, read);
+    match (result, raised) {
+        (Ok(e), _) => Ok(e),
+        (Err(_), Some(err)) => Err(err),
+        (Err(e), None) => Err(PyValueError::new_err(format!("{e:#}"))),
+    }
 }
 
 /// The sensing cases: "A,B,C" or a list of letters; each once, in the order given.

@@ -103,7 +103,7 @@ impl Engine {
     /// The reference engine over the rules file `rules` (the shipped rules when `None`): the
     /// study's `--engine reference`, `faac run --rules`, `faac replay`.
     pub fn reference_of(rules: Option<&Path>) -> anyhow::Result<Engine> {
-        Engine::of_options(Some(EngineChoice::Reference), rules.map(read_rules).transpose()?)
+        Engine::of_options(Some(EngineChoice::Reference), rules, read_rules)
     }
 
     /// The reference engine over a rules file as read ([`crate::rules::read`]), or its
@@ -116,10 +116,12 @@ impl Engine {
     /// The study's engine from its options `--engine` and `--rules` (`faac study`,
     /// `faac.study`): compiled by default, the reference evaluator over the rules file when one
     /// is given (the compiled engine cannot run one: its maps are the shipped rules), over the
-    /// shipped rules with `--engine reference` alone.
-    pub fn of_options(
+    /// shipped rules with `--engine reference` alone. The rules file is read with `read`, after
+    /// the options are found to agree.
+    pub fn of_options<R>(
         engine: Option<EngineChoice>,
-        rules: Option<crate::rules::Source>,
+        rules: Option<R>,
+        read: impl FnOnce(R) -> anyhow::Result<crate::rules::Source>,
     ) -> anyhow::Result<Engine> {
         match (engine, rules) {
             (Some(EngineChoice::Compiled), Some(_)) => anyhow::bail!(
@@ -127,7 +129,7 @@ impl Engine {
                  compiled engine runs the rules built into this binary, rules/faac.fz)"
             ),
             (Some(EngineChoice::Compiled), None) | (None, None) => Ok(Engine::Compiled),
-            (_, Some(s)) => Ok(Engine::reference_from(s)?),
+            (_, Some(r)) => Ok(Engine::reference_from(read(r)?)?),
             (Some(EngineChoice::Reference), None) => Ok(Engine::Reference(Arc::new(Rules::shipped()?))),
         }
     }

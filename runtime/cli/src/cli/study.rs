@@ -102,8 +102,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         print_outcome(&o)?;
         return Ok(ExitCode::SUCCESS);
     }
-    let rules = args.rules.as_deref().map(faac_cli::engine::read_rules).transpose()?;
-    let engine = Engine::of_options(args.engine, rules)?;
+    let engine = Engine::of_options(args.engine, args.rules.as_deref(), faac_cli::engine::read_rules)?;
     let mut cases = args.cases;
     cases.dedup();
     let opts = Options {
