@@ -162,6 +162,7 @@ def main():
     if args.out and os.path.lexists(args.out):
         sys.exit(f"{args.out} exists: choose a new file")
 
+    started = f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; {machine()}"
     rng = np.random.default_rng(22)
     program = faac.load("rules/faac.fz")
     ref = program.map("mafm")
@@ -221,8 +222,7 @@ def main():
     fl1 = next(sec for what, _, sec in rows if what.startswith("pyfuzzylite") and "one point" in what)
     flv = next(sec for what, _, sec in rows if what.startswith("pyfuzzylite") and "vectorised" in what)
     lines = [
-        f"Command: `python bench/python_bench.py --points {args.points} --repeat {args.repeat}` "
-        f"({datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; {machine()}). "
+        f"Command: `python {' '.join(sys.argv)}` ({started}). "
         "Medians of the repeats; the peers on the samples shown (same seeded uniform points over the universes).",
         "",
         "| MAFM over uniform points | points | ns / point | points / s | vs pyfuzzylite one at a time | vs pyfuzzylite vectorised |",
