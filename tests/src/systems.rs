@@ -480,6 +480,116 @@ pub fn exact() -> System {
     System { semantics: Semantics::FUZZYLITE, name: "exact".into(), inputs: two_inputs(), outputs, blocks }
 }
 
+/// The rest of `exact`: SmallestOf-, MeanOf- and LargestOfMaximum; the sums (`UnboundedSum`,
+/// `BoundedSum`, `NormalizedSum`) under every integral defuzzifier; `BoundedDifference`
+/// implication; Constant and Linear output terms (flat in `x`, valued at run time) beside the
+/// shaped ones. Every output over the irregular terms of [`exact`] (heights below 1 included).
+pub fn exact_rest() -> System {
+    let irregular = || {
+        vec![
+            tri("a", -1.3, -0.9, -0.2),
+            t("b", Shape::Trapezoid { a: -0.6, b: -0.3, c: 0.1, d: 0.35 }),
+            t("c", Shape::Rectangle { start: 0.2, end: 0.45 }),
+            th("d", Shape::Ramp { start: 0.3, end: 0.9 }, 0.8),
+            t("e", Shape::Discrete { points: vec![(0.5, 0.0), (0.7, 1.0), (0.8, 0.4), (1.0, 0.6)] }),
+        ]
+    };
+    let with_flat = |linear: bool| {
+        let mut terms = irregular();
+        terms.push(constant("k", 0.35));
+        if linear {
+            terms.push(t("l", Shape::Linear { coefficients: vec![0.25, 0.2, 0.5] }));
+        }
+        terms
+    };
+    let exact = |kind| integral(kind, Sampling::Exact);
+    let outputs = vec![
+        output("som", -1.0, 1.0, irregular(), Some(SNorm::Maximum), exact(IntegralKind::SmallestOfMaximum)),
+        output("mom", -1.0, 1.0, irregular(), Some(SNorm::Maximum), exact(IntegralKind::MeanOfMaximum)),
+        output("lom", -1.0, 1.0, irregular(), Some(SNorm::Maximum), exact(IntegralKind::LargestOfMaximum)),
+        output("sum_c", -1.0, 1.0, irregular(), Some(SNorm::UnboundedSum), exact(IntegralKind::Centroid)),
+        output("bsum_b", -1.0, 1.0, irregular(), Some(SNorm::BoundedSum), exact(IntegralKind::Bisector)),
+        output(
+            "nsum_m",
+            -1.0,
+            1.0,
+            irregular(),
+            Some(SNorm::NormalizedSum),
+            exact(IntegralKind::MeanOfMaximum),
+        ),
+        output(
+            "sum_s",
+            -1.0,
+            1.0,
+            irregular(),
+            Some(SNorm::UnboundedSum),
+            exact(IntegralKind::SmallestOfMaximum),
+        ),
+        output("bd_c", -1.0, 1.0, irregular(), Some(SNorm::Maximum), exact(IntegralKind::Centroid)),
+        output(
+            "bd_sum_l",
+            -1.0,
+            1.0,
+            irregular(),
+            Some(SNorm::UnboundedSum),
+            exact(IntegralKind::LargestOfMaximum),
+        ),
+        output("bd_bsum_c", -1.0, 1.0, irregular(), Some(SNorm::BoundedSum), exact(IntegralKind::Centroid)),
+        output("kl_c", -1.0, 1.0, with_flat(true), Some(SNorm::Maximum), exact(IntegralKind::Centroid)),
+        output(
+            "k_sum_b",
+            -1.0,
+            1.0,
+            with_flat(false),
+            Some(SNorm::UnboundedSum),
+            exact(IntegralKind::Bisector),
+        ),
+        output(
+            "kl_mom",
+            -1.0,
+            1.0,
+            with_flat(true),
+            Some(SNorm::Maximum),
+            exact(IntegralKind::MeanOfMaximum),
+        ),
+        output(
+            "k_bsum_l",
+            -1.0,
+            1.0,
+            with_flat(false),
+            Some(SNorm::BoundedSum),
+            exact(IntegralKind::LargestOfMaximum),
+        ),
+    ];
+    let rules = |table: [[usize; 3]; 3], outs: &[usize]| {
+        let mut rules = Vec::new();
+        for (i, row) in table.iter().enumerate() {
+            for (j, &k) in row.iter().enumerate() {
+                let cs: Vec<(usize, usize)> = outs.iter().map(|&o| (o, k)).collect();
+                rules.push(rule(and(p(I0, i), p(I1, j)), &cs));
+            }
+        }
+        rules
+    };
+    let shaped = [[0, 1, 2], [1, 2, 3], [2, 3, 4]];
+    let flat = [[0, 5, 2], [6, 2, 3], [2, 5, 6]];
+    let flat_k = [[0, 5, 2], [1, 2, 3], [5, 3, 4]];
+    let blocks = vec![
+        block(Some(TNorm::Minimum), None, Some(TNorm::Minimum), rules(shaped, &[0, 1, 2, 3, 4, 5, 6])),
+        block(Some(TNorm::Minimum), None, Some(TNorm::BoundedDifference), rules(shaped, &[7, 8, 9])),
+        block(Some(TNorm::Minimum), None, Some(TNorm::Minimum), rules(flat, &[10])),
+        block(Some(TNorm::AlgebraicProduct), None, Some(TNorm::AlgebraicProduct), rules(flat_k, &[11, 13])),
+        block(Some(TNorm::Minimum), None, Some(TNorm::AlgebraicProduct), rules(flat, &[12])),
+    ];
+    System {
+        semantics: Semantics::FUZZYLITE,
+        name: "exact_rest".into(),
+        inputs: two_inputs(),
+        outputs,
+        blocks,
+    }
+}
+
 /// Takagi–Sugeno: Constant, Linear (short, full and long coefficient lists) and Function
 /// consequents; WeightedAverage and WeightedSum; grouping with Maximum and with none.
 pub fn takagi_sugeno() -> System {
@@ -770,6 +880,7 @@ pub fn all() -> Vec<System> {
         activations(),
         mamdani(),
         exact(),
+        exact_rest(),
         takagi_sugeno(),
         tsukamoto(),
         chaining(),

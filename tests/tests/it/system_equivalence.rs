@@ -195,6 +195,11 @@ fn exact_match() {
 }
 
 #[test]
+fn exact_rest_match() {
+    check(&systems::exact_rest(), 600, 300);
+}
+
+#[test]
 fn takagi_sugeno_match() {
     check(&systems::takagi_sugeno(), 2000, 500);
 }

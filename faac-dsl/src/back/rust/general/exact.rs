@@ -1,37 +1,41 @@
-//! `Sampling::Exact` in generated code: the exact centroid and bisector of a piecewise-linear
-//! aggregate, branch-free.
+//! `Sampling::Exact` in generated code: the exact integral defuzzifiers of a piecewise-linear
+//! aggregate, branch-free, for every output [`crate::analysis::exact::support`] accepts.
 //!
-//! The specification is the reference evaluator's exact method (`fuzzy::eval::exact`): ideal
-//! (ε-free) term shapes, integrated strip by strip. Compiled here:
-//! - aggregation `Maximum`, implications `Minimum` / `AlgebraicProduct`, output terms
-//!   `Triangle`, `Trapezoid`, `Rectangle`, `Ramp`, `Discrete`; Centroid and Bisector.
-//!   Entries of one term and implication combine exactly into one strength `w = max d` (min and
-//!   the product by μ ≥ 0 are monotone in d).
-//! - **Uniform partition** (triangles, height 1, peaks `lo + k·h`, feet on the neighbours' peaks,
-//!   `Minimum`, Centroid): per strip `[p_k, p_k+1]` with `a = min(w_k, 1)`, `b = min(w_k+1, 1)`,
-//!   `c = min(a, b, ½)`: area `h·((a − a²/2) + (b − b²/2) − (c − c²))` and first moment
-//!   `h·(p_k·A + h·M)` with `M = (1 − (1 − a)³)/6 + (b/2 − b³/6) − (c − c²)/2` (the first term
-//!   evaluated as `a(½ − a(½ − a/6))`, stable for small `a`) (the clipped
+//! The specification is the reference evaluator's exact method (`eval::exact`): ideal (ε-free)
+//! term shapes, integrated strip by strip. Compiled here:
+//! - aggregations `Maximum`, `UnboundedSum`, `BoundedSum`, `NormalizedSum` (= `BoundedSum` on
+//!   degrees ≥ 0); implications `Minimum`, `AlgebraicProduct`, `BoundedDifference`; output terms
+//!   `Triangle`, `Trapezoid`, `Rectangle`, `Ramp`, `Discrete` and the flat `Constant`/`Linear`
+//!   (their current value, a run-time line); Centroid, Bisector, SmallestOf-, MeanOf- and
+//!   LargestOfMaximum. Under `Maximum` the entries of one term and implication combine exactly
+//!   into one strength `w = max d` (each implication is monotone in d); under a sum every entry
+//!   counts, masked by its fired flag.
+//! - **Uniform partition** (`Maximum`, triangles, height 1, peaks `lo + k·h`, feet on the
+//!   neighbours' peaks, `Minimum`, Centroid): per strip `[p_k, p_k+1]` with `a = min(w_k, 1)`,
+//!   `b = min(w_k+1, 1)`, `c = min(a, b, ½)`: area `h·((a − a²/2) + (b − b²/2) − (c − c²))` and
+//!   first moment `h·(p_k·A + h·M)` with `M = (1 − (1 − a)³)/6 + (b/2 − b³/6) − (c − c²)/2` (the
+//!   first term evaluated as `a(½ − a(½ − a/6))`, stable for small `a`) (the clipped
 //!   falling and rising halves, minus their overlap `min(t, 1 − t, c)`).
 //! - **General**: the static knots (all term breakpoints in the range) cut it into intervals on
-//!   which every term is one line. On an interval the aggregate `max_g I(l_g(x), w_g)` kinks only
-//!   where a clipped line meets its level (`l_g = w_g`) or two pieces of different groups cross;
-//!   those candidate points (clamped into the interval) are sorted by a Batcher odd–even merge
-//!   network of `min`/`max` (no jumps), the aggregate is evaluated at each and integrated by
-//!   trapezoids, which is exact on a piecewise-linear function. The bisector then scans the
-//!   strips from both ends with selects (the mean of the smallest and largest half-area points,
-//!   as the evaluator defines it).
-//! - Anything else the evaluator integrates exactly (sum aggregations, bounded difference,
-//!   Constant/Linear output terms, exact SOM/MOM/LOM) is not compiled yet: the generated module
-//!   contains a `compile_error!` naming the output. Outputs the evaluator does not support
-//!   exactly use its fallback, `Midpoint(10000)`, in both.
-
-use quote::quote;
+//!   which every term is one line. On an interval the aggregate kinks only where a clipped line
+//!   meets its level (`l_g = w_g`), a bounded-difference line meets 0 (`l_g = 1 − w_g`), two
+//!   pieces of different groups cross (`Maximum`), or the sum crosses 1 (`BoundedSum`); those
+//!   candidate points (clamped into the interval) are sorted by a Batcher odd–even merge network
+//!   of `min`/`max` (no jumps), the aggregate is evaluated at each and integrated by trapezoids,
+//!   which is exact on a piecewise-linear function; the crossings of the bounded sum with 1 are
+//!   found between the sorted points. The bisector then scans the strips from both ends with
+//!   selects (the mean of the smallest and largest half-area points, as the evaluator defines
+//!   it); the maxima scan every strip end (the whole range, zero strips included) with found
+//!   flags and, for MeanOfMaximum, the evaluator's first-stretch rule as a flag state machine.
+//! - A fired Constant/Linear term whose value is NaN gives NaN (the evaluator's `has_nan`).
+//!   Outputs the evaluator does not integrate exactly (a hand-built system: the front ends refuse
+//!   `exact` there) use its fallback, `Midpoint(10000)`, in both.
 
 use super::expr::*;
+use super::shapes::membership;
 use super::{fired_b, Entry, Gen};
 use crate::analysis::exact::supported as evaluator_supports;
-use crate::analysis::shapes::knots;
+use crate::analysis::shapes::{is_constant_in_x, knots};
 use crate::ir::{IntegralKind, SNorm, Sampling, Shape, TNorm, Term};
 
 /// The midpoint resolution the evaluator uses where `Exact` does not apply.
@@ -43,55 +47,73 @@ fn piece(term: &Term, m: f64, x: f64) -> f64 {
     crate::analysis::shapes::piece(term, term.height, f64::NAN, m, x)
 }
 
-/// One (term, implication) group and its strength local.
+/// One group of entries and its strength local: under `Maximum` aggregation every entry of one
+/// (term, implication) pair (min, the product by μ ≥ 0 and the bounded difference are monotone in
+/// the degree, so `I(μ, max d) = max I(μ, d)`); under the sums one entry, masked by its fired flag
+/// (`fired`), since a sum counts every entry. `value` is the current value of a Constant or
+/// Linear term (flat in `x`), `None` for the shaped terms.
 struct Group {
     term: usize,
     imp: TNorm,
     w: E,
+    fired: Option<String>,
+    value: Option<E>,
 }
 
 pub(super) fn exact(g: &mut Gen, o: usize, entries: &[Entry], kind: IntegralKind) -> (E, B) {
     let sys = g.sys;
-    let out = &sys.outputs[o];
     if !evaluator_supports(sys, o) {
         return super::integral::integral(g, o, entries, kind, Sampling::Midpoint(EXACT_FALLBACK));
     }
-    let compiled = out.aggregation == Some(SNorm::Maximum)
-        && matches!(kind, IntegralKind::Centroid | IntegralKind::Bisector)
-        && entries.iter().all(|e| matches!(e.implication, Some(TNorm::Minimum | TNorm::AlgebraicProduct)))
-        && entries.iter().all(|e| {
-            !matches!(out.terms[e.term].shape, Shape::Constant { .. } | Shape::Linear { .. })
-                && out.terms[e.term].height >= 0.0
-        });
-    if !compiled {
-        let msg = format!(
-            "faac-dsl: the exact {kind:?} of output `{}` of `{}` is not compiled yet (supported: \
-             Centroid/Bisector, Maximum aggregation, Minimum/AlgebraicProduct implication); use a \
-             sampled defuzzifier",
-            out.name, sys.name
-        );
-        g.items.push(quote!(compile_error!(#msg);));
-        return (c(f64::NAN), B::Lit(false));
+    let maximum = sys.outputs[o].aggregation == Some(SNorm::Maximum);
+    let groups = groups(g, o, entries, maximum);
+    if kind == IntegralKind::Centroid && maximum {
+        if let Some(r) = uniform(g, o, &groups) {
+            return (r, B::Lit(false));
+        }
     }
-    // Strength per (term, implication): max of the fired degrees, 0 if none fired.
+    let r = general(g, o, &groups, kind);
+    // A fired Constant/Linear term whose value is NaN makes the aggregate NaN (the evaluator's
+    // `has_nan`); min/max would drop it.
+    let mut bad = B::Lit(false);
+    for e in entries.iter().filter(|e| is_constant_in_x(&sys.outputs[o].terms[e.term].shape)) {
+        let v = term_value(g, o, e.term);
+        bad = or(bad, and(fired_b(&e.fired), is_nan(v)));
+    }
+    (sel(bad, c(f64::NAN), r), B::Lit(false))
+}
+
+/// The current value of output `o`'s Constant or Linear term `t` (what the evaluator's
+/// `membership(term, NaN)` gives).
+fn term_value(g: &mut Gen, o: usize, t: usize) -> E {
+    let m = membership(&g.sys.outputs[o].terms[t], g.sys.inputs.len(), g.sem);
+    g.bind("tv", m)
+}
+
+/// The groups of output `o`'s entries ([`Group`]).
+fn groups(g: &mut Gen, o: usize, entries: &[Entry], maximum: bool) -> Vec<Group> {
     let mut groups: Vec<Group> = Vec::new();
     for e in entries {
         let imp = e.implication.unwrap_or(TNorm::Minimum);
-        let masked = sel(fired_b(&e.fired), local(&e.degree), c(0.0));
+        let value = is_constant_in_x(&g.sys.outputs[o].terms[e.term].shape).then(|| term_value(g, o, e.term));
+        if !maximum {
+            let w = local(&e.degree);
+            groups.push(Group { term: e.term, imp, w, fired: Some(e.fired.clone()), value });
+            continue;
+        }
+        // The strength of a group none of whose entries fired: 0 (min and product give 0), or
+        // -inf for the bounded difference (max(0, μ + 0 - 1) is not 0 for a term of height > 1).
+        let none = if imp == TNorm::BoundedDifference { c(f64::NEG_INFINITY) } else { c(0.0) };
+        let masked = sel(fired_b(&e.fired), local(&e.degree), none);
         match groups.iter_mut().find(|gr| gr.term == e.term && gr.imp == imp) {
             Some(gr) => gr.w = fmax(gr.w.clone(), masked),
-            None => groups.push(Group { term: e.term, imp, w: masked }),
+            None => groups.push(Group { term: e.term, imp, w: masked, fired: None, value }),
         }
     }
     for gr in &mut groups {
         gr.w = g.bind("w", gr.w.clone());
     }
-    if kind == IntegralKind::Centroid {
-        if let Some(r) = uniform(g, o, &groups) {
-            return (r, B::Lit(false));
-        }
-    }
-    (general(g, o, &groups, kind), B::Lit(false))
+    groups
 }
 
 /// The uniform-partition closed form, if the groups' terms form one.
@@ -206,134 +228,57 @@ fn network(n: usize) -> Vec<(usize, usize)> {
     out
 }
 
+/// How the aggregate combines the groups' activated values.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Fold {
+    /// `Maximum`.
+    Max,
+    /// `UnboundedSum`.
+    Sum,
+    /// `BoundedSum`, and `NormalizedSum` (equal on degrees ≥ 0): `min(1, Σ)`.
+    Bounded,
+}
+
+impl Fold {
+    fn of(s: Option<SNorm>) -> Fold {
+        match s {
+            Some(SNorm::UnboundedSum) => Fold::Sum,
+            Some(SNorm::BoundedSum | SNorm::NormalizedSum) => Fold::Bounded,
+            _ => Fold::Max,
+        }
+    }
+}
+
+/// A strip of the aggregate: `(x0, x1, y0, y1)`.
+type Strip = (E, E, E, E);
+
 fn general(g: &mut Gen, o: usize, groups: &[Group], kind: IntegralKind) -> E {
     let out = &g.sys.outputs[o];
     let (lo, hi) = (out.lo, out.hi);
+    let fold = Fold::of(out.aggregation);
     let mut ks: Vec<f64> = groups.iter().flat_map(|gr| knots(&out.terms[gr.term])).collect();
     ks.retain(|&x| x > lo && x < hi);
     ks.push(lo);
     ks.push(hi);
     ks.sort_by(f64::total_cmp);
     ks.dedup();
-    // Strips (x0, x1, y0, y1) in order.
-    let mut strips: Vec<(E, E, E, E)> = Vec::new();
+    // The maxima need the whole range, the integrals only where the aggregate can be non-zero.
+    let extremum = !matches!(kind, IntegralKind::Centroid | IntegralKind::Bisector);
+    let mut strips: Vec<Strip> = Vec::new();
     for win in ks.windows(2) {
         let (p, q) = (win[0], win[1]);
-        let m = 0.5 * (p + q);
-        // Active groups and their pieces on [p, q].
-        let mut pieces: Vec<(usize, Line)> = Vec::new(); // (group index, piece)
-        let mut acts: Vec<(usize, Line)> = Vec::new(); // static line per active group
-        for (gi, gr) in groups.iter().enumerate() {
-            let term = &out.terms[gr.term];
-            let (y0, y1) = (piece(term, m, p), piece(term, m, q));
-            if y0 == 0.0 && y1 == 0.0 {
-                continue;
-            }
-            let l = Line { y0: c(y0), y1: c(y1) };
-            match gr.imp {
-                TNorm::AlgebraicProduct => {
-                    pieces.push((gi, Line { y0: mul(gr.w.clone(), c(y0)), y1: mul(gr.w.clone(), c(y1)) }))
-                }
-                _ => {
-                    pieces.push((gi, l.clone()));
-                    pieces.push((gi, Line { y0: gr.w.clone(), y1: gr.w.clone() }));
+        match interval(g, o, groups, fold, p, q) {
+            Some((xs, ys)) => {
+                for j in 0..xs.len() - 1 {
+                    strips.push((xs[j].clone(), xs[j + 1].clone(), ys[j].clone(), ys[j + 1].clone()));
                 }
             }
-            acts.push((gi, l));
+            None if extremum => strips.push((c(p), c(q), c(0.0), c(0.0))),
+            None => {}
         }
-        if acts.is_empty() {
-            continue;
-        }
-        // Candidate interior points, each with the aggregate there. Where a line meets a level
-        // w, its value there is w (clamped into the line's range on the strip when the point is
-        // clamped): used instead of re-evaluating the line at the rounded point, which would lose
-        // all relative precision for tiny strengths (the evaluator's `Pl::combine` does the same).
-        let mut cand: Vec<(E, Vec<(usize, E)>)> = Vec::new();
-        let range = |l: &Line| match (&l.y0, &l.y1) {
-            (E::C(a), E::C(b)) => Some((a.min(*b), a.max(*b))),
-            _ => None,
-        };
-        let known_at_level = |l: &Line, w: &E| match range(l) {
-            Some((lo, hi)) => fmin(fmax(w.clone(), c(lo)), c(hi)),
-            None => w.clone(),
-        };
-        for (gi, l) in &acts {
-            if groups[*gi].imp == TNorm::Minimum && l.y0 != l.y1 {
-                let w = groups[*gi].w.clone();
-                let x = crossing(p, q, l, &Line { y0: w.clone(), y1: w.clone() });
-                cand.push((x, vec![(*gi, known_at_level(l, &w))]));
-            }
-        }
-        for (i, (gi, u)) in pieces.iter().enumerate() {
-            for (gj, v) in &pieces[i + 1..] {
-                if gi == gj {
-                    continue;
-                }
-                if u.y0 == u.y1 && v.y0 == v.y1 {
-                    continue;
-                }
-                let x = crossing(p, q, u, v);
-                if let E::C(xv) = x {
-                    if xv <= p || xv >= q {
-                        continue;
-                    }
-                }
-                // A flat piece is a level w: the other (static) line's value there is w.
-                let mut known = Vec::new();
-                let static_line = |l: &Line| range(l).is_some();
-                if u.y0 == u.y1 && static_line(v) && groups[*gj].imp == TNorm::Minimum {
-                    known.push((*gj, known_at_level(v, &u.y0)));
-                } else if v.y0 == v.y1 && static_line(u) && groups[*gi].imp == TNorm::Minimum {
-                    known.push((*gi, known_at_level(u, &v.y0)));
-                }
-                cand.push((x, known));
-            }
-        }
-        let aggregate_at = |g: &mut Gen, x: &E, known: &[(usize, E)]| {
-            let mut y = c(0.0);
-            for (gi, l) in &acts {
-                let gr = &groups[*gi];
-                let v = match known.iter().find(|(k, _)| k == gi) {
-                    Some((_, value)) => value.clone(),
-                    None => line_at(p, q, l, x),
-                };
-                let v = match gr.imp {
-                    TNorm::AlgebraicProduct => mul(v, gr.w.clone()),
-                    _ => fmin(v, gr.w.clone()),
-                };
-                y = fmax(y, v);
-            }
-            g.bind("y", y)
-        };
-        let mut points: Vec<(E, E)> = Vec::new();
-        for (x, known) in &cand {
-            let x = g.bind("k", x.clone());
-            let y = aggregate_at(g, &x, known);
-            points.push((x, y));
-        }
-        // Sorted on x by a min/max network, each point's aggregate carried with a select.
-        for (a, b) in network(points.len()) {
-            let ((xa, ya), (xb, yb)) = (points[a].clone(), points[b].clone());
-            let swap = g.bind_bool("swap", &cmp(Cmp::Gt, xa.clone(), xb.clone()));
-            let (lo_x, hi_x) = (g.bind("k", fmin(xa.clone(), xb.clone())), g.bind("k", fmax(xa, xb)));
-            let (lo_y, hi_y) = (
-                g.bind("y", sel(fired_b(&swap), yb.clone(), ya.clone())),
-                g.bind("y", sel(fired_b(&swap), ya, yb)),
-            );
-            points[a] = (lo_x, lo_y);
-            points[b] = (hi_x, hi_y);
-        }
-        let mut xs = vec![c(p)];
-        let mut ys = vec![aggregate_at(g, &c(p), &[])];
-        for (x, y) in points {
-            xs.push(x);
-            ys.push(y);
-        }
-        xs.push(c(q));
-        ys.push(aggregate_at(g, &c(q), &[]));
-        for j in 0..xs.len() - 1 {
-            strips.push((xs[j].clone(), xs[j + 1].clone(), ys[j].clone(), ys[j + 1].clone()));
-        }
+    }
+    if extremum {
+        return maximum(g, &strips, kind);
     }
     let areas: Vec<E> = strips
         .iter()
@@ -362,6 +307,274 @@ fn general(g: &mut Gen, o: usize, groups: &[Group], kind: IntegralKind) -> E {
             sel(cmp(Cmp::Eq, area.clone(), c(0.0)), c(f64::NAN), div(moment, area))
         }
     }
+}
+
+/// A group's activated value where its term's line has the value `v`: the implication, then the
+/// fired mask of a sum's group.
+fn activated(gr: &Group, v: E) -> E {
+    let v = match gr.imp {
+        TNorm::AlgebraicProduct => mul(v, gr.w.clone()),
+        TNorm::BoundedDifference => fmax(c(0.0), sub(add(v, gr.w.clone()), c(1.0))),
+        _ => fmin(v, gr.w.clone()),
+    };
+    match &gr.fired {
+        Some(f) => sel(fired_b(f), v, c(0.0)),
+        None => v,
+    }
+}
+
+/// A candidate kink: its abscissa and the known line values of some groups there.
+type Candidate = (E, Vec<(usize, E)>);
+
+/// The aggregate on the static interval `[p, q]` as sorted abscissae and values (linear between
+/// them), `None` if no group's term is non-zero there.
+fn interval(g: &mut Gen, o: usize, groups: &[Group], fold: Fold, p: f64, q: f64) -> Option<(Vec<E>, Vec<E>)> {
+    let out = &g.sys.outputs[o];
+    let m = 0.5 * (p + q);
+    // Active groups and their pieces on [p, q].
+    let mut pieces: Vec<(usize, Line)> = Vec::new(); // (group index, piece)
+    let mut acts: Vec<(usize, Line)> = Vec::new(); // line per active group
+    for (gi, gr) in groups.iter().enumerate() {
+        let l = match &gr.value {
+            Some(v) => Line { y0: v.clone(), y1: v.clone() },
+            None => {
+                let term = &out.terms[gr.term];
+                let (y0, y1) = (piece(term, m, p), piece(term, m, q));
+                if y0 == 0.0 && y1 == 0.0 {
+                    continue;
+                }
+                Line { y0: c(y0), y1: c(y1) }
+            }
+        };
+        match gr.imp {
+            TNorm::AlgebraicProduct => pieces.push((
+                gi,
+                Line { y0: mul(gr.w.clone(), l.y0.clone()), y1: mul(gr.w.clone(), l.y1.clone()) },
+            )),
+            TNorm::BoundedDifference => {
+                let shift = |y: &E| sub(add(y.clone(), gr.w.clone()), c(1.0));
+                pieces.push((gi, Line { y0: shift(&l.y0), y1: shift(&l.y1) }));
+            }
+            _ => {
+                pieces.push((gi, l.clone()));
+                pieces.push((gi, Line { y0: gr.w.clone(), y1: gr.w.clone() }));
+            }
+        }
+        acts.push((gi, l));
+    }
+    if acts.is_empty() {
+        return None;
+    }
+    let mut cand = own_kinks(p, q, groups, &acts);
+    if fold == Fold::Max {
+        cand.extend(crossings(p, q, groups, &pieces));
+    }
+    let aggregate_at = |g: &mut Gen, x: &E, known: &[(usize, E)]| {
+        let mut y = c(0.0);
+        for (gi, l) in &acts {
+            let v = match known.iter().find(|(k, _)| k == gi) {
+                Some((_, value)) => value.clone(),
+                None => line_at(p, q, l, x),
+            };
+            let v = activated(&groups[*gi], v);
+            y = match fold {
+                Fold::Max => fmax(y, v),
+                Fold::Sum | Fold::Bounded => add(y, v),
+            };
+        }
+        g.bind("y", y)
+    };
+    let mut points: Vec<(E, E)> = Vec::new();
+    for (x, known) in &cand {
+        let x = g.bind("k", x.clone());
+        let y = aggregate_at(g, &x, known);
+        points.push((x, y));
+    }
+    sort_points(g, &mut points);
+    let mut xs = vec![c(p)];
+    let mut ys = vec![aggregate_at(g, &c(p), &[])];
+    for (x, y) in points {
+        xs.push(x);
+        ys.push(y);
+    }
+    xs.push(c(q));
+    ys.push(aggregate_at(g, &c(q), &[]));
+    if fold == Fold::Bounded {
+        (xs, ys) = bounded(g, &xs, &ys);
+    }
+    Some((xs, ys))
+}
+
+/// Where a group's own activated value kinks on `[p, q]`: a clipped line meets its level `w`
+/// (`Minimum`), or a shifted line meets 0 (`BoundedDifference`: `μ = 1 − w`). Where a line meets
+/// a level, its value there is that level (clamped into the line's range on the strip when the
+/// point is clamped): used instead of re-evaluating the line at the rounded point, which would
+/// lose all relative precision for tiny strengths (the evaluator's `Pl::combine` does the same).
+fn own_kinks(p: f64, q: f64, groups: &[Group], acts: &[(usize, Line)]) -> Vec<Candidate> {
+    let mut cand = Vec::new();
+    for (gi, l) in acts {
+        if l.y0 == l.y1 {
+            continue;
+        }
+        let level = match groups[*gi].imp {
+            TNorm::Minimum => groups[*gi].w.clone(),
+            TNorm::BoundedDifference => sub(c(1.0), groups[*gi].w.clone()),
+            _ => continue,
+        };
+        let x = crossing(p, q, l, &Line { y0: level.clone(), y1: level.clone() });
+        cand.push((x, vec![(*gi, known_at_level(l, &level))]));
+    }
+    cand
+}
+
+/// The range of a static line's values on its strip.
+fn range(l: &Line) -> Option<(f64, f64)> {
+    match (&l.y0, &l.y1) {
+        (E::C(a), E::C(b)) => Some((a.min(*b), a.max(*b))),
+        _ => None,
+    }
+}
+
+/// The value of line `l` where it meets the level `w`: `w`, clamped into a static line's range.
+fn known_at_level(l: &Line, w: &E) -> E {
+    match range(l) {
+        Some((lo, hi)) => fmin(fmax(w.clone(), c(lo)), c(hi)),
+        None => w.clone(),
+    }
+}
+
+/// Under `Maximum` aggregation, the interior crossings of every two pieces of different groups.
+fn crossings(p: f64, q: f64, groups: &[Group], pieces: &[(usize, Line)]) -> Vec<Candidate> {
+    let mut cand = Vec::new();
+    for (i, (gi, u)) in pieces.iter().enumerate() {
+        for (gj, v) in &pieces[i + 1..] {
+            if gi == gj {
+                continue;
+            }
+            if u.y0 == u.y1 && v.y0 == v.y1 {
+                continue;
+            }
+            let x = crossing(p, q, u, v);
+            if let E::C(xv) = x {
+                if xv <= p || xv >= q {
+                    continue;
+                }
+            }
+            // A flat piece is a level w: the other (static) line's value there is w.
+            let mut known = Vec::new();
+            let static_line = |l: &Line| range(l).is_some();
+            if u.y0 == u.y1 && static_line(v) && groups[*gj].imp == TNorm::Minimum {
+                known.push((*gj, known_at_level(v, &u.y0)));
+            } else if v.y0 == v.y1 && static_line(u) && groups[*gi].imp == TNorm::Minimum {
+                known.push((*gi, known_at_level(u, &v.y0)));
+            }
+            cand.push((x, known));
+        }
+    }
+    cand
+}
+
+/// Sorts `points` on x by Batcher's min/max network, each point's value carried with a select.
+fn sort_points(g: &mut Gen, points: &mut [(E, E)]) {
+    for (a, b) in network(points.len()) {
+        let ((xa, ya), (xb, yb)) = (points[a].clone(), points[b].clone());
+        let swap = g.bind_bool("swap", &cmp(Cmp::Gt, xa.clone(), xb.clone()));
+        let (lo_x, hi_x) = (g.bind("k", fmin(xa.clone(), xb.clone())), g.bind("k", fmax(xa, xb)));
+        let (lo_y, hi_y) = (
+            g.bind("y", sel(fired_b(&swap), yb.clone(), ya.clone())),
+            g.bind("y", sel(fired_b(&swap), ya, yb)),
+        );
+        points[a] = (lo_x, lo_y);
+        points[b] = (hi_x, hi_y);
+    }
+}
+
+/// A bounded sum `min(1, Σ)` from the sums `ys` at `xs`: between every two points, the point
+/// where the sum crosses 1 (the first of the two if it does not), then every value bounded.
+fn bounded(g: &mut Gen, xs: &[E], ys: &[E]) -> (Vec<E>, Vec<E>) {
+    let (mut bx, mut by) = (vec![xs[0].clone()], vec![ys[0].clone()]);
+    for j in 0..xs.len() - 1 {
+        let (x0, x1, s0, s1) = (&xs[j], &xs[j + 1], &ys[j], &ys[j + 1]);
+        let (d0, d1) = (sub(s0.clone(), c(1.0)), sub(s1.clone(), c(1.0)));
+        let cross = or(
+            and(cmp(Cmp::Lt, d0.clone(), c(0.0)), cmp(Cmp::Gt, d1.clone(), c(0.0))),
+            and(cmp(Cmp::Gt, d0.clone(), c(0.0)), cmp(Cmp::Lt, d1.clone(), c(0.0))),
+        );
+        let cross = fired_b(&g.bind_bool("cross", &cross));
+        let t = div(d0.clone(), sub(d0, d1));
+        let at = add(x0.clone(), mul(t, sub(x1.clone(), x0.clone())));
+        bx.push(g.bind("k", sel(cross.clone(), at, x0.clone())));
+        by.push(sel(cross, c(1.0), s0.clone()));
+        bx.push(x1.clone());
+        by.push(s1.clone());
+    }
+    let by = by.into_iter().map(|y| g.bind("y", fmin(c(1.0), y))).collect();
+    (bx, by)
+}
+
+/// Exact SmallestOf-, LargestOf- and MeanOfMaximum of the strips (the evaluator's `maximum`):
+/// the maximum of every strip end; the first, the last end at it, or the middle of the first
+/// stretch at it (flat strips at the maximum joined end to end, or one point), by selects in
+/// one pass each.
+fn maximum(g: &mut Gen, strips: &[Strip], kind: IntegralKind) -> E {
+    let mut max = strips[0].2.clone();
+    for (_, _, y0, y1) in strips {
+        max = nmax_e(nmax_e(max, y0.clone()), y1.clone());
+    }
+    let max = g.bind("max", max);
+    let ends: Vec<(E, E)> = strips
+        .iter()
+        .flat_map(|(x0, x1, y0, y1)| [(x0.clone(), y0.clone()), (x1.clone(), y1.clone())])
+        .collect();
+    let first_at_max = |g: &mut Gen, ends: &mut dyn Iterator<Item = (E, E)>| {
+        let (mut found, mut at) = (B::Lit(false), c(f64::NAN));
+        for (x, y) in ends {
+            let hit = fired_b(&g.bind_bool("hit", &and(not(found.clone()), cmp(Cmp::Eq, y, max.clone()))));
+            at = g.bind("at", sel(hit.clone(), x, at));
+            found = fired_b(&g.bind_bool("fd", &or(found, hit)));
+        }
+        at
+    };
+    match kind {
+        IntegralKind::SmallestOfMaximum => first_at_max(g, &mut ends.into_iter()),
+        IntegralKind::LargestOfMaximum => first_at_max(g, &mut ends.into_iter().rev()),
+        _ => first_stretch(g, strips, &max),
+    }
+}
+
+/// The middle of the first stretch at `max` (the evaluator's `first_stretch`), as a state
+/// machine of flags: not started, started (extended by flat strips that join), done.
+fn first_stretch(g: &mut Gen, strips: &[Strip], max: &E) -> E {
+    let (mut s, mut e) = (c(f64::NAN), c(f64::NAN));
+    let (mut started, mut done) = (B::Lit(false), B::Lit(false));
+    for (x0, x1, y0, y1) in strips {
+        let (m0, m1) = (cmp(Cmp::Eq, y0.clone(), max.clone()), cmp(Cmp::Eq, y1.clone(), max.clone()));
+        let flat = fired_b(&g.bind_bool("flat", &and(m0.clone(), m1.clone())));
+        let idle = and(not(started.clone()), not(done.clone()));
+        let open = fired_b(&g.bind_bool("open", &and(idle.clone(), flat.clone())));
+        let point0 = fired_b(&g.bind_bool("pt", &and(and(idle.clone(), not(flat.clone())), m0.clone())));
+        let point1 = fired_b(&g.bind_bool("pt", &and(and(idle, not(flat.clone())), and(not(m0), m1))));
+        let joins = and(flat, cmp(Cmp::Eq, x0.clone(), e.clone()));
+        let running = and(started.clone(), not(done.clone()));
+        let extend = fired_b(&g.bind_bool("ext", &and(running.clone(), joins.clone())));
+        let stop = and(running, not(joins));
+        s = g.bind(
+            "ss",
+            sel(or(open.clone(), point0.clone()), x0.clone(), sel(point1.clone(), x1.clone(), s)),
+        );
+        e = g.bind(
+            "se",
+            sel(
+                or(open.clone(), extend),
+                x1.clone(),
+                sel(point0.clone(), x0.clone(), sel(point1.clone(), x1.clone(), e)),
+            ),
+        );
+        let now_done = or(or(done, point0.clone()), stop);
+        started = fired_b(&g.bind_bool("st", &or(or(started, open), or(point0, point1))));
+        done = fired_b(&g.bind_bool("dn", &now_done));
+    }
+    mul(c(0.5), add(s, e))
 }
 
 /// The distance from a strip's start at which its area reaches `r` (the evaluator's `reach`).
