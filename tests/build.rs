@@ -9,6 +9,9 @@
 #[allow(dead_code, reason = "shared with the library; the build script uses only the constructors")]
 mod handbuilt;
 
+#[path = "src/lattice_systems.rs"]
+mod lattice_systems;
+
 #[path = "src/systems.rs"]
 #[allow(dead_code, reason = "shared with the library")]
 mod systems;
@@ -95,6 +98,35 @@ fn main() {
     }
     code.push_str("}\n");
     std::fs::write(std::path::Path::new(&out).join("faac_systems.rs"), code).expect("OUT_DIR is writable");
+    // The kernel-selection property's random lattice systems (`src/lattice_systems.rs`), each
+    // through the kernel `select` picks and through the general kernel only:
+    // `compiled_lattice::lattice(i)` and `compiled_lattice::general(i)`.
+    let mut code = String::new();
+    let mut arms = [String::new(), String::new()];
+    for (k, (module, kernels)) in
+        [("lattice", Kernels::Auto), ("general", Kernels::General)].into_iter().enumerate()
+    {
+        code.push_str(&format!("/// The random lattice systems, `{module}` kernel.\npub mod {module} {{\n"));
+        for i in 0..lattice_systems::COUNT {
+            let program = faac_dsl::compile("lattice_systems", &lattice_systems::source(i))
+                .program
+                .expect("every random lattice system compiles (the test shows the diagnostics)");
+            let opts = SystemCodegenOptions { module_name: Some(format!("m{i}")), kernels };
+            code.push_str(&generate_system(&program.maps[0], &opts).to_string());
+            code.push('\n');
+            arms[k]
+                .push_str(&format!("{i} => Some(|x: f64, y: f64| {module}::m{i}::evaluate([x, y])[0]),\n"));
+        }
+        code.push_str("}\n");
+    }
+    for (module, arms) in ["lattice", "general"].into_iter().zip(&arms) {
+        code.push_str(&format!(
+            "/// Case `i` through the `{module}` kernel, on a fresh engine per call.\n\
+             pub fn {module}(i: usize) -> Option<fn(f64, f64) -> f64> {{ match i {{ {arms} _ => None }} }}\n"
+        ));
+    }
+    std::fs::write(std::path::Path::new(&out).join("lattice_systems.rs"), code).expect("OUT_DIR is writable");
+    println!("cargo::rerun-if-changed=src/lattice_systems.rs");
     println!("cargo::rerun-if-changed=../rules/faac.fz");
     println!("cargo::rerun-if-changed=src/systems.rs");
     println!("cargo::rerun-if-changed=src/handbuilt.rs");

@@ -8,6 +8,7 @@
 
 pub mod handbuilt;
 pub mod large;
+pub mod lattice_systems;
 pub mod probes;
 pub mod systems;
 
@@ -15,6 +16,12 @@ pub mod systems;
 /// in `build.rs`: one module per system and `stepper(name)`.
 pub mod compiled_systems {
     include!(concat!(env!("OUT_DIR"), "/systems.rs"));
+}
+
+/// The random lattice-eligible systems of [`lattice_systems`], compiled in `build.rs` through the
+/// kernel `select` picks (`lattice(i)`) and through the general kernel only (`general(i)`).
+pub mod compiled_lattice {
+    include!(concat!(env!("OUT_DIR"), "/lattice_systems.rs"));
 }
 
 /// The maps of `rules/faac.fz` as the general systems `faac eval` reads, compiled by

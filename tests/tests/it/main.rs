@@ -8,6 +8,7 @@ mod diagnostics;
 mod equivalence;
 mod eval_bruteforce;
 mod include_general;
+mod kernel_selection;
 mod large_file;
 mod semantics_equivalence;
 mod snapshots;
