@@ -18,13 +18,13 @@
 use super::terms::{nan_max, snorm, tnorm};
 use super::Evaluator;
 use crate::analysis::compare::Cmp;
-use crate::analysis::shapes::{knots, piece};
+use crate::analysis::shapes::{is_constant_in_x, knots, piece};
 use crate::ir::{IntegralKind, SNorm, TNorm, Term};
 
 /// A piecewise-linear function on `[knots[0], knots[n]]`, linear on each strip
 /// `[knots[i], knots[i+1]]` with end values `ends[i]` (limits from inside the strip, so the
 /// function may jump at a knot).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Pl {
     /// Strictly increasing knots, at least one.
     pub knots: Vec<f64>,
@@ -46,10 +46,19 @@ enum Switch {
 impl Pl {
     /// The constant `v` on `[lo, hi]`.
     pub fn constant(lo: f64, hi: f64, v: f64) -> Pl {
+        let mut pl = Pl::default();
+        pl.set_constant(lo, hi, v);
+        pl
+    }
+
+    /// Makes `self` [`Pl::constant`]`(lo, hi, v)`, reusing its buffers.
+    fn set_constant(&mut self, lo: f64, hi: f64, v: f64) {
+        self.knots.clear();
+        self.ends.clear();
+        self.knots.push(lo);
         if lo < hi {
-            Pl { knots: vec![lo, hi], ends: vec![(v, v)] }
-        } else {
-            Pl { knots: vec![lo], ends: Vec::new() }
+            self.knots.push(hi);
+            self.ends.push((v, v));
         }
     }
 
@@ -71,16 +80,24 @@ impl Pl {
         }
     }
 
-    /// Pointwise `op(self, other)`, both on the same range; a knot is added wherever `switch`
+    /// Pointwise `op(self, other)`, both on the same range, into `out` (its buffers reused;
+    /// `merged` is scratch for the union of the knots); a knot is added wherever `switch`
     /// changes sign inside a strip, and the operands are made to satisfy the switch relation
     /// exactly there (so a clipped plateau starts exactly at the clipping level).
-    fn combine(&self, other: &Pl, switch: Switch, op: impl Fn(f64, f64) -> f64) -> Pl {
-        let mut knots: Vec<f64> = self.knots.iter().chain(&other.knots).copied().collect();
-        knots.sort_by(f64::total_cmp);
-        knots.dedup();
-        let mut out = Pl { knots: vec![knots[0]], ends: Vec::new() };
+    fn combine_into(
+        &self,
+        other: &Pl,
+        switch: Switch,
+        op: impl Fn(f64, f64) -> f64,
+        merged: &mut Vec<f64>,
+        out: &mut Pl,
+    ) {
+        merge_knots(&self.knots, &other.knots, merged);
+        out.knots.clear();
+        out.ends.clear();
+        out.knots.push(merged[0]);
         let (mut i, mut j) = (0, 0);
-        for w in knots.windows(2) {
+        for w in merged.windows(2) {
             let (x0, x1) = (w[0], w[1]);
             while i + 2 < self.knots.len() && self.knots[i + 1] <= x0 {
                 i += 1;
@@ -89,7 +106,9 @@ impl Pl {
                 j += 1;
             }
             let (a0, a1, b0, b1) = (self.at(i, x0), self.at(i, x1), other.at(j, x0), other.at(j, x1));
-            let mut points = vec![(x0, a0, b0)];
+            // The strip's points `(x, a, b)`: its ends, and the switch point between them if any.
+            let mut points = [(x0, a0, b0); 3];
+            let mut n = 1;
             let g = |a: f64, b: f64| match switch {
                 Switch::None => 1.0,
                 Switch::Equal => a - b,
@@ -105,16 +124,16 @@ impl Pl {
                         Switch::SumOne => 1.0 - bc,
                         _ => bc,
                     };
-                    points.push((xc, ac, bc));
+                    points[n] = (xc, ac, bc);
+                    n += 1;
                 }
             }
-            points.push((x1, a1, b1));
-            for p in points.windows(2) {
+            points[n] = (x1, a1, b1);
+            for p in points[..=n].windows(2) {
                 out.knots.push(p[1].0);
                 out.ends.push((op(p[0].1, p[0].2), op(p[1].1, p[1].2)));
             }
         }
-        out
     }
 
     /// `∫ f` and `∫ x·f` over the range.
@@ -134,60 +153,133 @@ impl Pl {
     }
 }
 
+/// The sorted union of two knot lists, each sorted by [`f64::total_cmp`], into `out`: what
+/// concatenating them, sorting by `total_cmp` and removing consecutive `==` duplicates gives (the
+/// first of each run kept), element for element, by one merge.
+pub(crate) fn merge_knots(a: &[f64], b: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        let x = if j == b.len() || (i < a.len() && a[i].total_cmp(&b[j]).is_le()) {
+            i += 1;
+            a[i - 1]
+        } else {
+            j += 1;
+            b[j - 1]
+        };
+        if out.last() != Some(&x) {
+            out.push(x);
+        }
+    }
+}
+
 /// The ideal (ε-free) shape of `term` on `[lo, hi]` as a [`Pl`]; `Constant` and `Linear` take
 /// their current value `v`.
 pub fn term_pl(term: &Term, lo: f64, hi: f64, v: f64) -> Pl {
+    let mut pl = Pl::default();
+    term_pl_into(term, lo, hi, v, &mut pl);
+    pl
+}
+
+/// [`term_pl`] into `out`, its buffers reused.
+fn term_pl_into(term: &Term, lo: f64, hi: f64, v: f64, out: &mut Pl) {
     let h = term.height;
-    let mut knots: Vec<f64> = knots(term);
-    knots.retain(|&x| x > lo && x < hi);
-    knots.push(lo);
-    knots.push(hi);
-    knots.sort_by(f64::total_cmp);
-    knots.dedup();
-    let ends = knots
-        .windows(2)
-        .map(|k| {
-            let m = 0.5 * (k[0] + k[1]);
-            (piece(term, h, v, m, k[0]), piece(term, h, v, m, k[1]))
-        })
-        .collect();
-    Pl { knots, ends }
+    let ks = &mut out.knots;
+    ks.clear();
+    ks.extend(knots(term).into_iter().filter(|&x| x > lo && x < hi));
+    ks.push(lo);
+    ks.push(hi);
+    ks.sort_by(f64::total_cmp);
+    ks.dedup();
+    out.ends.clear();
+    out.ends.extend(ks.windows(2).map(|k| {
+        let m = 0.5 * (k[0] + k[1]);
+        (piece(term, h, v, m, k[0]), piece(term, h, v, m, k[1]))
+    }));
+}
+
+/// The buffers [`aggregate_pl`] works in, kept by the evaluator between calls so that a row
+/// allocates nothing once they have grown to the system's size.
+#[derive(Debug, Clone, Default)]
+pub struct PlScratch {
+    /// A term's shape (for the terms whose shape depends on the inputs).
+    shape: Pl,
+    /// The activation degree as a constant.
+    level: Pl,
+    /// One entry's implied shape.
+    activated: Pl,
+    /// The aggregate so far.
+    acc: Pl,
+    /// The next aggregate.
+    next: Pl,
+    /// The union of two knot lists.
+    merged: Vec<f64>,
+}
+
+/// The ideal shape of each term of `out` that does not depend on the inputs (all but
+/// `Constant` and `Linear`), computed once per evaluator: [`term_pl`] with `v` =
+/// μ(NaN), which every piecewise-linear shape but those two ignores; `None` for those two.
+pub fn fixed_term_pls(out: &crate::ir::Output) -> Vec<Option<Pl>> {
+    out.terms
+        .iter()
+        .map(|t| (!is_constant_in_x(&t.shape)).then(|| term_pl(t, out.lo, out.hi, f64::NAN)))
+        .collect()
 }
 
 /// The aggregate of output `o` as a [`Pl`]; `None` if an entry lacks its implication or the
 /// output its aggregation (fuzzylite raises an error there).
 pub fn aggregate_pl(ev: &Evaluator<'_>, o: usize) -> Option<Pl> {
+    let mut scratch = PlScratch::default();
+    aggregate_into(ev, o, &mut scratch)?;
+    Some(scratch.acc)
+}
+
+/// [`aggregate_pl`] into `scratch.acc`, in `scratch`'s buffers.
+fn aggregate_into(ev: &Evaluator<'_>, o: usize, scratch: &mut PlScratch) -> Option<()> {
     let out = &ev.system.outputs[o];
     let (lo, hi) = (out.lo, out.hi);
-    let mut acc = Pl::constant(lo, hi, 0.0);
+    let PlScratch { shape, level, activated, acc, next, merged } = scratch;
+    acc.set_constant(lo, hi, 0.0);
     for e in &ev.sets[o] {
         let term = &out.terms[e.term];
-        let v = ev.membership(term, f64::NAN);
-        let shape = term_pl(term, lo, hi, v);
-        let level = Pl::constant(lo, hi, e.degree);
+        let shape: &Pl = match ev.fixed_term_pl(o, e.term) {
+            Some(pl) => pl,
+            None => {
+                term_pl_into(term, lo, hi, ev.membership(term, f64::NAN), shape);
+                shape
+            }
+        };
+        level.set_constant(lo, hi, e.degree);
         let imp = e.implication?;
         let switch = match imp {
             TNorm::Minimum => Switch::Equal,
             TNorm::BoundedDifference => Switch::SumOne,
             _ => Switch::None,
         };
-        let activated = shape.combine(&level, switch, |a, b| tnorm(imp, a, b, Cmp::EXACT));
+        shape.combine_into(level, switch, |a, b| tnorm(imp, a, b, Cmp::EXACT), merged, activated);
         let agg = out.aggregation?;
         let switch = match agg {
             SNorm::Maximum => Switch::Equal,
             SNorm::BoundedSum | SNorm::NormalizedSum => Switch::SumOne,
             _ => Switch::None,
         };
-        acc = acc.combine(&activated, switch, |a, b| snorm(agg, a, b, Cmp::EXACT));
+        acc.combine_into(activated, switch, |a, b| snorm(agg, a, b, Cmp::EXACT), merged, next);
+        std::mem::swap(acc, next);
     }
-    Some(acc)
+    Some(())
 }
 
 /// The exact integral defuzzifier `kind` of output `o` (the caller has checked
 /// [`crate::analysis::exact::support`]).
-pub(super) fn defuzzify(ev: &Evaluator<'_>, o: usize, kind: IntegralKind) -> Option<f64> {
-    let pl = aggregate_pl(ev, o)?;
-    Some(if pl.has_nan() { f64::NAN } else { of_pl(&pl, kind) })
+pub(super) fn defuzzify(
+    ev: &Evaluator<'_>,
+    o: usize,
+    kind: IntegralKind,
+    scratch: &mut PlScratch,
+) -> Option<f64> {
+    aggregate_into(ev, o, scratch)?;
+    let pl = &scratch.acc;
+    Some(if pl.has_nan() { f64::NAN } else { of_pl(pl, kind) })
 }
 
 /// The integral defuzzifier `kind` of a piecewise-linear function.
@@ -258,15 +350,10 @@ fn maximum(pl: &Pl, kind: IntegralKind) -> f64 {
     if max.is_nan() {
         return f64::NAN;
     }
-    let at_max: Vec<f64> = pl
-        .strips()
-        .flat_map(|(x0, x1, y0, y1)| [(x0, y0), (x1, y1)])
-        .filter(|p| p.1 == max)
-        .map(|p| p.0)
-        .collect();
+    let mut ends = pl.strips().flat_map(|(x0, x1, y0, y1)| [(x0, y0), (x1, y1)]);
     match kind {
-        IntegralKind::SmallestOfMaximum => at_max.first().copied().unwrap_or(f64::NAN),
-        IntegralKind::LargestOfMaximum => at_max.last().copied().unwrap_or(f64::NAN),
+        IntegralKind::SmallestOfMaximum => ends.find(|p| p.1 == max).map_or(f64::NAN, |p| p.0),
+        IntegralKind::LargestOfMaximum => ends.rfind(|p| p.1 == max).map_or(f64::NAN, |p| p.0),
         _ => first_stretch(pl, max).map_or(f64::NAN, |(s, e)| 0.5 * (s + e)),
     }
 }

@@ -2,8 +2,8 @@
 //! under its declared [`crate::ir::Semantics`]. Every other implementation (the generated kernels, the
 //! engines the writers' target tools run) is tested against it.
 //!
-//! It follows fuzzylite's C++ engine step by step and is written to be read, not to be fast:
-//! one small function per step, each named in its doc comment. Where fuzzylite 6.0 (Debian's
+//! It follows fuzzylite's C++ engine step by step and is written to be read first: one small
+//! function per step, each named in its doc comment. Where fuzzylite 6.0 (Debian's
 //! `fuzzylite` package, the C++ this project can run and compares with) and 7.0 differ, it
 //! follows 6.0, and docs/import.md lists each difference; pyfuzzylite differs from both in the
 //! places docs/import.md lists too. The facts are those of `shared/notes/fuzzy-general.md`,
@@ -38,6 +38,16 @@
 //! exactly ([`exact`]) where [`crate::analysis::exact::support`] allows it (the front ends
 //! refuse it elsewhere); on a system built by hand that asks for it elsewhere the evaluator
 //! falls back to `Midpoint(`[`EXACT_FALLBACK`]`)`.
+
+//!
+//! # Row after row
+//! An engine evaluates row after row without allocating once its buffers have grown
+//! ([`Evaluator::infer`] returns the outputs in place; [`Evaluator::process`] copies them):
+//! [`Evaluator::new`] computes once, per output, what depends only on the system (whether
+//! `Exact` applies, the sample points, the ideal shapes of the terms that do not depend on the
+//! inputs), each exactly as a call would compute it afresh, and the defuzzifiers reuse their
+//! buffers. None of it changes a value: `eval::tests::reuse` checks a reused engine against a
+//! fresh one bit for bit, and the fixtures hold the values.
 
 pub mod exact;
 pub mod integral;
@@ -78,6 +88,64 @@ pub struct Evaluator<'s> {
     /// Every rule's degree as the last [`Evaluator::process`] computed it, per block (NaN: not
     /// computed, as in a disabled block).
     degrees: Vec<Vec<f64>>,
+    /// What does not change from call to call, per output ([`Prepared`]).
+    prepared: Vec<Prepared>,
+    /// Buffers the defuzzifiers reuse from call to call ([`Scratch`]).
+    scratch: Scratch,
+}
+
+/// What the integral defuzzifiers of one output need that depends only on the system, computed
+/// once by [`Evaluator::new`] (each value is what a call would compute afresh, bit for bit).
+#[derive(Debug, Clone)]
+struct Prepared {
+    /// Whether `Sampling::Exact` applies to the output ([`crate::analysis::exact::supported`]).
+    exact: bool,
+    /// The sampling the declared integral defuzzifier runs (`Exact` when exact or not integral).
+    sampling: Sampling,
+    /// Its sample points ([`sampling::points`]).
+    points: Vec<f64>,
+    /// The fixed ideal shapes of the output's terms ([`exact::fixed_term_pls`]; empty unless
+    /// the declared defuzzifier is exact).
+    term_pls: Vec<Option<exact::Pl>>,
+}
+
+impl Prepared {
+    fn new(system: &System, o: usize) -> Prepared {
+        let out = &system.outputs[o];
+        let exact = crate::analysis::exact::supported(system, o);
+        let declared = match out.defuzzifier {
+            Some(Defuzzifier::Integral { sampling, .. }) => Some(sampling),
+            _ => None,
+        };
+        let sampling = declared.map_or(Sampling::Exact, |s| effective_sampling(s, exact));
+        let term_pls = if declared.is_some() && sampling == Sampling::Exact {
+            exact::fixed_term_pls(out)
+        } else {
+            Vec::new()
+        };
+        Prepared { exact, sampling, points: sampling::points(out.lo, out.hi, sampling), term_pls }
+    }
+}
+
+/// The sampling an integral defuzzifier asking for `sampling` runs: `Exact` falls back to
+/// `Midpoint(`[`EXACT_FALLBACK`]`)` where it does not apply (`exact` false).
+fn effective_sampling(sampling: Sampling, exact: bool) -> Sampling {
+    match sampling {
+        Sampling::Exact if !exact => Sampling::Midpoint(EXACT_FALLBACK),
+        s => s,
+    }
+}
+
+/// The buffers of one evaluator's defuzzifiers, kept between calls: once grown to the system's
+/// size, a call allocates nothing.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    /// The exact defuzzifiers' aggregates.
+    pl: exact::PlScratch,
+    /// The sampled aggregate.
+    acc: Vec<f64>,
+    /// One term's memberships at the sample points.
+    mu: Vec<f64>,
 }
 
 impl<'s> Evaluator<'s> {
@@ -91,6 +159,8 @@ impl<'s> Evaluator<'s> {
             previous: vec![f64::NAN; system.outputs.len()],
             sets: vec![Vec::new(); system.outputs.len()],
             degrees: system.blocks.iter().map(|b| vec![f64::NAN; b.rules.len()]).collect(),
+            prepared: (0..system.outputs.len()).map(|o| Prepared::new(system, o)).collect(),
+            scratch: Scratch::default(),
         }
     }
 
@@ -106,8 +176,14 @@ impl<'s> Evaluator<'s> {
 
     /// One inference (§6): sets the inputs (missing ones are NaN, extra ones ignored), runs every
     /// enabled block, defuzzifies every enabled output; returns the crisp outputs in declaration
-    /// order (a disabled output keeps its value).
+    /// order (a disabled output keeps its value). [`Evaluator::infer`] without the copy.
     pub fn process(&mut self, inputs: &[f64]) -> Vec<f64> {
+        self.infer(inputs).to_vec()
+    }
+
+    /// [`Evaluator::process`], returning the crisp outputs as [`Evaluator::outputs`] holds
+    /// them: what a caller evaluating row after row uses, as it allocates nothing per row.
+    pub fn infer(&mut self, inputs: &[f64]) -> &[f64] {
         self.set_inputs(inputs);
         for set in &mut self.sets {
             set.clear();
@@ -121,7 +197,7 @@ impl<'s> Evaluator<'s> {
                     self.values[o] = f64::NAN;
                 }
             }
-            return self.values.clone();
+            return &self.values;
         }
         for block in self.system.blocks.iter().filter(|b| b.enabled) {
             self.run_block(block);
@@ -131,7 +207,7 @@ impl<'s> Evaluator<'s> {
                 self.defuzzify(o);
             }
         }
-        self.values.clone()
+        &self.values
     }
 
     /// Whether this call ends at step 1: [`NanInputs::Propagate`] and an enabled input is NaN.
@@ -187,20 +263,21 @@ impl<'s> Evaluator<'s> {
     /// rules of the block); Highest, Lowest and Proportional compute every degree first.
     pub fn run_block(&mut self, block: &RuleBlock) {
         let rules = &block.rules;
+        let b = self.block_index(block);
         match block.activation {
             Activation::General => {
                 for (r, rule) in rules.iter().enumerate() {
-                    let d = self.degree_of(block, r);
+                    let d = self.degree_of(block, b, r);
                     self.trigger(block, rule, d);
                 }
             }
-            Activation::First { n, threshold } => self.first(block, 0..rules.len(), n, threshold),
-            Activation::Last { n, threshold } => self.first(block, (0..rules.len()).rev(), n, threshold),
-            Activation::Highest { n } => self.ranked(block, n, true),
-            Activation::Lowest { n } => self.ranked(block, n, false),
+            Activation::First { n, threshold } => self.first(block, b, 0..rules.len(), n, threshold),
+            Activation::Last { n, threshold } => self.first(block, b, (0..rules.len()).rev(), n, threshold),
+            Activation::Highest { n } => self.ranked(block, b, n, true),
+            Activation::Lowest { n } => self.ranked(block, b, n, false),
             // fuzzylite 6.0 sums every rule's degree (7.0 only those that fire).
             Activation::Proportional => {
-                let degrees: Vec<f64> = (0..rules.len()).map(|r| self.degree_of(block, r)).collect();
+                let degrees: Vec<f64> = (0..rules.len()).map(|r| self.degree_of(block, b, r)).collect();
                 let mut sum = 0.0;
                 for &d in &degrees {
                     sum += d;
@@ -211,7 +288,7 @@ impl<'s> Evaluator<'s> {
             }
             Activation::Threshold { op, value } => {
                 for (r, rule) in rules.iter().enumerate() {
-                    let d = self.degree_of(block, r);
+                    let d = self.degree_of(block, b, r);
                     if self.compare(op, d, value) {
                         self.trigger(block, rule, d);
                     }
@@ -235,10 +312,17 @@ impl<'s> Evaluator<'s> {
 
     /// `First` (rules in order) and `Last` (rules reversed): trigger at most `n` rules whose
     /// degree is ≻ 0 and ≽ `threshold`.
-    fn first(&mut self, block: &RuleBlock, rules: impl Iterator<Item = usize>, n: u32, threshold: f64) {
+    fn first(
+        &mut self,
+        block: &RuleBlock,
+        b: Option<usize>,
+        rules: impl Iterator<Item = usize>,
+        n: u32,
+        threshold: f64,
+    ) {
         let mut count = 0;
         for r in rules {
-            let d = self.degree_of(block, r);
+            let d = self.degree_of(block, b, r);
             if count < n && self.fires(d) && self.cmp.ge(d, threshold) {
                 self.trigger(block, &block.rules[r], d);
                 count += 1;
@@ -248,9 +332,9 @@ impl<'s> Evaluator<'s> {
 
     /// `Highest` / `Lowest`: compute every degree, then trigger the `n` largest (smallest) among
     /// those ≻ 0, in that order; ties go to the earlier rule (fuzzylite leaves ties to its heap).
-    fn ranked(&mut self, block: &RuleBlock, n: u32, highest: bool) {
+    fn ranked(&mut self, block: &RuleBlock, b: Option<usize>, n: u32, highest: bool) {
         let degrees: Vec<(usize, f64)> =
-            (0..block.rules.len()).map(|r| (r, self.degree_of(block, r))).collect();
+            (0..block.rules.len()).map(|r| (r, self.degree_of(block, b, r))).collect();
         let mut fired: Vec<(usize, f64)> = degrees.into_iter().filter(|&(_, d)| self.fires(d)).collect();
         fired.sort_by(|a, b| if highest { b.1.total_cmp(&a.1) } else { a.1.total_cmp(&b.1) });
         for &(i, d) in fired.iter().take(n as usize) {
@@ -268,11 +352,16 @@ impl<'s> Evaluator<'s> {
         &self.degrees[b]
     }
 
+    /// The index of `block` among the system's blocks (`None` for a block from elsewhere).
+    fn block_index(&self, block: &RuleBlock) -> Option<usize> {
+        self.system.blocks.iter().position(|x| std::ptr::eq(x, block))
+    }
+
     /// Rule `r`'s degree in `block`, recorded for [`Evaluator::rule_degrees`] when `block` is
-    /// one of the system's blocks.
-    fn degree_of(&mut self, block: &RuleBlock, r: usize) -> f64 {
+    /// the system's block `b` ([`Evaluator::block_index`]).
+    fn degree_of(&mut self, block: &RuleBlock, b: Option<usize>, r: usize) -> f64 {
         let d = self.rule_degree(block, &block.rules[r]);
-        if let Some(b) = self.system.blocks.iter().position(|x| std::ptr::eq(x, block)) {
+        if let Some(b) = b {
             self.degrees[b][r] = d;
         }
         d
@@ -364,7 +453,12 @@ impl<'s> Evaluator<'s> {
         } else {
             match out.defuzzifier {
                 None => None,
-                Some(Defuzzifier::Integral { kind, sampling }) => self.integral(o, kind, sampling),
+                Some(Defuzzifier::Integral { kind, sampling }) => {
+                    let mut scratch = std::mem::take(&mut self.scratch);
+                    let v = self.integral_in(o, kind, sampling, &mut scratch);
+                    self.scratch = scratch;
+                    v
+                }
                 Some(Defuzzifier::Weighted { kind, mode }) => Some(self.weighted(o, kind, mode)),
             }
         };
@@ -397,43 +491,74 @@ impl<'s> Evaluator<'s> {
     /// Integral defuzzifiers (§5): NaN unless `lo + hi` is finite; then the sampled or exact
     /// computation the sampling names; `None` if the aggregate cannot be formed.
     pub fn integral(&self, o: usize, kind: IntegralKind, sampling: Sampling) -> Option<f64> {
+        self.integral_in(o, kind, sampling, &mut Scratch::default())
+    }
+
+    /// [`Evaluator::integral`] in `scratch`'s buffers, with the sample points and the fixed
+    /// term shapes [`Evaluator::new`] prepared when `sampling` is the output's declared one.
+    fn integral_in(
+        &self,
+        o: usize,
+        kind: IntegralKind,
+        sampling: Sampling,
+        scratch: &mut Scratch,
+    ) -> Option<f64> {
         let out = &self.system.outputs[o];
         if !(out.lo + out.hi).is_finite() {
             return Some(f64::NAN);
         }
-        let sampling = match sampling {
-            Sampling::Exact if crate::analysis::exact::supported(self.system, o) => {
-                return exact::defuzzify(self, o, kind);
-            }
-            Sampling::Exact => Sampling::Midpoint(EXACT_FALLBACK),
-            s => s,
+        let prepared = &self.prepared[o];
+        let sampling = effective_sampling(sampling, prepared.exact);
+        if sampling == Sampling::Exact {
+            return exact::defuzzify(self, o, kind, &mut scratch.pl);
+        }
+        let fresh;
+        let points = if sampling == prepared.sampling {
+            &prepared.points
+        } else {
+            fresh = sampling::points(out.lo, out.hi, sampling);
+            &fresh
         };
-        let points = sampling::points(out.lo, out.hi, sampling);
-        let ys = self.aggregate_at(o, &points)?;
-        Some(integral::sampled(kind, &points, &ys, self.cmp))
+        self.aggregate_into(o, points, &mut scratch.acc, &mut scratch.mu)?;
+        Some(integral::sampled(kind, points, &scratch.acc, self.cmp))
+    }
+
+    /// The ideal shape of term `t` of output `o` when it does not depend on the inputs and
+    /// [`Evaluator::new`] prepared it (an output whose declared defuzzifier is exact).
+    pub(crate) fn fixed_term_pl(&self, o: usize, t: TermId) -> Option<&exact::Pl> {
+        self.prepared[o].term_pls.get(t)?.as_ref()
     }
 
     /// [`Evaluator::aggregate`] at every point of `xs`, bit for bit (each point sees the same
     /// operations in the same order), computed entry by entry over all the points: the term's
     /// shape, the implication and the aggregation are matched once per entry, not per point.
     pub fn aggregate_at(&self, o: usize, xs: &[f64]) -> Option<Vec<f64>> {
+        let mut acc = Vec::new();
+        self.aggregate_into(o, xs, &mut acc, &mut Vec::new())?;
+        Some(acc)
+    }
+
+    /// [`Evaluator::aggregate_at`] into `acc`, with `mu` as scratch (both resized to `xs`).
+    fn aggregate_into(&self, o: usize, xs: &[f64], acc: &mut Vec<f64>, mu: &mut Vec<f64>) -> Option<()> {
         let out = &self.system.outputs[o];
-        let mut acc = vec![0.0; xs.len()];
+        acc.clear();
+        acc.resize(xs.len(), 0.0);
         if self.sets[o].is_empty() {
-            return Some(acc);
+            return Some(());
         }
         let agg = out.aggregation?;
         let vars = |v: VarRef| self.var_value(v);
         let cx = Context { inputs: &self.inputs, vars: &vars, cmp: self.cmp };
-        let mut mu = vec![0.0; xs.len()];
+        mu.clear();
+        mu.resize(xs.len(), 0.0);
         for e in &self.sets[o] {
             let imp = e.implication?;
-            memberships(&out.terms[e.term], xs, &cx, &mut mu);
-            for (a, &m) in acc.iter_mut().zip(&mu) {
+            memberships(&out.terms[e.term], xs, &cx, mu);
+            for (a, &m) in acc.iter_mut().zip(mu.iter()) {
                 *a = snorm(agg, *a, tnorm(imp, m, e.degree, self.cmp), self.cmp);
             }
         }
-        Some(acc)
+        Some(())
     }
 
     /// Weighted defuzzifiers (§5, fuzzylite 6.0 and MATLAB): one term per activation, no grouping;

@@ -54,7 +54,7 @@ impl<'s> Reference<'s> {
 impl Batch for Reference<'_> {
     fn process(&mut self, inputs: &[f64], outputs: &mut [f64], rows: usize) -> Result<(), String> {
         for r in 0..rows {
-            let y = self.engine.process(&inputs[r * self.n..(r + 1) * self.n]);
+            let y = self.engine.infer(&inputs[r * self.n..(r + 1) * self.n]);
             outputs[r * self.m..(r + 1) * self.m].copy_from_slice(&y);
         }
         Ok(())
