@@ -71,30 +71,7 @@ pub fn write(system: &System) -> Result<String, WriteError> {
             problems.push(format!("output `{}` has no defuzzifier", o.name));
         }
     }
-    let (weighted, defuzz_name) = match defuzz {
-        None => (false, None),
-        Some(Defuzzifier::Integral { kind, sampling }) => {
-            if sampling != Sampling::Endpoints(MATLAB_SAMPLES) {
-                problems.push(format!(
-                    "integral defuzzifiers in FIS sample {MATLAB_SAMPLES} points including the ends; this one is {sampling:?}"
-                ));
-            }
-            let n = match kind {
-                IntegralKind::Centroid => "centroid",
-                IntegralKind::Bisector => "bisector",
-                IntegralKind::MeanOfMaximum => "mom",
-                IntegralKind::SmallestOfMaximum => "som",
-                IntegralKind::LargestOfMaximum => "lom",
-            };
-            (false, Some(n))
-        }
-        Some(Defuzzifier::Weighted { kind, mode }) => {
-            if mode != WeightedMode::TakagiSugeno {
-                problems.push(format!("FIS weighted defuzzifiers are Takagi–Sugeno; this one is {mode:?}"));
-            }
-            (true, Some(if kind == WeightedKind::Average { "wtaver" } else { "wtsum" }))
-        }
-    };
+    let (weighted, defuzz_name) = defuzzifier_fis(defuzz, &mut problems);
     if weighted && agg.is_some() {
         problems.push("a Sugeno FIS sums its rules: the outputs' aggregation must be none".to_string());
     }
@@ -144,6 +121,34 @@ pub fn write(system: &System) -> Result<String, WriteError> {
         Ok(s)
     } else {
         Err(WriteError { problems })
+    }
+}
+
+/// Whether the defuzzifier is weighted (a Sugeno FIS), and its FIS `DefuzzMethod` name.
+fn defuzzifier_fis(defuzz: Option<Defuzzifier>, problems: &mut Vec<String>) -> (bool, Option<&'static str>) {
+    match defuzz {
+        None => (false, None),
+        Some(Defuzzifier::Integral { kind, sampling }) => {
+            if sampling != Sampling::Endpoints(MATLAB_SAMPLES) {
+                problems.push(format!(
+                    "integral defuzzifiers in FIS sample {MATLAB_SAMPLES} points including the ends; this one is {sampling:?}"
+                ));
+            }
+            let n = match kind {
+                IntegralKind::Centroid => "centroid",
+                IntegralKind::Bisector => "bisector",
+                IntegralKind::MeanOfMaximum => "mom",
+                IntegralKind::SmallestOfMaximum => "som",
+                IntegralKind::LargestOfMaximum => "lom",
+            };
+            (false, Some(n))
+        }
+        Some(Defuzzifier::Weighted { kind, mode }) => {
+            if mode != WeightedMode::TakagiSugeno {
+                problems.push(format!("FIS weighted defuzzifiers are Takagi–Sugeno; this one is {mode:?}"));
+            }
+            (true, Some(if kind == WeightedKind::Average { "wtaver" } else { "wtsum" }))
+        }
     }
 }
 

@@ -677,9 +677,24 @@ impl<'a> Reader<'a> {
                 (make_shape(class, &fll)?, h, class)
             }
         };
+        self.check_shape(ty, &shape, height, class, words, params)?;
+        Some((shape, height))
+    }
+
+    /// A read shape's parameters finite (but the documented infinite ends), its height finite and
+    /// its points in order; otherwise one diagnostic.
+    fn check_shape(
+        &mut self,
+        ty: Piece<'a>,
+        shape: &Shape,
+        height: f64,
+        class: &str,
+        words: &[Piece<'a>],
+        params: Piece<'a>,
+    ) -> Option<()> {
         // Finite parameters, except the documented infinite ends (indices in FIS order → the
         // checks are on the FLL order, so map back through the shape's own parameters).
-        let fll_params = names::shape_params(&shape);
+        let fll_params = names::shape_params(shape);
         let n = fll_params.len() + usize::from(height.to_bits() != 1.0f64.to_bits());
         for (j, v) in fll_params.iter().enumerate() {
             let allowed = infinity_allowed(class, j, n);
@@ -710,7 +725,7 @@ impl<'a> Reader<'a> {
             ));
             return None;
         }
-        if let Some((_, msg)) = order_problem(&shape) {
+        if let Some((_, msg)) = order_problem(shape) {
             self.errors.push(err(
                 "term-order",
                 msg,
@@ -720,7 +735,7 @@ impl<'a> Reader<'a> {
             ));
             return None;
         }
-        Some((shape, height))
+        Some(())
     }
 
     fn finish(&mut self, text: &str) -> Option<System> {
@@ -1061,21 +1076,7 @@ impl<'a> Reader<'a> {
                 return None;
             }
         }
-        let or = match conn.text {
-            "1" => false,
-            "2" => true,
-            _ => {
-                let span = if conn.text.is_empty() { conn.end_span() } else { conn.span() };
-                self.errors.push(err(
-                    "rule-connector",
-                    format!("the connector must be 1 (and) or 2 (or), found `{}`", conn.text),
-                    span,
-                    "expected 1 or 2",
-                    hint,
-                ));
-                return None;
-            }
-        };
+        let or = self.rule_connector(conn, hint)?;
         let mut props = Vec::new();
         for (i, w) in in_codes.iter().enumerate() {
             let (term, hedges) = self.code(*w, system.inputs[i].terms.len(), true)?;
@@ -1118,6 +1119,25 @@ impl<'a> Reader<'a> {
             }
         });
         Some(Rule { antecedent, conclusions, weight })
+    }
+
+    /// A rule's connector: `1` (and, `false`) or `2` (or, `true`).
+    fn rule_connector(&mut self, conn: Piece<'a>, hint: &str) -> Option<bool> {
+        match conn.text {
+            "1" => Some(false),
+            "2" => Some(true),
+            _ => {
+                let span = if conn.text.is_empty() { conn.end_span() } else { conn.span() };
+                self.errors.push(err(
+                    "rule-connector",
+                    format!("the connector must be 1 (and) or 2 (or), found `{}`", conn.text),
+                    span,
+                    "expected 1 or 2",
+                    hint,
+                ));
+                None
+            }
+        }
     }
 
     /// A rule's `outputs (weight)` part: the output codes and the weight (1 when none is given).

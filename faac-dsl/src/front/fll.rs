@@ -277,6 +277,11 @@ struct Reader<'a> {
     range_at: Vec<(VarRef, Range<usize>)>,
 }
 
+/// The hint of every refused defuzzifier.
+const DEFUZZIFIER_HINT: &str = "write `none`, an integral defuzzifier `Centroid|Bisector|SmallestOfMaximum|\
+    MeanOfMaximum|LargestOfMaximum [resolution]` or a weighted one `WeightedAverage|WeightedSum \
+    [Automatic|TakagiSugeno|Tsukamoto]`";
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Section {
     Start,
@@ -516,6 +521,16 @@ impl<'a> Reader<'a> {
 
     fn section_key(&mut self, key: Piece<'a>, value: Piece<'a>, comment: Option<Piece<'a>>) {
         let section = self.section;
+        let Some(canonical) = self.canonical_key(section, key, value) else { return };
+        if canonical != "term" && canonical != "rule" && !self.once(canonical, key) {
+            return;
+        }
+        self.apply_key(section, canonical, key, value, comment);
+    }
+
+    /// The canonical name of a section's key (aliases folded, the legacy `activation: <TNorm>`
+    /// read as `implication`), or `None` after a diagnostic for a key out of place.
+    fn canonical_key(&mut self, section: Section, key: Piece<'a>, value: Piece<'a>) -> Option<&'static str> {
         let canonical: &'static str = match (section, key.text) {
             (Section::Input(_) | Section::Output(_), "range") => "range",
             (Section::Input(_) | Section::Output(_) | Section::Block(_), "enabled") => "enabled",
@@ -539,7 +554,7 @@ impl<'a> Reader<'a> {
                     "start the file with `Engine: <name>`, then `InputVariable:`, `OutputVariable:` and \
                      `RuleBlock:` sections",
                 );
-                return;
+                return None;
             }
             _ => {
                 self.err(
@@ -549,18 +564,26 @@ impl<'a> Reader<'a> {
                     "unknown here",
                     &format!("the keys {} are {}", section.what(), section.keys()),
                 );
-                return;
+                return None;
             }
         };
         // The implication given by the legacy `activation: <TNorm>` counts as `implication`.
-        let canonical = if canonical == "activation" && names::by_long(&names::TNORMS, value.text).is_some() {
-            "implication"
+        if canonical == "activation" && names::by_long(&names::TNORMS, value.text).is_some() {
+            Some("implication")
         } else {
-            canonical
-        };
-        if canonical != "term" && canonical != "rule" && !self.once(canonical, key) {
-            return;
+            Some(canonical)
         }
+    }
+
+    /// Stores the value of the key `canonical` (checked once) into the section's item.
+    fn apply_key(
+        &mut self,
+        section: Section,
+        canonical: &'static str,
+        key: Piece<'a>,
+        value: Piece<'a>,
+        comment: Option<Piece<'a>>,
+    ) {
         match canonical {
             "range" => self.range(value),
             "enabled" => {
@@ -899,57 +922,72 @@ impl<'a> Reader<'a> {
             self.system.outputs[out].defuzzifier = None;
             return;
         }
-        let hint_all =
-            "write `none`, an integral defuzzifier `Centroid|Bisector|SmallestOfMaximum|MeanOfMaximum|\
-                        LargestOfMaximum [resolution]` or a weighted one `WeightedAverage|WeightedSum \
-                        [Automatic|TakagiSugeno|Tsukamoto]`";
         if let Some(kind) = names::by_long(&names::INTEGRALS, name.text) {
-            if words.len() > 2 {
-                let span = words[2].start..value.start + value.text.len();
+            self.integral_defuzzifier(out, kind, value, &words, pragma);
+        } else {
+            self.weighted_defuzzifier(out, value, &words);
+        }
+    }
+
+    /// `Centroid|Bisector|…|LargestOfMaximum [resolution]`, with its `# faac-sampling:` pragma.
+    fn integral_defuzzifier(
+        &mut self,
+        out: usize,
+        kind: IntegralKind,
+        value: Piece<'a>,
+        words: &[Piece<'a>],
+        pragma: Option<Piece<'a>>,
+    ) {
+        let name = words[0];
+        if words.len() > 2 {
+            let span = words[2].start..value.start + value.text.len();
+            self.err(
+                "defuzzifier-parameters",
+                format!("`{}` takes at most a resolution", name.text),
+                span,
+                "unexpected",
+                DEFUZZIFIER_HINT,
+            );
+            return;
+        }
+        let n = match words.get(1) {
+            None => DEFAULT_RESOLUTION,
+            Some(w) => {
+                let min = if pragma.is_some_and(|p| p.text == "endpoints") { 2 } else { 1 };
+                let v = parse_number(w.text).unwrap_or(f64::NAN);
+                match self.checked(checks::resolution(v, w.text, min), w.span()) {
+                    Some(n) => n,
+                    None => return,
+                }
+            }
+        };
+        let sampling = match pragma.map(|p| p.text) {
+            None => Sampling::Midpoint(n),
+            Some("endpoints") if n >= 2 => Sampling::Endpoints(n),
+            Some("exact") if matches!(kind, IntegralKind::Centroid | IntegralKind::Bisector) => {
+                Sampling::Exact
+            }
+            Some(_) => {
+                let p = pragma.unwrap_or(value);
                 self.err(
-                    "defuzzifier-parameters",
-                    format!("`{}` takes at most a resolution", name.text),
-                    span,
-                    "unexpected",
-                    hint_all,
+                    "unknown-pragma",
+                    format!("`faac-sampling: {}` does not apply to `{}`", p.text, value.text),
+                    p.span(),
+                    "unknown sampling",
+                    "`# faac-sampling: endpoints` (resolution ≥ 2) or `# faac-sampling: exact` (Centroid \
+                     and Bisector only) follow an integral defuzzifier; other comments must not start with \
+                     `faac-sampling:`",
                 );
                 return;
             }
-            let n = match words.get(1) {
-                None => DEFAULT_RESOLUTION,
-                Some(w) => {
-                    let min = if pragma.is_some_and(|p| p.text == "endpoints") { 2 } else { 1 };
-                    let v = parse_number(w.text).unwrap_or(f64::NAN);
-                    match self.checked(checks::resolution(v, w.text, min), w.span()) {
-                        Some(n) => n,
-                        None => return,
-                    }
-                }
-            };
-            let sampling = match pragma.map(|p| p.text) {
-                None => Sampling::Midpoint(n),
-                Some("endpoints") if n >= 2 => Sampling::Endpoints(n),
-                Some("exact") if matches!(kind, IntegralKind::Centroid | IntegralKind::Bisector) => {
-                    Sampling::Exact
-                }
-                Some(_) => {
-                    let p = pragma.unwrap_or(value);
-                    self.err(
-                        "unknown-pragma",
-                        format!("`faac-sampling: {}` does not apply to `{}`", p.text, value.text),
-                        p.span(),
-                        "unknown sampling",
-                        "`# faac-sampling: endpoints` (resolution ≥ 2) or `# faac-sampling: exact` (Centroid \
-                         and Bisector only) follow an integral defuzzifier; other comments must not start with \
-                         `faac-sampling:`",
-                    );
-                    return;
-                }
-            };
-            self.system.outputs[out].defuzzifier = Some(Defuzzifier::Integral { kind, sampling });
-            self.integral_at.push((out, value.span()));
-            return;
-        }
+        };
+        self.system.outputs[out].defuzzifier = Some(Defuzzifier::Integral { kind, sampling });
+        self.integral_at.push((out, value.span()));
+    }
+
+    /// `WeightedAverage|WeightedSum [Automatic|TakagiSugeno|Tsukamoto]`.
+    fn weighted_defuzzifier(&mut self, out: usize, value: Piece<'a>, words: &[Piece<'a>]) {
+        let name = words[0];
         let kind = match name.text {
             "WeightedAverage" => WeightedKind::Average,
             "WeightedSum" => WeightedKind::Sum,
@@ -959,7 +997,7 @@ impl<'a> Reader<'a> {
                     format!("unknown defuzzifier `{}`", name.text),
                     name.span(),
                     "not a defuzzifier",
-                    hint_all,
+                    DEFUZZIFIER_HINT,
                 );
                 return;
             }
@@ -981,7 +1019,7 @@ impl<'a> Reader<'a> {
                 format!("`{}` takes at most a type: `Automatic`, `TakagiSugeno` or `Tsukamoto`", name.text),
                 span,
                 "unexpected",
-                hint_all,
+                DEFUZZIFIER_HINT,
             );
             return;
         }
@@ -1383,7 +1421,34 @@ impl<'a> RuleParser<'_, 'a> {
         let Some((last, hedge_words)) = words.split_last() else {
             return self.syntax("expected a term after `is`", "a term is missing here");
         };
-        // Resolve the variable (declared above the rule).
+        let var = self.variable(var_tok)?;
+        let hedges = self.hedges(hedge_words)?;
+        if last.text == "any" && !conclusion {
+            return Some((var, hedges, None));
+        }
+        let terms = self.reader.system.var_terms(var);
+        match terms.iter().position(|t| t.name == last.text) {
+            Some(t) => Some((var, hedges, Some(t))),
+            None => {
+                let list: Vec<&str> = terms.iter().map(|t| t.name.as_str()).collect();
+                let msg = if last.text == "any" {
+                    "`any` cannot be concluded".to_string()
+                } else {
+                    format!("`{}` has no term named `{}`", var_tok.text, last.text)
+                };
+                let hint = format!(
+                    "the terms of `{}` are {}",
+                    var_tok.text,
+                    if list.is_empty() { "none".to_string() } else { list.join(", ") }
+                );
+                self.reader.err("unknown-term", msg, last.span(), "unknown term", &hint);
+                None
+            }
+        }
+    }
+
+    /// The variable a proposition names, declared above the rule.
+    fn variable(&mut self, var_tok: Piece<'a>) -> Option<VarRef> {
         let Some(var) = self.reader.system.var(var_tok.text) else {
             let known: Vec<String> =
                 self.reader.decls.iter().map(|(v, _)| self.reader.var_name(*v).to_string()).collect();
@@ -1418,6 +1483,11 @@ impl<'a> RuleParser<'_, 'a> {
                 return None;
             }
         }
+        Some(var)
+    }
+
+    /// The hedges before a proposition's term.
+    fn hedges(&mut self, hedge_words: &[Piece<'a>]) -> Option<Vec<Hedge>> {
         let mut hedges = Vec::with_capacity(hedge_words.len());
         for h in hedge_words {
             match names::by_long(&names::HEDGES, h.text) {
@@ -1440,27 +1510,6 @@ impl<'a> RuleParser<'_, 'a> {
                 }
             }
         }
-        if last.text == "any" && !conclusion {
-            return Some((var, hedges, None));
-        }
-        let terms = self.reader.system.var_terms(var);
-        match terms.iter().position(|t| t.name == last.text) {
-            Some(t) => Some((var, hedges, Some(t))),
-            None => {
-                let list: Vec<&str> = terms.iter().map(|t| t.name.as_str()).collect();
-                let msg = if last.text == "any" {
-                    "`any` cannot be concluded".to_string()
-                } else {
-                    format!("`{}` has no term named `{}`", var_tok.text, last.text)
-                };
-                let hint = format!(
-                    "the terms of `{}` are {}",
-                    var_tok.text,
-                    if list.is_empty() { "none".to_string() } else { list.join(", ") }
-                );
-                self.reader.err("unknown-term", msg, last.span(), "unknown term", &hint);
-                None
-            }
-        }
+        Some(hedges)
     }
 }

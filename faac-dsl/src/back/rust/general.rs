@@ -205,6 +205,11 @@ pub(crate) struct Gen<'a> {
     memo: Memo,
 }
 
+/// `Evaluator::fires`: a degree ≻ 0 fires (the system's comparison).
+fn positive(d: &E) -> B {
+    cmp(Cmp::TGt, d.clone(), c(0.0))
+}
+
 fn id(name: &str) -> Ident {
     format_ident!("{}", name)
 }
@@ -365,8 +370,6 @@ impl Gen<'_> {
             let a = g.antecedent(&rule.antecedent, conj, disj, memo);
             g.bind("d", mul(c(rule.weight), a))
         };
-        // `Evaluator::fires`: a degree ≻ 0 fires (the system's comparison).
-        let positive = |d: &E| cmp(Cmp::TGt, d.clone(), c(0.0));
         match block.activation {
             Activation::General => {
                 for r in 0..nr {
@@ -416,28 +419,7 @@ impl Gen<'_> {
             Activation::Highest { n } | Activation::Lowest { n } => {
                 let highest = matches!(block.activation, Activation::Highest { .. });
                 let ds: Vec<E> = (0..nr).map(|r| degree(self, r, &mut memo)).collect();
-                let el: Vec<String> = ds.iter().map(|d| self.bind_bool("el", &positive(d))).collect();
-                let n = Literal::u32_unsuffixed(n);
-                for r in 0..nr {
-                    // rank = how many eligible rules come before r in the trigger order
-                    // (larger degree first for Highest, smaller for Lowest; ties by rule index).
-                    let mut terms = Vec::new();
-                    let dr = self.emit(&ds[r]);
-                    for s in 0..nr {
-                        if s == r {
-                            continue;
-                        }
-                        let (ds_, es) = (self.emit(&ds[s]), id(&el[s]));
-                        let before = if highest { quote!((#ds_ > #dr)) } else { quote!((#ds_ < #dr)) };
-                        let tie = if s < r { quote!(| (#ds_ == #dr)) } else { quote!() };
-                        terms.push(quote!(((#es & (#before #tie)) as u32)));
-                    }
-                    let f = self.fresh("f");
-                    let (fi, er) = (id(&f), id(&el[r]));
-                    let rank = if terms.is_empty() { quote!(0u32) } else { quote!(#(#terms)+*) };
-                    self.stmts.push(quote!(let #fi: bool = #er & ((#rank) < #n);));
-                    self.trigger(bi, r, ds[r].clone(), &f);
-                }
+                self.ranked(bi, highest, n, &ds);
             }
             Activation::Proportional => {
                 let ds: Vec<E> = (0..nr).map(|r| degree(self, r, &mut memo)).collect();
@@ -456,6 +438,34 @@ impl Gen<'_> {
             }
         }
         self.memo = memo;
+    }
+
+    /// `Highest`/`Lowest n`: rule `r` fires if it is eligible (degree ≻ 0) and fewer than `n`
+    /// eligible rules come before it in the trigger order.
+    fn ranked(&mut self, bi: usize, highest: bool, n: u32, ds: &[E]) {
+        let nr = ds.len();
+        let el: Vec<String> = ds.iter().map(|d| self.bind_bool("el", &positive(d))).collect();
+        let n = Literal::u32_unsuffixed(n);
+        for r in 0..nr {
+            // rank = how many eligible rules come before r in the trigger order
+            // (larger degree first for Highest, smaller for Lowest; ties by rule index).
+            let mut terms = Vec::new();
+            let dr = self.emit(&ds[r]);
+            for s in 0..nr {
+                if s == r {
+                    continue;
+                }
+                let (ds_, es) = (self.emit(&ds[s]), id(&el[s]));
+                let before = if highest { quote!((#ds_ > #dr)) } else { quote!((#ds_ < #dr)) };
+                let tie = if s < r { quote!(| (#ds_ == #dr)) } else { quote!() };
+                terms.push(quote!(((#es & (#before #tie)) as u32)));
+            }
+            let f = self.fresh("f");
+            let (fi, er) = (id(&f), id(&el[r]));
+            let rank = if terms.is_empty() { quote!(0u32) } else { quote!(#(#terms)+*) };
+            self.stmts.push(quote!(let #fi: bool = #er & ((#rank) < #n);));
+            self.trigger(bi, r, ds[r].clone(), &f);
+        }
     }
 
     /// Output `o` (`Evaluator::defuzzify`): the last finite value is kept for lock-previous; an

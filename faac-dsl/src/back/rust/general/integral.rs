@@ -144,33 +144,7 @@ fn defuzzifier(
         // the smaller area (the left one when `≼`); the sides' counters index the samples,
         // clamped below N so that no index can fail.
         IntegralKind::Bisector => {
-            let take_left = c2(Cmp::TLe, "la", "ra");
-            quote! {
-                let mut ys = [0.0f64; #nl];
-                let mut xs = [0.0f64; #nl];
-                for i in 0..#nl {
-                    #(#loop_stmts)*
-                    ys[i] = #yt;
-                    xs[i] = #x;
-                }
-                let last = #nl - 1;
-                let (mut left, mut right) = (0usize, 0usize);
-                let (mut la, mut ra) = (0.0f64, 0.0f64);
-                let (mut xl, mut xr) = (#x_first, #x_last);
-                for step in 0..#nl {
-                    let _ = step;
-                    let take_left: bool = #take_left;
-                    let li = left.min(last);
-                    let ri = last - right.min(last);
-                    xl = sel(take_left, xs[li], xl);
-                    la = sel(take_left, la + ys[li], la);
-                    xr = sel(take_left, xr, xs[ri]);
-                    ra = sel(take_left, ra, ra + ys[ri]);
-                    left += take_left as usize;
-                    right += (!take_left) as usize;
-                }
-                (la * xr + ra * xl) / (la + ra)
-            }
+            bisector(&c2(Cmp::TLe, "la", "ra"), loop_stmts, yt, x, nl, (&x_first, &x_last))
         }
         // From a running maximum of −1: the first sample `≻` it (smallest) or the last `≽` it
         // (largest).
@@ -216,5 +190,42 @@ fn defuzzifier(
                 0.5 * (largest + smallest)
             }
         }
+    }
+}
+
+/// The bisector's sweep over the sampled aggregate (see `defuzzifier`).
+fn bisector(
+    take_left: &TokenStream,
+    loop_stmts: &[TokenStream],
+    yt: &TokenStream,
+    x: &TokenStream,
+    nl: &Literal,
+    (x_first, x_last): (&TokenStream, &TokenStream),
+) -> TokenStream {
+    quote! {
+        let mut ys = [0.0f64; #nl];
+        let mut xs = [0.0f64; #nl];
+        for i in 0..#nl {
+            #(#loop_stmts)*
+            ys[i] = #yt;
+            xs[i] = #x;
+        }
+        let last = #nl - 1;
+        let (mut left, mut right) = (0usize, 0usize);
+        let (mut la, mut ra) = (0.0f64, 0.0f64);
+        let (mut xl, mut xr) = (#x_first, #x_last);
+        for step in 0..#nl {
+            let _ = step;
+            let take_left: bool = #take_left;
+            let li = left.min(last);
+            let ri = last - right.min(last);
+            xl = sel(take_left, xs[li], xl);
+            la = sel(take_left, la + ys[li], la);
+            xr = sel(take_left, xr, xs[ri]);
+            ra = sel(take_left, ra, ra + ys[ri]);
+            left += take_left as usize;
+            right += (!take_left) as usize;
+        }
+        (la * xr + ra * xl) / (la + ra)
     }
 }

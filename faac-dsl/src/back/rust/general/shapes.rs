@@ -62,28 +62,8 @@ pub fn membership(term: &Term, n_inputs: usize, sem: Semantic) -> E {
     let h = term.height;
     let shaped = |v: E| sel(is_nan(x()), c(f64::NAN), mul(c(h), v));
     match &term.shape {
-        Shape::Triangle { a, b, c: cc } => {
-            let (a, b, cc) = (*a, *b, *cc);
-            let left = if a == f64::NEG_INFINITY { c(1.0) } else { div(sub(x(), c(a)), c(b - a)) };
-            let right = if cc == f64::INFINITY { c(1.0) } else { div(sub(c(cc), x()), c(cc - b)) };
-            shaped(sel(
-                or(tlt(x(), c(a)), tgt(x(), c(cc))),
-                c(0.0),
-                sel(teq(x(), c(b)), c(1.0), sel(tlt(x(), c(b)), left, right)),
-            ))
-        }
-        Shape::Trapezoid { a, b, c: cc, d } => {
-            let (a, b, cc, d) = (*a, *b, *cc, *d);
-            let left =
-                if a == f64::NEG_INFINITY { c(1.0) } else { fmin(c(1.0), div(sub(x(), c(a)), c(b - a))) };
-            let right = if d == f64::INFINITY { c(1.0) } else { div(sub(c(d), x()), c(d - cc)) };
-            let beyond = if d == f64::INFINITY { c(1.0) } else { c(0.0) };
-            shaped(sel(
-                or(tlt(x(), c(a)), tgt(x(), c(d))),
-                c(0.0),
-                sel(tlt(x(), c(b)), left, sel(tle(x(), c(cc)), c(1.0), sel(tlt(x(), c(d)), right, beyond))),
-            ))
-        }
+        Shape::Triangle { a, b, c: cc } => shaped(triangle(*a, *b, *cc)),
+        Shape::Trapezoid { a, b, c: cc, d } => shaped(trapezoid(*a, *b, *cc, *d)),
         Shape::Rectangle { start, end } => shaped(truth(and(tle(c(*start), x()), tle(x(), c(*end))))),
         Shape::Gaussian { mean, sd } => shaped(gauss(*mean, *sd)),
         Shape::GaussianProduct { mean_a, sd_a, mean_b, sd_b } => {
@@ -107,33 +87,8 @@ pub fn membership(term: &Term, n_inputs: usize, sem: Semantic) -> E {
         Shape::PiShape { bottom_left, top_left, top_right, bottom_right } => {
             shaped(mul(sshape(*bottom_left, *top_left), zshape(*top_right, *bottom_right)))
         }
-        Shape::Ramp { start, end } => {
-            let (s, e) = (*start, *end);
-            if sem.eq(s, e) {
-                shaped(c(0.0))
-            } else if sem.lt(s, e) {
-                shaped(sel(
-                    tle(x(), c(s)),
-                    c(0.0),
-                    sel(tge(x(), c(e)), c(1.0), div(sub(x(), c(s)), c(e - s))),
-                ))
-            } else {
-                shaped(sel(
-                    tge(x(), c(s)),
-                    c(0.0),
-                    sel(tle(x(), c(e)), c(1.0), div(sub(c(s), x()), c(s - e))),
-                ))
-            }
-        }
-        Shape::Cosine { center, width } => {
-            let (cc, w) = (*center, *width);
-            let pi = 4.0 * 1f64.atan();
-            shaped(sel(
-                or(tlt(x(), c(cc - 0.5 * w)), tgt(x(), c(cc + 0.5 * w))),
-                c(0.0),
-                mul(c(0.5), add(c(1.0), call(Fun::Cos, mul(c(2.0 * pi / w), sub(x(), c(cc)))))),
-            ))
-        }
+        Shape::Ramp { start, end } => shaped(ramp(*start, *end, sem)),
+        Shape::Cosine { center, width } => shaped(cosine(*center, *width)),
         Shape::Spike { center, width } => {
             shaped(call(Fun::Exp, neg(call(Fun::Abs, mul(c(10.0 / width), sub(x(), c(*center)))))))
         }
@@ -155,61 +110,108 @@ pub fn membership(term: &Term, n_inputs: usize, sem: Semantic) -> E {
                 shaped(c(0.0))
             }
         }
-        Shape::SemiEllipse { start, end } => {
-            let (s, e) = (start.min(*end), start.max(*end));
-            let r = (e - s) / 2.0;
-            let m = s + r;
-            let on = and(cmp(Cmp::Ge, x(), c(s)), cmp(Cmp::Le, x(), c(e)));
-            let v = div(call(Fun::Sqrt, sub(c(r * r), sq(sub(x(), c(m))))), c(r));
-            shaped(sel(on, v, c(0.0)))
-        }
-        Shape::Arc { start, end } => {
-            let (s, e) = (*start, *end);
-            let r = e - s;
-            let m = s + r;
-            let (on, beyond) = if s > e {
-                (and(cmp(Cmp::Le, c(m), x()), cmp(Cmp::Le, x(), c(s))), cmp(Cmp::Lt, x(), c(e)))
-            } else if s < e {
-                (and(cmp(Cmp::Le, c(s), x()), cmp(Cmp::Le, x(), c(m))), cmp(Cmp::Gt, x(), c(e)))
-            } else {
-                (B::Lit(false), B::Lit(false))
-            };
-            let v = div(call(Fun::Sqrt, sub(c(r * r), sq(sub(x(), c(m))))), c(r.abs()));
-            shaped(sel(on, v, sel(beyond, c(1.0), c(0.0))))
-        }
-        Shape::Discrete { points } => {
-            if points.is_empty() {
-                return c(f64::NAN);
-            }
-            let n = points.len();
-            let (x1, y1) = points[0];
-            let (xn, yn) = points[n - 1];
-            // The lowest segment whose upper end is above x.
-            let mut v = c(yn);
-            for k in (0..n - 1).rev() {
-                let (xa, ya) = points[k];
-                let (xb, yb) = points[k + 1];
-                let interp = add(mul(c((yb - ya) / (xb - xa)), sub(x(), c(xa))), c(ya));
-                v = sel(cmp(Cmp::Lt, x(), c(xb)), interp, v);
-            }
-            for &(xk, yk) in points.iter().rev() {
-                v = sel(teq(x(), c(xk)), c(yk), v);
-            }
-            shaped(sel(tle(x(), c(x1)), c(y1), sel(tge(x(), c(xn)), c(yn), v)))
-        }
+        Shape::SemiEllipse { start, end } => shaped(semi_ellipse(*start, *end)),
+        Shape::Arc { start, end } => shaped(arc(*start, *end)),
+        Shape::Discrete { points } if points.is_empty() => c(f64::NAN),
+        Shape::Discrete { points } => shaped(discrete(points)),
         Shape::Constant { value } => c(*value),
-        Shape::Linear { coefficients } => {
-            let mut v = c(0.0);
-            for (i, k) in coefficients.iter().take(n_inputs).enumerate() {
-                v = add(v, mul(c(*k), E::In(i)));
-            }
-            if coefficients.len() > n_inputs {
-                v = add(v, c(*coefficients.last().unwrap_or(&0.0)));
-            }
-            v
-        }
+        Shape::Linear { coefficients } => linear(coefficients, n_inputs),
         Shape::Function { formula } => from_formula(&formula.expr),
     }
+}
+
+fn triangle(a: f64, b: f64, cc: f64) -> E {
+    let left = if a == f64::NEG_INFINITY { c(1.0) } else { div(sub(x(), c(a)), c(b - a)) };
+    let right = if cc == f64::INFINITY { c(1.0) } else { div(sub(c(cc), x()), c(cc - b)) };
+    sel(
+        or(tlt(x(), c(a)), tgt(x(), c(cc))),
+        c(0.0),
+        sel(teq(x(), c(b)), c(1.0), sel(tlt(x(), c(b)), left, right)),
+    )
+}
+
+fn trapezoid(a: f64, b: f64, cc: f64, d: f64) -> E {
+    let left = if a == f64::NEG_INFINITY { c(1.0) } else { fmin(c(1.0), div(sub(x(), c(a)), c(b - a))) };
+    let right = if d == f64::INFINITY { c(1.0) } else { div(sub(c(d), x()), c(d - cc)) };
+    let beyond = if d == f64::INFINITY { c(1.0) } else { c(0.0) };
+    sel(
+        or(tlt(x(), c(a)), tgt(x(), c(d))),
+        c(0.0),
+        sel(tlt(x(), c(b)), left, sel(tle(x(), c(cc)), c(1.0), sel(tlt(x(), c(d)), right, beyond))),
+    )
+}
+
+fn ramp(s: f64, e: f64, sem: Semantic) -> E {
+    if sem.eq(s, e) {
+        c(0.0)
+    } else if sem.lt(s, e) {
+        sel(tle(x(), c(s)), c(0.0), sel(tge(x(), c(e)), c(1.0), div(sub(x(), c(s)), c(e - s))))
+    } else {
+        sel(tge(x(), c(s)), c(0.0), sel(tle(x(), c(e)), c(1.0), div(sub(c(s), x()), c(s - e))))
+    }
+}
+
+fn cosine(cc: f64, w: f64) -> E {
+    let pi = 4.0 * 1f64.atan();
+    sel(
+        or(tlt(x(), c(cc - 0.5 * w)), tgt(x(), c(cc + 0.5 * w))),
+        c(0.0),
+        mul(c(0.5), add(c(1.0), call(Fun::Cos, mul(c(2.0 * pi / w), sub(x(), c(cc)))))),
+    )
+}
+
+fn semi_ellipse(start: f64, end: f64) -> E {
+    let (s, e) = (start.min(end), start.max(end));
+    let r = (e - s) / 2.0;
+    let m = s + r;
+    let on = and(cmp(Cmp::Ge, x(), c(s)), cmp(Cmp::Le, x(), c(e)));
+    let v = div(call(Fun::Sqrt, sub(c(r * r), sq(sub(x(), c(m))))), c(r));
+    sel(on, v, c(0.0))
+}
+
+fn arc(s: f64, e: f64) -> E {
+    let r = e - s;
+    let m = s + r;
+    let (on, beyond) = if s > e {
+        (and(cmp(Cmp::Le, c(m), x()), cmp(Cmp::Le, x(), c(s))), cmp(Cmp::Lt, x(), c(e)))
+    } else if s < e {
+        (and(cmp(Cmp::Le, c(s), x()), cmp(Cmp::Le, x(), c(m))), cmp(Cmp::Gt, x(), c(e)))
+    } else {
+        (B::Lit(false), B::Lit(false))
+    };
+    let v = div(call(Fun::Sqrt, sub(c(r * r), sq(sub(x(), c(m))))), c(r.abs()));
+    sel(on, v, sel(beyond, c(1.0), c(0.0)))
+}
+
+/// Piecewise-linear through `points` (non-empty), held flat beyond its ends.
+fn discrete(points: &[(f64, f64)]) -> E {
+    let n = points.len();
+    let (x1, y1) = points[0];
+    let (xn, yn) = points[n - 1];
+    // The lowest segment whose upper end is above x.
+    let mut v = c(yn);
+    for k in (0..n - 1).rev() {
+        let (xa, ya) = points[k];
+        let (xb, yb) = points[k + 1];
+        let interp = add(mul(c((yb - ya) / (xb - xa)), sub(x(), c(xa))), c(ya));
+        v = sel(cmp(Cmp::Lt, x(), c(xb)), interp, v);
+    }
+    for &(xk, yk) in points.iter().rev() {
+        v = sel(teq(x(), c(xk)), c(yk), v);
+    }
+    sel(tle(x(), c(x1)), c(y1), sel(tge(x(), c(xn)), c(yn), v))
+}
+
+/// Takagi–Sugeno `Linear`: `Σ kᵢ·inᵢ`, plus the constant when one more coefficient is given.
+fn linear(coefficients: &[f64], n_inputs: usize) -> E {
+    let mut v = c(0.0);
+    for (i, k) in coefficients.iter().take(n_inputs).enumerate() {
+        v = add(v, mul(c(*k), E::In(i)));
+    }
+    if coefficients.len() > n_inputs {
+        v = add(v, c(*coefficients.last().unwrap_or(&0.0)));
+    }
+    v
 }
 
 fn gauss(mean: f64, sd: f64) -> E {
