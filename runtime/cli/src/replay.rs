@@ -23,12 +23,26 @@ use nalgebra::Vector3;
 
 use crate::run_record::{RecordError, RecordedRows, RunRecord};
 
-/// The quantities compared: the command x_c, the applied parameters, the tank, contact.
-pub const COMPARED: [&str; 10] =
-    ["x_c", "y_c", "z_c", "lambda_m3", "lambda_d3", "lambda_k3", "r_md", "lambda_s", "tank", "in_contact"];
+/// The quantities compared: the command x_c, the applied parameters, the tank, its gates
+/// (Eqs. 45–46, as integrated), contact.
+pub const COMPARED: [&str; 13] = [
+    "x_c",
+    "y_c",
+    "z_c",
+    "lambda_m3",
+    "lambda_d3",
+    "lambda_k3",
+    "r_md",
+    "lambda_s",
+    "tank",
+    "beta_r",
+    "beta_f",
+    "beta_m",
+    "in_contact",
+];
 
 /// The replayed values of [`COMPARED`], in order.
-fn replayed(o: &StepOutput) -> [f64; 10] {
+fn replayed(o: &StepOutput) -> [f64; 13] {
     [
         o.x_c.x,
         o.x_c.y,
@@ -39,6 +53,9 @@ fn replayed(o: &StepOutput) -> [f64; 10] {
         o.r_md,
         o.lambda_s,
         o.tank,
+        o.beta_r,
+        o.beta_f,
+        o.beta_m,
         f64::from(u8::from(o.in_contact)),
     ]
 }

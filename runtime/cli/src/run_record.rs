@@ -37,8 +37,10 @@ pub const CONFIG_FILE: &str = "run.toml";
 pub const TRACE_FILE: &str = "trace.csv";
 /// The largest `replay.json` read, bytes.
 pub const MAX_RECORD_BYTES: u64 = 1 << 20;
-/// The format version [`RunRecord::format`] this module writes and reads.
-pub const FORMAT: u32 = 1;
+/// The format version [`RunRecord::format`] this module writes and reads (2: `trace.csv`
+/// gained the tank gates `beta_r`, `beta_f`, `beta_m` after `tank`; a format-1 run is refused
+/// with its version, since its trace lacks them).
+pub const FORMAT: u32 = 2;
 
 /// One phase of the run as it was scheduled.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -205,7 +205,7 @@ fn replay_reproduces_a_lockstep_run_bit_for_bit_and_another_variant_differs() {
         .filter(|(_, h)| h.ends_with("_rec"))
         .map(|(i, h)| (i, header.iter().position(|g| *g == h.replace("_rec", "_rep")).unwrap()))
         .collect();
-    assert_eq!(pairs.len(), 10, "x_c, y_c, z_c, five parameters, the tank, contact");
+    assert_eq!(pairs.len(), 13, "x_c, y_c, z_c, five parameters, the tank, its three gates, contact");
     for (line, row) in data.iter().enumerate() {
         for &(rec, rep) in &pairs {
             let (a, b): (f64, f64) = (row[rec].parse().unwrap(), row[rep].parse().unwrap());

@@ -13,10 +13,10 @@ use std::rc::Rc;
 use super::super::task::Record;
 
 /// The header line of `trace.csv` ([`COLUMNS`] joined by commas).
-pub const CSV_HEADER: &str = "cycle,t,timestamp,phase,phase_name,f_d,f_d_x,f_d_y,f_d_z,f,f_x,f_y,f_z,x,y,z,x_r,y_r,z_r,x_c,y_c,z_c,lambda_m3,lambda_d3,lambda_k3,r_md,lambda_s,tank,in_contact,missed,period_s,compute_s";
+pub const CSV_HEADER: &str = "cycle,t,timestamp,phase,phase_name,f_d,f_d_x,f_d_y,f_d_z,f,f_x,f_y,f_z,x,y,z,x_r,y_r,z_r,x_c,y_c,z_c,lambda_m3,lambda_d3,lambda_k3,r_md,lambda_s,tank,beta_r,beta_f,beta_m,in_contact,missed,period_s,compute_s";
 
 /// The columns of `trace.csv`, in order. Every column is a number but `phase_name`.
-pub const COLUMNS: [&str; 32] = [
+pub const COLUMNS: [&str; 35] = [
     "cycle",
     "t",
     "timestamp",
@@ -45,6 +45,9 @@ pub const COLUMNS: [&str; 32] = [
     "r_md",
     "lambda_s",
     "tank",
+    "beta_r",
+    "beta_f",
+    "beta_m",
     "in_contact",
     "missed",
     "period_s",
@@ -82,13 +85,16 @@ pub fn write_csv(w: &mut impl Write, r: &Record, phases: &[String]) -> std::io::
     let o = &r.out;
     writeln!(
         w,
-        "{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{}",
         o.lambda_m3,
         o.lambda_d3,
         o.lambda_k3,
         o.r_md,
         o.lambda_s,
         o.tank,
+        o.beta_r,
+        o.beta_f,
+        o.beta_m,
         u8::from(o.in_contact),
         r.missed,
         r.period,
@@ -96,7 +102,7 @@ pub fn write_csv(w: &mut impl Write, r: &Record, phases: &[String]) -> std::io::
     )
 }
 
-/// The longest line of `trace.csv` read back, bytes (a line of 32 numbers and a phase name is
+/// The longest line of `trace.csv` read back, bytes (a line of 35 numbers and a phase name is
 /// under 1 KiB).
 pub const MAX_LINE: usize = 64 * 1024;
 
