@@ -124,26 +124,42 @@ fn columns_are_read_by_name_and_the_envelopes_are_bounded() {
     let plain = dir.join("trace.csv");
     write_trace(&plain, &rs);
     let text = std::fs::read_to_string(&plain).unwrap();
-    let mut wide = String::new();
+    // Widened: a column inserted and one appended; narrowed: the gate columns dropped (a
+    // trace of another writer).
+    let gate_at: Vec<usize> = ["beta_r", "beta_f", "beta_m"]
+        .iter()
+        .map(|g| faac_ur::robot::task::column_index(g).unwrap())
+        .collect();
+    let (mut wide, mut narrow) = (String::new(), String::new());
     for (i, line) in text.lines().enumerate() {
         let mut fields: Vec<String> = line.split(',').map(String::from).collect();
+        let kept: Vec<&str> = fields
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !gate_at.contains(k))
+            .map(|(_, f)| f.as_str())
+            .collect();
+        narrow.push_str(&kept.join(","));
+        narrow.push('\n');
         fields.insert(3, if i == 0 { "note".to_string() } else { format!("x{i}") });
-        fields.push(if i == 0 { "beta_r,beta_f,beta_m".to_string() } else { "1,0.5,1".to_string() });
+        fields.push(if i == 0 { "spare".to_string() } else { "0.5".to_string() });
         wide.push_str(&fields.join(","));
         wide.push('\n');
     }
-    let widened = dir.join("wide.csv");
+    let (widened, narrowed) = (dir.join("wide.csv"), dir.join("narrow.csv"));
     std::fs::write(&widened, wide).unwrap();
+    std::fs::write(&narrowed, narrow).unwrap();
     let a = phase_rows(&plain, 2.0).unwrap();
-    let b = phase_rows(&widened, 2.0).unwrap();
-    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    for other in [&widened, &narrowed] {
+        assert_eq!(format!("{a:?}"), format!("{:?}", phase_rows(other, 2.0).unwrap()));
+    }
     let s = scan(std::fs::File::open(&widened).unwrap(), &widened, 2.0).unwrap();
     assert!(s.gates);
     let (t, _) = s.envelope.points();
     assert!(t.len() <= 2 * BUCKETS, "{} points", t.len());
     assert!(s.phases.iter().all(|p| p.envelope.points().0.len() <= 2 * BUCKETS));
-    let s = scan(std::fs::File::open(&plain).unwrap(), &plain, 2.0).unwrap();
-    assert!(!s.gates);
+    assert!(scan(std::fs::File::open(&plain).unwrap(), &plain, 2.0).unwrap().gates);
+    assert!(!scan(std::fs::File::open(&narrowed).unwrap(), &narrowed, 2.0).unwrap().gates);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

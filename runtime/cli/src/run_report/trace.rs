@@ -7,8 +7,9 @@
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 
-/// The longest line read, bytes (a row of `faac run` is under 1 KiB).
-pub const MAX_LINE: usize = 64 * 1024;
+use faac_ur::robot::log::trace::read_line;
+/// The longest line read, bytes (a row of `faac run` is under 1 KiB): the trace writer's.
+pub use faac_ur::robot::log::trace::MAX_LINE;
 
 /// A positioned error in a trace file.
 #[derive(Debug, thiserror::Error)]
@@ -121,33 +122,15 @@ impl TraceReader {
 
     /// Reads the next row into `values` (one per wanted column) and `phase`; `false` at the end.
     pub fn next_row(&mut self, values: &mut [f64], phase: &mut String) -> Result<bool, TraceError> {
-        self.line.clear();
         let line_no = self.lines + 1;
-        let n = (&mut self.reader)
-            .take(MAX_LINE as u64 + 1)
-            .read_until(b'\n', &mut self.line)
-            .map_err(|e| self.error(line_no, 1, format!("cannot read: {e}"), ""))?;
-        if n == 0 {
-            return Ok(false);
-        }
-        self.lines = line_no;
-        if n > MAX_LINE {
-            let head = String::from_utf8_lossy(&self.line[..80]).into_owned();
-            return Err(self.error(line_no, 1, format!("line longer than {MAX_LINE} bytes"), &head));
-        }
-        let text = match std::str::from_utf8(&self.line) {
-            Ok(t) => t.to_owned(),
-            Err(e) => {
-                let col = String::from_utf8_lossy(&self.line[..e.valid_up_to()]).chars().count() + 1;
-                let shown = String::from_utf8_lossy(&self.line).into_owned();
-                return Err(self.error(line_no, col as u64, "not UTF-8".into(), shown.trim_end()));
-            }
+        let body = match read_line(&mut self.reader, &mut self.line) {
+            Ok(Some(body)) => body.to_owned(),
+            Ok(None) => return Ok(false),
+            Err(Ok(f)) => return Err(self.error(line_no, f.column, f.message, &f.text)),
+            Err(Err(e)) => return Err(self.error(line_no, 1, format!("cannot read: {e}"), "")),
         };
-        if !text.ends_with('\n') {
-            let col = text.chars().count() as u64 + 1;
-            return Err(self.error(line_no, col, "the last line is cut short (no newline)".into(), &text));
-        }
-        let body = text.trim_end_matches(['\n', '\r']);
+        self.lines = line_no;
+        let body = body.as_str();
         // The character column where each field starts.
         let mut starts = Vec::with_capacity(self.last + 1);
         let mut fields = Vec::with_capacity(self.last + 1);

@@ -106,6 +106,53 @@ pub fn write_csv(w: &mut impl Write, r: &Record, phases: &[String]) -> std::io::
 /// under 1 KiB).
 pub const MAX_LINE: usize = 64 * 1024;
 
+/// A line of a trace file that cannot be a row: where (the column in characters, from 1), what,
+/// and the line's text as it can be shown.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LineFault {
+    /// Column in characters, from 1.
+    pub column: u64,
+    /// What is wrong.
+    pub message: String,
+    /// The line's text (lossy where it is not UTF-8; its first 80 bytes when too long).
+    pub text: String,
+}
+
+/// Reads one line of at most [`MAX_LINE`] bytes into `buf` and returns it without its line
+/// end: `Ok(None)` at the end of the file, `Err(Ok(fault))` for a line that is too long, not
+/// UTF-8 or cut short with no newline, `Err(Err(e))` for a read failure. The one line reader
+/// of every trace reader (`TraceRows` here, `faac report`'s by-name reader).
+pub fn read_line<'b>(
+    reader: &mut impl BufRead,
+    buf: &'b mut Vec<u8>,
+) -> Result<Option<&'b str>, Result<LineFault, std::io::Error>> {
+    buf.clear();
+    let n = reader.take(MAX_LINE as u64 + 1).read_until(b'\n', buf).map_err(Err)?;
+    if n == 0 {
+        return Ok(None);
+    }
+    let fault = |column: usize, message: String, text: String| {
+        Err(Ok(LineFault { column: column as u64, message, text }))
+    };
+    if n > MAX_LINE {
+        let head = String::from_utf8_lossy(&buf[..80]);
+        return fault(1, format!("line longer than {MAX_LINE} bytes"), format!("{head}…"));
+    }
+    let text = match std::str::from_utf8(buf) {
+        Ok(t) => t,
+        Err(e) => {
+            let column = String::from_utf8_lossy(&buf[..e.valid_up_to()]).chars().count() + 1;
+            let shown = String::from_utf8_lossy(buf).trim_end().to_string();
+            return fault(column, "not UTF-8".into(), shown);
+        }
+    };
+    if !text.ends_with('\n') {
+        let column = text.chars().count() + 1;
+        return fault(column, "the last line is cut short (no newline)".into(), text.to_string());
+    }
+    Ok(Some(text.trim_end_matches(['\n', '\r'])))
+}
+
 /// One row of `trace.csv` read back: every numeric column by its [`COLUMNS`] index (the
 /// `phase_name` slot holds NaN), and the phase name.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -153,11 +200,6 @@ impl TraceRows {
     /// many, cut short with no newline) is an error positioned as `FILE:LINE:COLUMN` (the
     /// header is line 1; the column counts characters from 1), with the line's text and a hint.
     pub fn next_row(&mut self, row: &mut TraceRow) -> std::io::Result<bool> {
-        self.line.clear();
-        let n = (&mut self.reader).take(MAX_LINE as u64 + 1).read_until(b'\n', &mut self.line)?;
-        if n == 0 {
-            return Ok(false);
-        }
         let line = self.rows + 2;
         let at = |column: usize, what: &str, text: &str, hint: &str| {
             let e = RowError {
@@ -170,21 +212,12 @@ impl TraceRows {
             };
             std::io::Error::new(std::io::ErrorKind::InvalidData, e)
         };
-        if n > MAX_LINE {
-            let head = String::from_utf8_lossy(&self.line[..80]);
-            return Err(at(1, &format!("line longer than {MAX_LINE} bytes"), &format!("{head}…"), CUT_HINT));
-        }
-        let Ok(text) = std::str::from_utf8(&self.line) else {
-            let good = std::str::from_utf8(&self.line).map_err(|e| e.valid_up_to()).unwrap_err();
-            let column = String::from_utf8_lossy(&self.line[..good]).chars().count() + 1;
-            let shown = String::from_utf8_lossy(&self.line);
-            return Err(at(column, "not UTF-8", shown.trim_end(), CUT_HINT));
+        let text = match read_line(&mut self.reader, &mut self.line) {
+            Ok(Some(text)) => text,
+            Ok(None) => return Ok(false),
+            Err(Ok(f)) => return Err(at(f.column as usize, &f.message, &f.text, CUT_HINT)),
+            Err(Err(e)) => return Err(e),
         };
-        if !text.ends_with('\n') {
-            let column = text.chars().count() + 1;
-            return Err(at(column, "the last row is cut short (no newline)", text, CUT_HINT));
-        }
-        let text = text.trim_end_matches(['\n', '\r']);
         row.values.clear();
         row.phase_name.clear();
         let mut fields = text.split(',');
