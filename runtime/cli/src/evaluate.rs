@@ -55,7 +55,7 @@ impl Batch for Reference<'_> {
     fn process(&mut self, inputs: &[f64], outputs: &mut [f64], rows: usize) -> Result<(), String> {
         for r in 0..rows {
             let y = self.engine.infer(&inputs[r * self.n..(r + 1) * self.n]);
-            outputs[r * self.m..(r + 1) * self.m].copy_from_slice(&y);
+            outputs[r * self.m..(r + 1) * self.m].copy_from_slice(y);
         }
         Ok(())
     }
