@@ -7,7 +7,7 @@
 use std::ops::Range;
 
 use crate::diag::Diagnostic;
-use crate::ir::limits::{MAX_RULE_PROPOSITIONS, MAX_SAMPLES};
+use crate::ir::limits::{Size, MAX_RULE_PROPOSITIONS, MAX_SAMPLES};
 use crate::ir::{Defuzzifier, Output, System, WeightedMode};
 
 use super::shapes::{is_monotonic, is_takagi_sugeno};
@@ -69,6 +69,32 @@ pub fn rule_propositions(n: usize) -> Result<(), Refusal> {
     ))
 }
 
+/// A count of a system's variables, terms or rules (`ir/limits.rs`, [`Size`]): `n` is the count
+/// with the item about to be added, checked before it is allocated; more than the limit is
+/// refused (once: the reader stops reading there).
+pub fn size(what: Size, n: usize) -> Result<(), Refusal> {
+    if n <= what.limit() {
+        return Ok(());
+    }
+    let code = match what {
+        Size::Variables => "too-many-variables",
+        Size::TermsPerVariable | Size::Terms | Size::ScaleTerms => "too-many-terms",
+        Size::Rules => "too-many-rules",
+        Size::Maps => "too-many-maps",
+    };
+    let limit = what.limit();
+    Err(refuse(
+        code,
+        format!("more than {limit} {}", what.what()),
+        "one too many",
+        format!(
+            "an FLL or FIS system, or a `.fz` file, holds at most {limit} {} (docs/language.md, \
+             \"Limits\"): split it into several",
+            what.what()
+        ),
+    ))
+}
+
 /// A resolution (the samples of an integral defuzzifier): a whole number in [`min`, `MAX_SAMPLES`]
 /// (`ir/limits.rs`), checked before anything is allocated or sampled.
 pub fn resolution(v: f64, text: &str, min: u32) -> Result<u32, Refusal> {
@@ -91,17 +117,24 @@ pub fn resolution(v: f64, text: &str, min: u32) -> Result<u32, Refusal> {
     ))
 }
 
-/// The number of rules an activation method fires (`First n`, `Highest n`, …): a whole number
-/// ≥ 0 that fits 32 bits.
+/// The number of rules an activation method fires (`First n`, `Highest n`, …; `.fz` `first n`):
+/// a whole number ≥ 1 that fits 32 bits. 0 is refused too, in every reader: a block that may
+/// fire no rule computes its outputs' defaults whatever the inputs (fuzzylite accepts it), a
+/// silent fault rather than a controller.
 pub fn rule_count(v: f64, text: &str) -> Result<u32, Refusal> {
-    if v.is_finite() && v.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&v) {
+    if v.is_finite() && v.fract() == 0.0 && (1.0..=f64::from(u32::MAX)).contains(&v) {
         return Ok(v as u32);
     }
+    let message = if v == 0.0 {
+        format!("`{text}` rules: the block would never fire a rule")
+    } else {
+        format!("`{text}` is not a number of rules")
+    };
     Err(refuse(
         "activation-parameters",
-        format!("`{text}` is not a number of rules"),
-        "expected a whole number >= 0",
-        "the number of rules the method fires, e.g. `First 1`",
+        message,
+        "expected a whole number >= 1",
+        "the number of rules the method fires, at least 1, e.g. `First 1` (`.fz`: `activation first 1`)",
     ))
 }
 
@@ -170,11 +203,26 @@ pub fn range(lo: f64, hi: f64, spelling: &str) -> Result<(), Refusal> {
 }
 
 /// A variable declared again under a name already taken (`at`; `first` is the first
-/// declaration): inputs and outputs share one namespace in every format.
-pub fn duplicate_variable(name: &str, at: Range<usize>, first: Range<usize>) -> Diagnostic {
+/// declaration): inputs and outputs share one namespace in every format. `written` are the two
+/// names as written, the first declaration's first: when the reader's sanitising made them one
+/// (FLL and FIS keep letters, digits, `_` and `.`), the message names both.
+pub fn duplicate_variable(
+    name: &str,
+    written: [&str; 2],
+    at: Range<usize>,
+    first: Range<usize>,
+) -> Diagnostic {
+    let message = if written.iter().all(|w| *w == name) {
+        format!("a variable named `{name}` is already declared")
+    } else {
+        format!(
+            "variables `{}` and `{}` are both named `{name}` once sanitised (letters, digits, `_` and `.` are kept)",
+            written[0], written[1]
+        )
+    };
     refuse(
         "duplicate-variable",
-        format!("a variable named `{name}` is already declared"),
+        message,
         "declared again here",
         "inputs and outputs share one namespace: rename one of them",
     )
@@ -224,9 +272,10 @@ mod tests {
 
     #[test]
     fn activation_parameters_are_checked() {
-        assert_eq!(rule_count(0.0, "0"), Ok(0));
+        assert_eq!(rule_count(1.0, "1"), Ok(1));
         assert_eq!(rule_count(3.0, "3"), Ok(3));
-        for v in [-1.0, 1.5, f64::NAN, f64::INFINITY, 5e9] {
+        assert!(rule_count(0.0, "0").unwrap_err().message.contains("never fire"));
+        for v in [0.0, -1.0, 1.5, f64::NAN, f64::INFINITY, 5e9] {
             assert!(rule_count(v, "n").is_err(), "{v}");
         }
         assert_eq!(threshold(-0.5, "t"), Ok(-0.5));

@@ -15,6 +15,24 @@ pub const KEYWORDS: &[&str] = &[
 /// in a generated module would shadow them there, so they are treated as keywords.
 pub const SHADOWED: &[&str] = &["std", "core", "alloc"];
 
+/// The items of the module `back::rust::generate` writes for a `.fz` file (`include_fz!`),
+/// beside one function per map (and one module per general map): a map may not take one of
+/// these names (`front/fz/lower/rust_names.rs` refuses it).
+pub const GENERATED_ITEMS: &[&str] = &[
+    "SOURCE",
+    "SCALE",
+    "VARIABLES",
+    "MAPS",
+    "VARIANTS",
+    "variant",
+    "variants",
+    "params",
+    "Variable",
+    "Map",
+    "Variant",
+    "Lattice",
+];
+
 /// A valid Rust identifier for `name`: every character other than an ASCII letter, digit or `_`
 /// replaced by `_`, a leading `_` added before a digit, and a trailing `_` added to a keyword or
 /// a lone `_` (and to [`SHADOWED`] crate names); an empty name gives `fz` (`rules/faac.fz`'s stem

@@ -66,6 +66,7 @@ use std::ops::Range;
 use super::fll::{infinity_allowed, lines, make_shape, order_problem, parse_number, sanitize, Piece};
 use crate::analysis::checks;
 use crate::diag::Diagnostic;
+use crate::ir::limits::Size;
 use crate::ir::names;
 use crate::ir::{
     Activation, Antecedent, Conclusion, Defuzzifier, Hedge, Input, IntegralKind, Output, Proposition, Rule,
@@ -136,6 +137,10 @@ struct Reader<'a> {
     inputs: Vec<Var<'a>>,
     outputs: Vec<Var<'a>>,
     rules: Vec<Piece<'a>>,
+    /// Membership functions read so far, of every variable ([`Size::Terms`]).
+    terms: usize,
+    /// A size limit was reached ([`checks::size`]): the rest of the file is not read.
+    full: bool,
 }
 
 fn err(
@@ -199,9 +204,14 @@ pub fn read_with_warnings(text: &str) -> Result<(System, Vec<Diagnostic>), Vec<D
         inputs: Vec::new(),
         outputs: Vec::new(),
         rules: Vec::new(),
+        terms: 0,
+        full: false,
     };
     for line in lines(text) {
         r.line(line);
+        if r.full {
+            return Err(r.errors);
+        }
     }
     let system = r.finish(text);
     match system {
@@ -234,7 +244,9 @@ impl<'a> Reader<'a> {
             return;
         }
         if self.sec == Sec::Rules {
-            self.rules.push(content);
+            if self.counted(Size::Rules, self.rules.len() + 1, content.span()) {
+                self.rules.push(content);
+            }
             return;
         }
         let Some(eq) = content.text.find('=') else {
@@ -250,6 +262,16 @@ impl<'a> Reader<'a> {
         let key = content.slice(0..eq).trim();
         let value = content.slice(eq + 1..content.text.len()).trim();
         self.key(key, value);
+    }
+
+    /// True if `n` items of `what` are within their limit ([`checks::size`]); else the refusal at
+    /// `span`, and the reader stops.
+    fn counted(&mut self, what: Size, n: usize, span: Range<usize>) -> bool {
+        if let Err(r) = checks::size(what, n) {
+            self.errors.push(r.at(span));
+            self.full = true;
+        }
+        !self.full
     }
 
     fn section(&mut self, p: Piece<'a>) {
@@ -290,6 +312,11 @@ impl<'a> Reader<'a> {
             self.sec = Sec::Rules;
         } else if let Some(k) = index("Input").or_else(|| index("Output")) {
             let output = name.starts_with('O');
+            let (ins, outs) = (self.inputs.len(), self.outputs.len());
+            let n = if output { ins + outs.max(k) } else { ins.max(k) + outs };
+            if !self.counted(Size::Variables, n, p.span()) {
+                return;
+            }
             let vars = if output { &mut self.outputs } else { &mut self.inputs };
             while vars.len() < k {
                 vars.push(Var { enabled: true, ..Var::default() });
@@ -531,6 +558,12 @@ impl<'a> Reader<'a> {
             ));
             return;
         }
+        if !self.counted(Size::TermsPerVariable, n_terms + 1, key.span())
+            || !self.counted(Size::Terms, self.terms + 1, key.span())
+        {
+            return;
+        }
+        self.terms += 1;
         // A placeholder keeps the later MFs' indices (and the rules' codes) right when this one
         // fails; it is replaced below, and never escapes since any error fails the whole read.
         let placeholder = Term { name: String::new(), shape: Shape::Constant { value: 0.0 }, height: 1.0 };
@@ -592,10 +625,12 @@ impl<'a> Reader<'a> {
         let var = if output { &mut self.outputs[i] } else { &mut self.inputs[i] };
         let mut name_s = sanitize(name.text);
         let earlier = var.terms.len() - 1;
-        if var.terms[..earlier].iter().any(|t| t.name == name_s) {
+        let taken: std::collections::HashSet<&str> =
+            var.terms[..earlier].iter().map(|t| t.name.as_str()).collect();
+        if taken.contains(name_s.as_str()) {
             let base = name_s.clone();
             let mut k = 2;
-            while var.terms[..earlier].iter().any(|t| t.name == format!("{base}_{k}")) {
+            while taken.contains(format!("{base}_{k}").as_str()) {
                 k += 1;
             }
             name_s = format!("{base}_{k}");
@@ -732,7 +767,7 @@ impl<'a> Reader<'a> {
             blocks: Vec::new(),
             semantics: crate::ir::Semantics::MATLAB,
         };
-        let decls = self.variables(&mut system, text.len());
+        let decls = self.variables(&mut system, text);
         self.check_counts(&system);
         let (t, s, defuzz) = self.methods();
         let weighted = matches!(defuzz, Some(Defuzzifier::Weighted { .. }));
@@ -806,8 +841,8 @@ impl<'a> Reader<'a> {
 
     /// Every `[InputK]` and `[OutputK]` section into `system` (each present, named, with a range);
     /// returns every variable's name and where it is declared.
-    fn variables(&mut self, system: &mut System, len: usize) -> Vec<(String, Range<usize>)> {
-        let eof = len..len;
+    fn variables(&mut self, system: &mut System, text: &str) -> Vec<(String, Range<usize>)> {
+        let eof = text.len()..text.len();
         let mut decls: Vec<(String, Range<usize>)> = Vec::new();
         for output in [false, true] {
             let vars = std::mem::take(if output { &mut self.outputs } else { &mut self.inputs });
@@ -834,7 +869,14 @@ impl<'a> Reader<'a> {
                     ));
                 }
                 if let Some((_, first)) = decls.iter().find(|(n, _)| *n == name) {
-                    self.errors.push(checks::duplicate_variable(&name, at.clone(), first.clone()));
+                    let written = |s: &Range<usize>| text.get(s.clone()).unwrap_or("").trim_matches('\'');
+                    let d = checks::duplicate_variable(
+                        &name,
+                        [written(first), written(&at)],
+                        at.clone(),
+                        first.clone(),
+                    );
+                    self.errors.push(d);
                 }
                 decls.push((name.clone(), at));
                 let Some((lo, hi)) = v.range else {

@@ -35,7 +35,7 @@
 //!   integral defuzzifier on an output whose range is not finite;
 //! - the values [`crate::analysis::checks`] checks for every reader: a rule weight outside
 //!   [0, 1] or NaN, a resolution that is not a whole number in [1, `ir::limits::MAX_SAMPLES`], an
-//!   activation's rule count that is not a whole number ≥ 0, a NaN or infinite threshold, a
+//!   activation's rule count that is not a whole number ≥ 1, a NaN or infinite threshold, a
 //!   weighted defuzzifier on terms that are neither all Takagi–Sugeno nor all monotonic, a file
 //!   without an output variable (fuzzylite accepts each, and computes NaN, garbage or nothing).
 //!
@@ -66,6 +66,7 @@ use std::ops::Range;
 use super::formula::{self, FormulaErrorKind};
 use crate::analysis::checks;
 use crate::diag::Diagnostic;
+use crate::ir::limits::Size;
 use crate::ir::names;
 use crate::ir::{
     Activation, Antecedent, Comparison, Conclusion, Defuzzifier, Hedge, Input, IntegralKind, Output,
@@ -126,26 +127,23 @@ impl<'a> Piece<'a> {
     }
 }
 
-/// The lines of `text` (without their ends): `\n`, `\r\n` or a lone `\r` end a line.
-pub(crate) fn lines(text: &str) -> Vec<Piece<'_>> {
+/// The lines of `text` (without their ends): `\n`, `\r\n` or a lone `\r` end a line. Found one
+/// at a time, so that a file of many short lines costs no list of them.
+pub(crate) fn lines(text: &str) -> impl Iterator<Item = Piece<'_>> {
     let b = text.as_bytes();
-    let mut out = Vec::new();
     let mut start = 0;
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'\n' || b[i] == b'\r' {
-            out.push(Piece { text: &text[start..i], start });
-            if b[i] == b'\r' && b.get(i + 1) == Some(&b'\n') {
-                i += 1;
-            }
-            start = i + 1;
+    std::iter::from_fn(move || {
+        if start >= b.len() {
+            return None;
         }
-        i += 1;
-    }
-    if start < b.len() {
-        out.push(Piece { text: &text[start..], start });
-    }
-    out
+        let from = start;
+        let Some(end) = b[from..].iter().position(|&c| c == b'\n' || c == b'\r').map(|k| from + k) else {
+            start = b.len();
+            return Some(Piece { text: &text[from..], start: from });
+        };
+        start = end + 1 + usize::from(b[end] == b'\r' && b.get(end + 1) == Some(&b'\n'));
+        Some(Piece { text: &text[from..end], start: from })
+    })
 }
 
 /// A name reduced to fuzzylite's `[A-Za-z0-9_.]` (other characters deleted; empty → `_`).
@@ -262,7 +260,7 @@ struct Reader<'a> {
     /// Keys seen in the current section, with their spans.
     seen: Vec<(&'static str, Range<usize>)>,
     /// Declaration of every variable: which, where the name is.
-    decls: Vec<(VarRef, Range<usize>)>,
+    decls: Vec<(VarRef, Range<usize>, &'a str)>,
     /// Function terms to parse once every variable is known.
     formulas: Vec<(VarRef, usize, Piece<'a>)>,
     /// Rules to parse once the file is read: block, text, line start.
@@ -275,6 +273,10 @@ struct Reader<'a> {
     engine_at: Option<Range<usize>>,
     /// Where each variable's range was given.
     range_at: Vec<(VarRef, Range<usize>)>,
+    /// Terms read so far, of every variable ([`Size::Terms`]).
+    terms: usize,
+    /// A size limit was reached ([`checks::size`]): the rest of the file is not read.
+    full: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -344,9 +346,17 @@ pub fn read_with_warnings(text: &str) -> Result<(System, Vec<Diagnostic>), Vec<D
         weighted_at: Vec::new(),
         engine_at: None,
         range_at: Vec::new(),
+        terms: 0,
+        full: false,
     };
     for line in lines(text) {
         r.line(line);
+        if r.full {
+            break;
+        }
+    }
+    if r.full {
+        return Err(r.errors);
     }
     r.finish();
     if let (true, Err(refusal)) = (r.errors.is_empty(), checks::system(&r.system)) {
@@ -376,6 +386,13 @@ impl<'a> Reader<'a> {
     /// A value one of the shared checks ([`checks`]) refused, at `span`.
     fn refused(&mut self, r: checks::Refusal, span: Range<usize>) {
         self.errors.push(r.at(span));
+    }
+
+    /// True if `n` items of `what` are within their limit ([`checks::size`]); else the refusal at
+    /// `span`, and the reader stops.
+    fn counted(&mut self, what: Size, n: usize, span: Range<usize>) -> bool {
+        self.full = self.checked(checks::size(what, n), span).is_none();
+        !self.full
     }
 
     /// `Ok(v)` as it is, or the refusal at `span` and `None`.
@@ -431,13 +448,16 @@ impl<'a> Reader<'a> {
         true
     }
 
-    fn declare(&mut self, var: VarRef, name: &str, at: Range<usize>) -> bool {
-        let clash = self.decls.iter().find(|(v, _)| self.var_name(*v) == name).map(|(_, span)| span.clone());
-        if let Some(first) = clash {
-            self.errors.push(checks::duplicate_variable(name, at, first));
+    /// Declares `var` under `name` (`written` as in the file, at `at`); false (and an error)
+    /// if a variable already has the name.
+    fn declare(&mut self, var: VarRef, name: &str, written: &'a str, at: Range<usize>) -> bool {
+        let clash =
+            self.decls.iter().find(|(v, _, _)| self.var_name(*v) == name).map(|(_, s, w)| (s.clone(), *w));
+        if let Some((first, first_written)) = clash {
+            self.errors.push(checks::duplicate_variable(name, [first_written, written], at, first));
             return false;
         }
-        self.decls.push((var, at));
+        self.decls.push((var, at, written));
         true
     }
 
@@ -484,12 +504,18 @@ impl<'a> Reader<'a> {
                 }
                 self.open(Section::Engine);
             }
+            "InputVariable" | "OutputVariable"
+                if !self.counted(
+                    Size::Variables,
+                    self.system.inputs.len() + self.system.outputs.len() + 1,
+                    key.start..value.end_span().end,
+                ) => {}
             "InputVariable" => {
                 let i = self.system.inputs.len();
                 let name = sanitize(value.text);
                 let at = if value.text.is_empty() { key.span() } else { value.span() };
                 self.system.inputs.push(Input { name: String::new(), ..Input::default() });
-                if self.declare(VarRef::Input(i), &name, at) {
+                if self.declare(VarRef::Input(i), &name, value.text, at) {
                     self.system.inputs[i].name = name;
                 }
                 self.open(Section::Input(i));
@@ -499,7 +525,7 @@ impl<'a> Reader<'a> {
                 let name = sanitize(value.text);
                 let at = if value.text.is_empty() { key.span() } else { value.span() };
                 self.system.outputs.push(Output { name: String::new(), ..Output::default() });
-                if self.declare(VarRef::Output(i), &name, at) {
+                if self.declare(VarRef::Output(i), &name, value.text, at) {
                     self.system.outputs[i].name = name;
                 }
                 self.open(Section::Output(i));
@@ -631,7 +657,9 @@ impl<'a> Reader<'a> {
             }
             "rule" => {
                 if let Section::Block(i) = section {
-                    self.rules.push((i, value));
+                    if self.counted(Size::Rules, self.rules.len() + 1, key.start..value.end_span().end) {
+                        self.rules.push((i, value));
+                    }
                 }
             }
             _ => {}
@@ -753,7 +781,12 @@ impl<'a> Reader<'a> {
             self.warnings.push(
                 Diagnostic::warning(
                     "duplicate-term",
-                    format!("`{var_name}` already has a term named `{name}`: this one is dropped"),
+                    if words[0].text == name {
+                        format!("`{var_name}` already has a term named `{name}`: this one is dropped")
+                    } else {
+                        let raw = words[0].text;
+                        format!("`{var_name}` already has a term named `{name}` (`{raw}` once sanitised): this one is dropped")
+                    },
                     words[0].span(),
                     "dropped",
                 )
@@ -764,8 +797,14 @@ impl<'a> Reader<'a> {
             );
             return;
         }
-        let params = &words[2..];
         let term_index = terms.len();
+        if !self.counted(Size::TermsPerVariable, term_index + 1, words[0].span())
+            || !self.counted(Size::Terms, self.terms + 1, words[0].span())
+        {
+            return;
+        }
+        self.terms += 1;
+        let params = &words[2..];
         let shape = if class.text == "Function" {
             let rest = value.slice(class.start + class.text.len() - value.start..value.text.len()).trim();
             self.formulas.push((var, term_index, rest));
@@ -1386,7 +1425,7 @@ impl<'a> RuleParser<'_, 'a> {
         // Resolve the variable (declared above the rule).
         let Some(var) = self.reader.system.var(var_tok.text) else {
             let known: Vec<String> =
-                self.reader.decls.iter().map(|(v, _)| self.reader.var_name(*v).to_string()).collect();
+                self.reader.decls.iter().map(|(v, _, _)| self.reader.var_name(*v).to_string()).collect();
             self.reader.err(
                 "unknown-variable",
                 format!("no variable is named `{}`", var_tok.text),
@@ -1399,7 +1438,7 @@ impl<'a> RuleParser<'_, 'a> {
             );
             return None;
         };
-        let declared = self.reader.decls.iter().find(|(v, _)| *v == var).map(|(_, s)| s.clone());
+        let declared = self.reader.decls.iter().find(|(v, _, _)| *v == var).map(|(_, s, _)| s.clone());
         if let Some(decl) = declared {
             if decl.start > var_tok.start {
                 self.reader.errors.push(

@@ -429,10 +429,10 @@ fn fll_system(seed: u64) -> System {
     for k in 0..rng.gen_range(0..3) {
         let activation = match rng.gen_range(0..7) {
             0 => Activation::General,
-            1 => Activation::First { n: rng.gen_range(0..5), threshold: finite(rng) },
-            2 => Activation::Last { n: rng.gen_range(0..5), threshold: finite(rng) },
-            3 => Activation::Highest { n: rng.gen_range(0..5) },
-            4 => Activation::Lowest { n: rng.gen_range(0..5) },
+            1 => Activation::First { n: rng.gen_range(1..5), threshold: finite(rng) },
+            2 => Activation::Last { n: rng.gen_range(1..5), threshold: finite(rng) },
+            3 => Activation::Highest { n: rng.gen_range(1..5) },
+            4 => Activation::Lowest { n: rng.gen_range(1..5) },
             5 => Activation::Proportional,
             _ => Activation::Threshold { op: Comparison::LessOrEqual, value: finite(rng) },
         };

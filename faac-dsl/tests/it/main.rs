@@ -6,5 +6,7 @@
 mod fuzzy_io;
 mod fuzzylite_cpp;
 mod layout;
+mod limits;
 mod no_panic;
+mod rust_names;
 mod shipped;

@@ -109,12 +109,6 @@ pub fn fis_reader(data: &[u8]) {
     system_reader(FIS_NAME, data, Format::Fis);
 }
 
-/// The largest number of defuzzifier samples the harness evaluates a system with (a sampled
-/// centroid costs that many membership sums per output and row); a system that asks for more
-/// is read and imported but not evaluated. The readers' own limit is the one that matters for
-/// users; this only keeps each fuzz input fast.
-const MAX_EVAL_SAMPLES: u32 = 100_000;
-
 /// What `faac import` and `faac eval` promise of any file: a system exactly when no
 /// diagnostic is an error; every error rendered with its `[code]` at its `file:line:col`; a
 /// system that is read either imports as `.fz` text that reads back as the same system, or is
@@ -136,24 +130,13 @@ fn system_reader(name: &str, data: &[u8], format: Format) {
         if let Err(e @ crate::import::ImportError::RoundTrip { .. }) = crate::import::to_fz(system) {
             panic!("{e}");
         }
-        if crate::import::check_evaluable(system).is_ok() && samples_at_most(system, MAX_EVAL_SAMPLES) {
+        if crate::import::check_evaluable(system).is_ok() {
             let mut engine = faac_dsl::eval::Evaluator::new(system);
             for point in probe_points(system) {
                 assert_eq!(engine.process(&point).len(), system.outputs.len(), "one value per output");
             }
         }
     }
-}
-
-/// True if no integral defuzzifier of `system` samples more than `limit` points.
-fn samples_at_most(system: &faac_dsl::ir::System, limit: u32) -> bool {
-    use faac_dsl::ir::{Defuzzifier, Sampling};
-    system.outputs.iter().all(|o| match o.defuzzifier {
-        Some(Defuzzifier::Integral { sampling: Sampling::Midpoint(n) | Sampling::Endpoints(n), .. }) => {
-            n <= limit
-        }
-        _ => true,
-    })
 }
 
 /// Input vectors that probe `system`: every input at the same one of its range's low end,

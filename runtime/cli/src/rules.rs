@@ -21,11 +21,12 @@ pub struct Source {
     pub compiled: Compiled,
 }
 
-/// Reads `path` and compiles its bytes ([`faac_dsl::compile_bytes`]: a file that is not UTF-8 is
-/// an `invalid-utf8` diagnostic, not an I/O error). Only an unreadable file is an `Err`.
+/// Reads `path` ([`crate::systems::read_bounded`]: at most 64 MiB) and compiles its bytes
+/// ([`faac_dsl::compile_bytes`]: a file that is not UTF-8 is an `invalid-utf8` diagnostic, not
+/// an I/O error). Only an unreadable or too long file is an `Err`.
 pub fn read(path: &Path) -> std::io::Result<Source> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path)?;
+    let bytes = crate::systems::read_bounded(path)?;
     let (text, compiled) = faac_dsl::compile_bytes(&name, &bytes);
     Ok(Source { text: text.into_owned(), name, compiled })
 }

@@ -91,9 +91,6 @@ pub enum LoadError {
     /// The format is neither given nor implied by the extension.
     #[error("cannot tell the format of `{0}` from its extension; name it with --from fz|fll|fis")]
     UnknownFormat(String),
-    /// The file is larger than [`MAX_FILE_BYTES`].
-    #[error("`{0}` is larger than {MAX_FILE_BYTES} bytes: not a fuzzy system file")]
-    TooLarge(String),
     /// The file cannot be read.
     #[error("cannot read `{path}`")]
     Io {
@@ -104,26 +101,32 @@ pub enum LoadError {
     },
 }
 
-/// The largest system file read (64 MiB): a longer one, or a device that never ends, is refused
-/// after that many bytes.
-pub const MAX_FILE_BYTES: u64 = 64 << 20;
+/// The largest source file read (`.fz`, FLL, FIS; 64 MiB, `faac_dsl::ir::limits::MAX_SOURCE_BYTES`):
+/// a longer one, or a device that never ends, is refused after that many bytes.
+pub const MAX_FILE_BYTES: u64 = faac_dsl::ir::limits::MAX_SOURCE_BYTES;
 
 /// Reads `path` in `format` (or the format of its extension).
 pub fn load(path: &Path, format: Option<Format>) -> Result<Loaded, LoadError> {
     let name = path.display().to_string();
     let format = format.or_else(|| Format::of(path)).ok_or_else(|| LoadError::UnknownFormat(name.clone()))?;
     let bytes = read_bounded(path).map_err(|source| LoadError::Io { path: name.clone(), source })?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(LoadError::TooLarge(name));
-    }
     Ok(read_bytes(name, &bytes, format))
 }
 
-/// The file's bytes, at most [`MAX_FILE_BYTES`] + 1 of them.
+/// The bytes of the source file `path`: the one bounded read of every `.fz`, FLL and FIS file
+/// (`faac check`, `eval`, `import`, `emit`, `--rules`, …). A file longer than [`MAX_FILE_BYTES`],
+/// or a device that never ends (`/dev/zero`), is an error once that many bytes are read; the
+/// error does not name the path (the caller does, once).
 pub fn read_bounded(path: &Path) -> std::io::Result<Vec<u8>> {
     use std::io::Read as _;
     let mut bytes = Vec::new();
     std::fs::File::open(path)?.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        let why = format!(
+            "longer than {MAX_FILE_BYTES} bytes (64 MiB), the limit of a source file: not a fuzzy system"
+        );
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidData, why));
+    }
     Ok(bytes)
 }
 

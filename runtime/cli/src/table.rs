@@ -35,11 +35,7 @@
 use std::collections::HashMap;
 use std::io::{BufRead, Write};
 
-/// The longest line a table may have, in bytes (1 MiB).
-pub const MAX_LINE_BYTES: usize = 1 << 20;
-
-/// The most cells a row (or the header) may have.
-pub const MAX_COLUMNS: usize = 4096;
+pub use faac_dsl::ir::limits::{MAX_TABLE_COLUMNS as MAX_COLUMNS, MAX_TABLE_LINE_BYTES as MAX_LINE_BYTES};
 
 /// A table format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

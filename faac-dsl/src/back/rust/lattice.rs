@@ -133,7 +133,11 @@ fn max_chain(ids: impl Iterator<Item = Ident>) -> TokenStream {
 pub fn map_fn(l: &Lattice<'_>, sampling: Sampling) -> TokenStream {
     let vars = [&l.inputs[0], &l.inputs[1]];
     let out = &l.output;
-    let args = [format_ident!("{}", vars[0].name), format_ident!("{}", vars[1].name)];
+    // The parameters keep the inputs' names; the body reads them once, into `input0` and
+    // `input1`, before any local is bound, so that no input name can shadow a local of the
+    // kernel (`x0`, `poison`, …) or be shadowed by one.
+    let [a0, a1] = arg_idents(vars[0].name, vars[1].name);
+    let args = [format_ident!("input0"), format_ident!("input1")];
     let mut body = Vec::new();
     // With a uniform input partition the memberships are the hats `1 − |t − k|` on the
     // normalised input `t`, left unclamped below zero; `max(0, ·)` is then applied once per output
@@ -147,8 +151,8 @@ pub fn map_fn(l: &Lattice<'_>, sampling: Sampling) -> TokenStream {
     body.extend(strengths);
     body.push(defuzz_sums(out, &active, sampling));
     let result = result_expr(l.default);
-    let name = format_ident!("{}", l.system.name);
-    let (a0, a1) = (&args[0], &args[1]);
+    let name = format_ident!("{}", crate::analysis::names::ident(&l.system.name));
+    let (i0, i1) = (&args[0], &args[1]);
     let doc = format!(
         "Map `{}`, defuzzifier `{:?}`; branch-free and constant-time. NaN in, NaN out.",
         Program::signature(l.system),
@@ -158,10 +162,11 @@ pub fn map_fn(l: &Lattice<'_>, sampling: Sampling) -> TokenStream {
         #[doc = #doc]
         #[allow(unused_variables, reason = "generated: an input may feed no rule")]
         pub fn #name(#a0: f64, #a1: f64) -> f64 {
+            let (#i0, #i1) = (#a0, #a1);
             // NaN if an input is NaN, else +0.0 (a bit mask, read before clamping, which would
             // swallow a NaN); added to the numerator, so NaN in, NaN out.
             let poison = f64::from_bits(
-                ((#a0.is_nan() | #a1.is_nan()) as u64).wrapping_neg() & f64::NAN.to_bits(),
+                ((#i0.is_nan() | #i1.is_nan()) as u64).wrapping_neg() & f64::NAN.to_bits(),
             );
             #(#body)*
             // The empty-aggregate fallback is arithmetic, not a select, so that the compiler cannot
@@ -171,6 +176,14 @@ pub fn map_fn(l: &Lattice<'_>, sampling: Sampling) -> TokenStream {
             #result
         }
     }
+}
+
+/// The parameters of a two-input map's function: the inputs' names through the one sanitiser
+/// ([`crate::analysis::names::ident`]), the second with `_2` appended if both give one name.
+pub(crate) fn arg_idents(a: &str, b: &str) -> [Ident; 2] {
+    let (a, b) = (crate::analysis::names::ident(a), crate::analysis::names::ident(b));
+    let b = if a == b { format!("{b}_2") } else { b };
+    [format_ident!("{}", a), format_ident!("{}", b)]
 }
 
 /// The statements of input `j` (variable `v`, argument `arg`): `x{j}` clamped to the universe,

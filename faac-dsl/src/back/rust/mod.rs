@@ -93,7 +93,7 @@ pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
     for system in &systems {
         let (kernel, _) = select(system, opts.kernels);
         any_lattice |= matches!(kernel, Kernel::Lattice(_));
-        let name = format_ident!("{}", system.name);
+        let name = format_ident!("{}", names::ident(&system.name));
         let pair = system.inputs.len() == 2 && system.outputs.len() == 1;
         match &kernel {
             Kernel::Lattice(l) => items.push(lattice::map_fn(l, l.sampling)),
@@ -104,10 +104,7 @@ pub fn generate(program: &Program, opts: &CodegenOptions) -> TokenStream {
                         "Map `{}` (general kernel); branch-free but for the constructs docs/codegen.md names.",
                         Program::signature(system)
                     );
-                    let (a, b) = (
-                        format_ident!("{}", system.inputs[0].name),
-                        format_ident!("{}", system.inputs[1].name),
-                    );
+                    let [a, b] = lattice::arg_idents(&system.inputs[0].name, &system.inputs[1].name);
                     items.push(quote! {
                         #[doc = #doc]
                         pub fn #name(#a: f64, #b: f64) -> f64 {
@@ -172,10 +169,13 @@ pub fn system_module_name(system: &System, opts: &SystemCodegenOptions) -> Strin
 /// fresh engine, from the kernel [`select`] chooses.
 pub fn generate_system(system: &System, opts: &SystemCodegenOptions) -> TokenStream {
     let module = system_module_name(system, opts);
-    match select(system, opts.kernels).0 {
+    // The lattice kernel's function gets a fixed name here: the system's own name is data
+    // (`NAME`), so that it can collide with no item of the module (`evaluate`, `INPUTS`, …).
+    let kernel = System { name: LATTICE_FN.to_string(), ..system.clone() };
+    match select(&kernel, opts.kernels).0 {
         Kernel::Lattice(l) => {
             let f = lattice::map_fn(&l, l.sampling);
-            let name = format_ident!("{}", system.name);
+            let name = format_ident!("{}", LATTICE_FN);
             let body = quote! {
                 let v = #name(inputs[0], inputs[1]);
                 self.previous[0] = self.value[0];
@@ -187,6 +187,9 @@ pub fn generate_system(system: &System, opts: &SystemCodegenOptions) -> TokenStr
         Kernel::General => general::module(system, &module),
     }
 }
+
+/// The name of the lattice kernel's function in an engine module ([`generate_system`]).
+const LATTICE_FN: &str = "lattice_map";
 
 /// The engine module of a system around the kernel's `items` and `process` statements (which
 /// set `self.value` and `self.previous`).
@@ -276,7 +279,7 @@ pub fn stub(opts: &CodegenOptions, maps: &[(String, [String; 2])]) -> TokenStrea
     // The parameters get fixed names: the scanned ones may repeat or clash in a broken file, and
     // a caller only relies on the function's name and arity.
     let fns = maps.iter().map(|(name, _)| {
-        let name = format_ident!("{}", name);
+        let name = format_ident!("{}", names::ident(name));
         quote! {
             /// Stub: the `.fz` file did not compile.
             pub fn #name(x0: f64, x1: f64) -> f64 {
@@ -445,7 +448,7 @@ fn variable_entry(v: &ir::Variable) -> TokenStream {
 
 fn map_entry(m: &System, kernel: &Kernel<'_>) -> TokenStream {
     let name = &m.name;
-    let f = format_ident!("{}", m.name);
+    let f = format_ident!("{}", names::ident(&m.name));
     let (i0, i1, out) = (&m.inputs[0].name, &m.inputs[1].name, &m.outputs[0].name);
     let cells: &[Option<usize>] = match kernel {
         Kernel::Lattice(l) => &l.cells,
@@ -462,7 +465,7 @@ fn map_entry(m: &System, kernel: &Kernel<'_>) -> TokenStream {
 /// ranges `(f64, f64)`, sample counts `usize`).
 fn params_module(p: &Program) -> TokenStream {
     let blocks = p.param_blocks.iter().map(|block| {
-        let name = format_ident!("{}", block.name);
+        let name = format_ident!("{}", names::ident(&block.name));
         let entries = block.entries.iter().map(|e| {
             let c = format_ident!("{}", e.name.to_uppercase());
             let samples = schema::param(&e.name).is_some_and(|s| s.dim.samples);
@@ -500,7 +503,7 @@ fn variants_items(p: &Program) -> TokenStream {
 fn variants_items_with(variants: &[ir::Variant], map_names: &[&str]) -> TokenStream {
     let slot = |id: Option<ir::MapId>| match id.and_then(|i| map_names.get(i)) {
         Some(name) => {
-            let f = format_ident!("{}", name);
+            let f = format_ident!("{}", names::ident(name));
             quote!(Some(super::#f))
         }
         None => quote!(None),
@@ -513,7 +516,7 @@ fn variants_items_with(variants: &[ir::Variant], map_names: &[&str]) -> TokenStr
         quote!(&[#(#items),*])
     };
     let consts = variants.iter().map(|v| {
-        let c = format_ident!("{}", v.name.to_uppercase());
+        let c = format_ident!("{}", names::ident(&v.name).to_uppercase());
         let name = &v.name;
         let parent = match &v.parent {
             Some(p) => quote!(Some(#p)),
@@ -538,7 +541,7 @@ fn variants_items_with(variants: &[ir::Variant], map_names: &[&str]) -> TokenStr
         }
     });
     let list = variants.iter().map(|v| {
-        let c = format_ident!("{}", v.name.to_uppercase());
+        let c = format_ident!("{}", names::ident(&v.name).to_uppercase());
         quote!(variants::#c)
     });
     quote! {

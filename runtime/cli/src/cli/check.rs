@@ -33,10 +33,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 .ok_or_else(|| faac_cli::systems::LoadError::UnknownFormat(name.clone()))?;
             let bytes =
                 faac_cli::systems::read_bounded(path).with_context(|| format!("cannot read `{name}`"))?;
-            anyhow::ensure!(
-                bytes.len() as u64 <= faac_cli::systems::MAX_FILE_BYTES,
-                faac_cli::systems::LoadError::TooLarge(name)
-            );
             (name, bytes, format)
         }
         None => (super::SHIPPED_RULES_NAME.to_string(), super::SHIPPED_RULES.as_bytes().to_vec(), Format::Fz),

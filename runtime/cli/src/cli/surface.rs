@@ -4,6 +4,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use anyhow::Context as _;
+
 use faac_cli::evaluate::{Batch, Reference};
 use faac_cli::surface::{parse_at, parse_range, plane, write_surface};
 use faac_cli::systems::Format;
@@ -83,7 +85,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The map compiled into this binary, as a [`Batch`]: refused unless the file is the shipped
 /// rules as built and the defuzzifier the declared one.
 fn builtin(args: &Args, system: &System, declared: &System) -> anyhow::Result<Builtin> {
-    let bytes = std::fs::read(&args.file)?;
+    let bytes = faac_cli::systems::read_bounded(&args.file)
+        .with_context(|| format!("cannot read `{}`", args.file.display()))?;
     anyhow::ensure!(
         bytes == super::SHIPPED_RULES.as_bytes(),
         "`--engine builtin` evaluates the maps compiled into this binary from {}; `{}` differs from it \

@@ -109,6 +109,28 @@ fn activation_parameters_that_are_not_numbers_of_rules_or_finite_thresholds_are_
     }
 }
 
+/// Issue 21: `.fz` `activation first 0` and FLL `First 0` are one refusal with one message (a
+/// block that can fire no rule), as are the other counts; `.fz` used to call it a sample count.
+#[test]
+fn a_rule_count_of_0_is_one_refusal_with_one_message_in_fll_and_fz() {
+    let message = |err: &str| err.lines().find(|l| l.starts_with("error[")).unwrap_or("").to_string();
+    for (i, (fll_act, fz_act)) in
+        [("First 0", "first 0"), ("Highest 0", "highest 0"), ("Last 1.5", "last 1.5")].into_iter().enumerate()
+    {
+        let fll =
+            mutated(FLL, "activation: General", &format!("activation: {fll_act}"), &format!("n{i}.fll"));
+        let fz = mutated(FZ, "activation general", &format!("activation {fz_act}"), &format!("n{i}.fz"));
+        let (a, b) =
+            (faac(&["check", fll.to_str().unwrap()], b""), faac(&["check", fz.to_str().unwrap()], b""));
+        let (a, b) = (String::from_utf8_lossy(&a.stderr), String::from_utf8_lossy(&b.stderr));
+        assert_eq!(a.matches("error[").count(), 1, "{a}");
+        assert_eq!(b.matches("error[").count(), 1, "{b}");
+        assert!(message(&a).starts_with("error[activation-parameters]: `"), "{a}");
+        assert_eq!(message(&a), message(&b), "FLL:\n{a}\n.fz:\n{b}");
+        assert!(b.contains(&format!("n{i}.fz:28:")), "{b}");
+    }
+}
+
 #[test]
 fn resolutions_zero_fractional_or_above_the_limit_are_refused_before_sampling() {
     for (i, r) in ["0", "1.5", "-3", "nan", "1000001", "2000000000"].into_iter().enumerate() {
@@ -249,4 +271,108 @@ fn a_rule_of_100000_propositions_is_a_diagnostic_and_one_of_1000_evaluates() {
         assert_eq!(o.status.code(), Some(0), "{how}: {}", String::from_utf8_lossy(&o.stderr));
         assert_eq!(o.stdout, want.stdout, "{how}");
     }
+}
+
+/// Issue 21, item 3: a size past its limit (`faac_dsl::ir::limits`) is one positioned
+/// diagnostic on every path; the limits one by one, at and past each, are
+/// `faac-dsl`'s `limits` tests.
+#[test]
+fn sizes_past_their_limits_are_one_positioned_diagnostic_on_every_path() {
+    // An FLL engine of 1000 inputs (three lines each) and an output, its 1001st variable.
+    let mut fll = String::from("Engine: e\n");
+    for i in 0..1000 {
+        fll += &format!("InputVariable: i{i}\n  range: 0 1\n  term: t Triangle 0 0.5 1\n");
+    }
+    fll += "OutputVariable: o\n  range: 0 1\n  term: low Triangle 0 0.5 1\nRuleBlock: b\n  rule: if i0 is t then o is low\n";
+    let path = dir().join("vars1001.fll");
+    std::fs::write(&path, fll).unwrap();
+    refused_once(&path, "too-many-variables", "3002:1");
+    // A FIS input of 1001 membership functions: `MF1001` on line 1016.
+    let mut fis = String::from(
+        "[System]\nName='t'\nType='mamdani'\nNumInputs=1\nNumOutputs=1\nAndMethod='min'\nOrMethod='max'\n\
+         ImpMethod='min'\nAggMethod='max'\nDefuzzMethod='centroid'\n\n[Input1]\nName='i'\nRange=[0 1]\nNumMFs=1001\n",
+    );
+    for t in 1..=1001 {
+        fis += &format!("MF{t}='t{t}':'trimf',[0 0.5 1]\n");
+    }
+    fis += "\n[Output1]\nName='o'\nRange=[0 1]\nNumMFs=1\nMF1='low':'trimf',[0 0.5 1]\n\n[Rules]\n1, 1 (1) : 1\n";
+    let path = dir().join("mfs1001.fis");
+    std::fs::write(&path, fis).unwrap();
+    refused_once(&path, "too-many-terms", "1016:1");
+}
+
+/// Issue 21, item 3: every source file is read through one bounded read
+/// (`faac_cli::systems::read_bounded`, 64 MiB): a file of one line over the cap, and a device
+/// that never ends, are an error naming the path once, for `.fz` (`emit`, `check`, `surface`,
+/// the `--rules` files), FLL and FIS alike.
+#[test]
+fn a_source_file_over_the_cap_or_a_device_without_end_is_refused() {
+    let cap = faac_cli::systems::MAX_FILE_BYTES as usize;
+    let big = dir().join("one_line.fz");
+    std::fs::write(&big, vec![b'a'; cap + 1]).unwrap();
+    let b = big.to_str().unwrap();
+    let runs: [&[&str]; 6] = [
+        &["emit", b],
+        &["check", b],
+        &["surface", b, "--map", "m"],
+        &["emit", "--from", "fz", "/dev/zero"],
+        &["check", "--from", "fll", "/dev/zero"],
+        &["eval", "--from", "fis", "/dev/zero"],
+    ];
+    for args in runs {
+        let o = faac(args, b"");
+        let err = String::from_utf8_lossy(&o.stderr);
+        let path = if args.contains(&b) { b } else { "/dev/zero" };
+        assert!(matches!(o.status.code(), Some(1 | 2)), "{args:?}: {err}");
+        assert!(err.contains(&format!("longer than {cap} bytes")), "{args:?}: {err}");
+        assert_eq!(err.matches(path).count(), 1, "{args:?}: {err}");
+    }
+    std::fs::remove_file(&big).unwrap();
+}
+
+/// Issue 21, item 2, end to end: systems whose names are hostile to generated Rust compile
+/// through rustc (`faac eval --engine compiled`) and agree with the reference evaluator.
+/// `tests/fixtures/names/hostile.fz`: a FAAC-form map `r#std` (lattice kernel) whose inputs
+/// are named `x1`, `x0` (the kernel's own locals: before the fix the second argument read the
+/// clamped first, a wrong number: 0.5 for 0.1667 at (0, -1)), terms `r#fn`, `r#std`,
+/// `r#self`, output `r#engine`; a general map `r#Engine` of `r#core` and `x0` into `r#v0`,
+/// terms `r#let`, `r#Engine`, `r#bound`, `r#inputs`. `hostile.fll`: an engine named
+/// `日本 a.b fn`, inputs `x1`, `x0`, output `poison`.
+#[test]
+fn systems_with_hostile_names_compile_and_agree_with_the_reference() {
+    let numbers = |o: &Output| -> Vec<f64> {
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        text.lines()
+            .skip(1)
+            .flat_map(|l| l.split_whitespace().map(|c| c.parse::<f64>().unwrap()).collect::<Vec<_>>())
+            .collect()
+    };
+    let cache = dir().join("cache_names");
+    std::fs::create_dir_all(&cache).unwrap();
+    let compiled = |args: &[&str], table: &[u8]| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_faac"));
+        c.args(args).args(["--engine", "compiled"]).current_dir(root()).env("FAAC_CACHE_DIR", &cache);
+        let mut child =
+            c.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+        child.stdin.take().unwrap().write_all(table).unwrap();
+        child.wait_with_output().unwrap()
+    };
+    let fz = "tests/fixtures/names/hostile.fz";
+    let fll = "tests/fixtures/names/hostile.fll";
+    let xs = b"x1 x0\n0 -1\n3.3 0.2\n7 0.9\n10 1\n-3 2\n";
+    for (args, table) in [
+        (vec!["eval", fz, "--map", "std"], &xs[..]),
+        (vec!["eval", fz, "--map", "Engine"], &b"core x0\n0 -1\n0.3 0.2\n0.7 0.9\n1 1\n"[..]),
+        (vec!["eval", fll], &xs[..]),
+    ] {
+        let (want, got) = (faac(&args, table), compiled(&args, table));
+        assert_eq!(want.status.code(), Some(0), "{args:?}: {}", String::from_utf8_lossy(&want.stderr));
+        assert_eq!(got.status.code(), Some(0), "{args:?}: {}", String::from_utf8_lossy(&got.stderr));
+        let (want, got) = (numbers(&want), numbers(&got));
+        assert_eq!(want.len(), got.len(), "{args:?}");
+        for (a, b) in want.iter().zip(&got) {
+            assert!((a - b).abs() <= 1e-12, "{args:?}: reference {a}, compiled {b}");
+        }
+    }
+    assert!((numbers(&faac(&["eval", fz, "--map", "std"], xs))[2] - 1.0 / 6.0).abs() < 1e-12);
 }

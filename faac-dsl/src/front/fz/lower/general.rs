@@ -543,7 +543,15 @@ impl Lowerer {
             });
             None
         };
-        let count = |this: &mut Self, n: &ast::Number| this.count(n, 1.0);
+        // The one check of every reader: the same refusal as FLL's `First 0`.
+        let count =
+            |this: &mut Self, n: &ast::Number| match crate::analysis::checks::rule_count(n.value, &n.text) {
+                Ok(k) => Some(k),
+                Err(refusal) => {
+                    this.report(FuzzyError::Refused { refusal, span: n.span.clone() });
+                    None
+                }
+            };
         let args = &a.args;
         let activation = match (a.kind.name.as_str(), &a.op, args.as_slice()) {
             ("general", None, []) => Activation::General,

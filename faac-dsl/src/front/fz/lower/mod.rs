@@ -33,7 +33,9 @@ mod general;
 mod maps;
 mod names;
 mod params;
+mod rust_names;
 mod settings;
+mod sizes;
 mod tables;
 mod terms;
 #[cfg(test)]
@@ -62,6 +64,9 @@ pub const MAX_LISTED: usize = 32;
 
 /// Lowers a parsed file; returns the program (if no error) and every diagnostic.
 pub fn lower(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
+    if let Err(d) = sizes::check(file) {
+        return (None, vec![*d]);
+    }
     let mut lw = Lowerer::default();
     lw.scale(file);
     lw.variables(file);
@@ -70,6 +75,7 @@ pub fn lower(file: &ast::File) -> (Option<ir::Program>, Vec<Diagnostic>) {
     lw.general_maps(file);
     lw.params(file);
     lw.variants(file);
+    lw.diags.extend(rust_names::check(file));
     let diags = dedupe(std::mem::take(&mut lw.diags));
     let failed = diags.iter().any(Diagnostic::is_error);
     let program = if failed { None } else { Some(lw.program()) };
