@@ -623,31 +623,8 @@ impl<'a> Reader<'a> {
         }
         let Some(shape) = self.shape(ty, &nums, &words, params) else { return };
         let var = if output { &mut self.outputs[i] } else { &mut self.inputs[i] };
-        let mut name_s = sanitize(name.text);
-        let earlier = var.terms.len() - 1;
-        let taken: std::collections::HashSet<&str> =
-            var.terms[..earlier].iter().map(|t| t.name.as_str()).collect();
-        if taken.contains(name_s.as_str()) {
-            let base = name_s.clone();
-            let mut k = 2;
-            while taken.contains(format!("{base}_{k}").as_str()) {
-                k += 1;
-            }
-            name_s = format!("{base}_{k}");
-            self.warnings.push(
-                Diagnostic::warning(
-                    "duplicate-term",
-                    format!(
-                        "this variable already has a membership function named `{base}`: renamed `{name_s}`"
-                    ),
-                    name.span(),
-                    "renamed",
-                )
-                .with_hint(
-                    "term names must be unique; rename the membership function in MATLAB to choose the name",
-                ),
-            );
-        }
+        let (name_s, warning) = unique_term_name(&var.terms[..var.terms.len() - 1], name);
+        self.warnings.extend(warning);
         var.terms.pop();
         var.terms.push(Term { name: name_s, shape: shape.0, height: shape.1 });
     }
@@ -1310,6 +1287,26 @@ impl<'a> Reader<'a> {
 }
 
 /// The numbers of a bracket or rule part, separated by spaces and/or commas.
+/// The sanitised name of the membership function `name`, unique among the variable's `earlier`
+/// terms: a name taken gets the first free `_2`, `_3`… suffix and a `duplicate-term` warning.
+fn unique_term_name(earlier: &[Term], name: Piece<'_>) -> (String, Option<Diagnostic>) {
+    let base = sanitize(name.text);
+    let taken: std::collections::HashSet<&str> = earlier.iter().map(|t| t.name.as_str()).collect();
+    if !taken.contains(base.as_str()) {
+        return (base, None);
+    }
+    let k = (2..).find(|k| !taken.contains(format!("{base}_{k}").as_str())).unwrap_or(2);
+    let renamed = format!("{base}_{k}");
+    let warning = Diagnostic::warning(
+        "duplicate-term",
+        format!("this variable already has a membership function named `{base}`: renamed `{renamed}`"),
+        name.span(),
+        "renamed",
+    )
+    .with_hint("term names must be unique; rename the membership function in MATLAB to choose the name");
+    (renamed, Some(warning))
+}
+
 fn split_params(p: Piece<'_>) -> Vec<Piece<'_>> {
     p.split_by(|c| c.is_whitespace() || c == ',')
 }
