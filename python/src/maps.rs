@@ -72,7 +72,7 @@ impl Kernel {
     /// reference evaluator and for a compiled system with a `lock previous` output).
     fn session<'k>(&'k self, system: &'k System) -> Result<Session<'k>, String> {
         Ok(match self {
-            Kernel::Reference => Session::Reference(Reference::new(system)),
+            Kernel::Reference => Session::Reference(Box::new(Reference::new(system))),
             Kernel::Compiled { cached, engine, stateful } => {
                 let mut slot =
                     engine.lock().map_err(|_| "the compiled engine panicked earlier".to_string())?;
@@ -95,7 +95,7 @@ impl Kernel {
 
 /// One call's engine (`Kernel::session`): every chunk of the call's rows goes through it.
 enum Session<'k> {
-    Reference(Reference<'k>),
+    Reference(Box<Reference<'k>>),
     Compiled(std::sync::MutexGuard<'k, SendCompiled>),
     Shipped(fn(f64, f64) -> f64),
 }
