@@ -144,6 +144,12 @@ pub trait Robot {
     fn stop(&mut self) -> Result<(), RobotError>;
     /// Control period, s.
     fn period(&self) -> f64;
+    /// The longest the loop waits for room in a full log queue before it stops the run, s:
+    /// one control period, unless the link tolerates late data for longer (the RTDE link under
+    /// `--timing simulator`, loopback only: a quarter of its stale timeout).
+    fn log_wait(&self) -> f64 {
+        self.period()
+    }
 }
 
 /// What [`run_loop`] did.

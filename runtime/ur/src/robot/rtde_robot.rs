@@ -290,4 +290,11 @@ impl Robot for RtdeRobot {
     fn period(&self) -> f64 {
         self.period
     }
+
+    /// A quarter of the stale timeout, at least one period: one period with the tight defaults
+    /// (stale after two periods), 50 ms under `--timing simulator` (stale after 200 ms), so that
+    /// a log writer descheduled on a loaded machine beside a lockstep simulator is waited for.
+    fn log_wait(&self) -> f64 {
+        self.period.max(self.stale_after.as_secs_f64() / 4.0)
+    }
 }

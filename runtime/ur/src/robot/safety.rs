@@ -671,6 +671,10 @@ impl<R: Robot> Robot for SafeRobot<R> {
     fn period(&self) -> f64 {
         self.inner.period()
     }
+
+    fn log_wait(&self) -> f64 {
+        self.inner.log_wait()
+    }
 }
 
 #[cfg(test)]

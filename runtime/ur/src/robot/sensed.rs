@@ -123,6 +123,10 @@ impl<R: Robot> Robot for SensedRobot<R> {
     fn period(&self) -> f64 {
         self.inner.period()
     }
+
+    fn log_wait(&self) -> f64 {
+        self.inner.log_wait()
+    }
 }
 
 /// What [`zero_bias`] did.

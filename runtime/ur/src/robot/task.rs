@@ -12,7 +12,8 @@
 //! The log: every cycle sends one [`Record`] (a `Copy` struct) into the bounded queue of a
 //! [`LogWriter`] (started, and everything allocated, before the robot is connected), which
 //! streams it to `trace.csv` and folds it into fixed-size accumulators ([`super::log`]). If
-//! the queue is full the loop waits at most one control period, then ends the loop, which stops
+//! the queue is full the loop waits at most one control period ([`Robot::log_wait`]: a
+//! simulator link, a quarter of its stale timeout), then ends the loop, which stops
 //! the robot as at the end of a run (the servo program's stop command, `stopj`), and reports
 //! [`TaskError::LogQueueFull`]; a writer that fails (a full disk) ends the run the same way
 //! with the cause ([`TaskError::LogWrite`]). It never blocks indefinitely and never drops a
@@ -319,7 +320,7 @@ pub fn run_task<R: Robot>(
 ) -> TaskRun {
     let total = task.cycles();
     let period = robot.period();
-    let wait = Duration::try_from_secs_f64(period).unwrap_or(Duration::from_millis(2));
+    let wait = Duration::try_from_secs_f64(robot.log_wait()).unwrap_or(Duration::from_millis(2));
     let (queue, pending) = log.split(wait);
     let mut cycle = TaskLoop {
         cfg,
